@@ -1,0 +1,116 @@
+//! The FMI 2.0 Co-Simulation calling-sequence state machine (FMI 2.0.4 §4.2.4) as data: a
+//! bit per state and, per function, the mask of states in which the standard allows it.
+#![forbid(unsafe_code)]
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    Instantiated = 1 << 0,
+    InitializationMode = 1 << 1,
+    StepComplete = 1 << 2,
+    StepFailed = 1 << 3,
+    StepCanceled = 1 << 4,
+    Terminated = 1 << 5,
+    Error = 1 << 6,
+    Fatal = 1 << 7,
+}
+
+const ALL: [Phase; 8] = [
+    Phase::Instantiated,
+    Phase::InitializationMode,
+    Phase::StepComplete,
+    Phase::StepFailed,
+    Phase::StepCanceled,
+    Phase::Terminated,
+    Phase::Error,
+    Phase::Fatal,
+];
+
+impl Phase {
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Instantiated => "Instantiated",
+            Phase::InitializationMode => "InitializationMode",
+            Phase::StepComplete => "StepComplete",
+            Phase::StepFailed => "StepFailed",
+            Phase::StepCanceled => "StepCanceled",
+            Phase::Terminated => "Terminated",
+            Phase::Error => "Error",
+            Phase::Fatal => "Fatal",
+        }
+    }
+
+    pub fn from_bits(bits: u32) -> Option<Phase> {
+        ALL.into_iter().find(|p| *p as u32 == bits)
+    }
+}
+
+/// A set of phases.
+#[derive(Clone, Copy, Debug)]
+pub struct Mask(u32);
+
+impl Mask {
+    pub fn allows(self, p: Phase) -> bool {
+        self.0 & p as u32 != 0
+    }
+
+    /// "InitializationMode, StepComplete", for messages.
+    pub fn names(self) -> String {
+        if self.0 == 0 {
+            return "no state: this FMU never returns fmi2Pending, so no step is in progress"
+                .into();
+        }
+        let names: Vec<&str> = ALL
+            .iter()
+            .filter(|p| self.allows(**p))
+            .map(|p| p.name())
+            .collect();
+        names.join(", ")
+    }
+}
+
+use Phase::*;
+
+const fn mask(phases: &[Phase]) -> Mask {
+    let mut bits = 0;
+    let mut i = 0;
+    while i < phases.len() {
+        bits |= phases[i] as u32;
+        i += 1;
+    }
+    Mask(bits)
+}
+
+/// Every state but Fatal.
+pub const ANY_BUT_FATAL: Mask = mask(&[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    StepCanceled,
+    Terminated,
+    Error,
+]);
+pub const SET_DEBUG_LOGGING: Mask = ANY_BUT_FATAL;
+pub const RESET: Mask = ANY_BUT_FATAL;
+pub const FMU_STATE: Mask = ANY_BUT_FATAL;
+pub const SETUP_EXPERIMENT: Mask = mask(&[Instantiated]);
+pub const ENTER_INITIALIZATION_MODE: Mask = mask(&[Instantiated]);
+pub const EXIT_INITIALIZATION_MODE: Mask = mask(&[InitializationMode]);
+pub const TERMINATE: Mask = mask(&[StepComplete, StepFailed, StepCanceled]);
+pub const GET: Mask = mask(&[
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    StepCanceled,
+    Terminated,
+    Error,
+]);
+pub const SET: Mask = mask(&[Instantiated, InitializationMode, StepComplete]);
+pub const GET_DIRECTIONAL_DERIVATIVE: Mask = GET;
+pub const SET_REAL_INPUT_DERIVATIVES: Mask = SET;
+pub const GET_REAL_OUTPUT_DERIVATIVES: Mask =
+    mask(&[StepComplete, StepFailed, StepCanceled, Terminated, Error]);
+pub const DO_STEP: Mask = mask(&[StepComplete]);
+/// This FMU never returns fmi2Pending, so no step is ever in progress to cancel.
+pub const CANCEL_STEP: Mask = mask(&[]);
+pub const GET_STATUS: Mask = mask(&[StepComplete, StepFailed, StepCanceled, Terminated]);

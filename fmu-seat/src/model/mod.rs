@@ -1,0 +1,30 @@
+//! The seat–driver model as pure mathematics: parameters, the second-order matrices, the
+//! first-order state-space system, its exact discretisation, and the stepping simulation.
+//! Nothing here knows about FMI.
+#![forbid(unsafe_code)]
+
+mod discrete;
+mod matrices;
+mod params;
+mod seat;
+mod system;
+
+pub use discrete::Discrete;
+pub use matrices::{damping_matrix, input_matrix, mass_matrix, stiffness_matrix, Link, LINKS};
+pub use params::{check_value, ParamError, Params};
+pub use seat::{NonFinite, Seat};
+pub use system::{Output, System};
+
+/// Degrees of freedom: index 0 is the seat mass `x_se`, index `i` (1..=7) is body segment `xi`.
+pub const NDOF: usize = 8;
+/// First-order states: displacements then velocities of the [`NDOF`] masses.
+pub const NSTATE: usize = 2 * NDOF;
+/// Inputs: floor displacement `x_b` (m) and velocity `v_b` (m/s).
+pub const NINPUT: usize = 2;
+
+/// Name of each degree of freedom's suffix, in index order (`x_se`, `x1`, ..., `x7`).
+pub const DOF_SUFFIX: [&str; NDOF] = ["_se", "1", "2", "3", "4", "5", "6", "7"];
+
+pub type Mat8 = nalgebra::SMatrix<f64, NDOF, NDOF>;
+pub type StateVec = nalgebra::SVector<f64, NSTATE>;
+pub type InputVec = nalgebra::SVector<f64, NINPUT>;

@@ -1,0 +1,125 @@
+//! The first-order state-space form `ż = A z + B u`, `z = [x; ẋ]`, `u = [x_b; ẋ_b]`, and the
+//! outputs `y = c·z + d·u` that the FMU publishes.
+
+use super::{
+    damping_matrix, input_matrix, mass_matrix, stiffness_matrix, InputVec, Params, StateVec, NDOF,
+    NINPUT, NSTATE,
+};
+use nalgebra::SMatrix;
+
+/// One published output. Indices are degrees of freedom (0 = seat, `i` = segment `xi`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Output {
+    /// Displacement `x_se`, `x1`..`x7` (m).
+    X(usize),
+    /// Velocity `v_se`, `v1`..`v7` (m/s).
+    V(usize),
+    /// Acceleration `a_se`, `a1`..`a7` (m/s²).
+    A(usize),
+    /// Seat suspension working space `ssws = x_se - x_b` (m).
+    Ssws,
+    /// Force of the seat suspension on the floor `F_b = k_se (x_se - x_b) + c_se (ẋ_se - ẋ_b)` (N).
+    Fb,
+}
+
+impl Output {
+    /// Number of outputs the model has: x, v, a of every mass, `ssws` and `F_b`.
+    pub const COUNT: usize = 3 * NDOF + 2;
+}
+
+/// The continuous-time system matrices for one set of parameters.
+#[derive(Clone, Debug)]
+pub struct System {
+    pub a: SMatrix<f64, NSTATE, NSTATE>,
+    pub b: SMatrix<f64, NSTATE, NINPUT>,
+    k_se: f64,
+    c_se: f64,
+}
+
+impl System {
+    /// `A = [0 I; -M⁻¹K -M⁻¹C]`, `B = [0; M⁻¹F]`. Parameters must be valid (masses > 0).
+    pub fn new(p: &Params) -> Self {
+        let m_inv = mass_matrix(p).map_diagonal(|m| 1.0 / m);
+        let m_inv = SMatrix::<f64, NDOF, NDOF>::from_diagonal(&m_inv);
+        let mut a = SMatrix::<f64, NSTATE, NSTATE>::zeros();
+        a.fixed_view_mut::<NDOF, NDOF>(0, NDOF)
+            .copy_from(&SMatrix::<f64, NDOF, NDOF>::identity());
+        a.fixed_view_mut::<NDOF, NDOF>(NDOF, 0)
+            .copy_from(&(-m_inv * stiffness_matrix(p)));
+        a.fixed_view_mut::<NDOF, NDOF>(NDOF, NDOF)
+            .copy_from(&(-m_inv * damping_matrix(p)));
+        let mut b = SMatrix::<f64, NSTATE, NINPUT>::zeros();
+        b.fixed_view_mut::<NDOF, NINPUT>(NDOF, 0)
+            .copy_from(&(m_inv * input_matrix(p)));
+        System {
+            a,
+            b,
+            k_se: p.k_se,
+            c_se: p.c_se,
+        }
+    }
+
+    /// `ż` for state `z` and input `u`.
+    pub fn derivative(&self, z: &StateVec, u: &InputVec) -> StateVec {
+        self.a * z + self.b * u
+    }
+
+    /// The output as a linear map of state and input: `y = c·z + d·u`.
+    pub fn output_row(&self, o: Output) -> (StateVec, InputVec) {
+        let mut c = StateVec::zeros();
+        let mut d = InputVec::zeros();
+        match o {
+            Output::X(i) => c[i] = 1.0,
+            Output::V(i) => c[NDOF + i] = 1.0,
+            Output::A(i) => {
+                c = self.a.row(NDOF + i).transpose();
+                d = self.b.row(NDOF + i).transpose();
+            }
+            Output::Ssws => {
+                c[0] = 1.0;
+                d[0] = -1.0;
+            }
+            Output::Fb => {
+                c[0] = self.k_se;
+                c[NDOF] = self.c_se;
+                d = InputVec::new(-self.k_se, -self.c_se);
+            }
+        }
+        (c, d)
+    }
+
+    /// The output's value for state `z` and input `u`.
+    pub fn output(&self, o: Output, z: &StateVec, u: &InputVec) -> f64 {
+        match o {
+            Output::X(i) => z[i],
+            Output::V(i) => z[NDOF + i],
+            _ => {
+                let (c, d) = self.output_row(o);
+                c.dot(z) + d.dot(u)
+            }
+        }
+    }
+
+    /// The `order`-th time derivative of the output, the inputs changing as `u + du·t`:
+    /// `y⁽ⁿ⁾ = c·wₙ + d·u⁽ⁿ⁾` with `w₀ = z`, `wₙ₊₁ = A wₙ + B u⁽ⁿ⁾`.
+    pub fn output_derivative(
+        &self,
+        o: Output,
+        order: u32,
+        z: &StateVec,
+        u: &InputVec,
+        du: &InputVec,
+    ) -> f64 {
+        let u_n = |n: u32| match n {
+            0 => *u,
+            1 => *du,
+            _ => InputVec::zeros(),
+        };
+        let mut w = *z;
+        for n in 0..order {
+            w = self.a * w + self.b * u_n(n);
+        }
+        let (c, d) = self.output_row(o);
+        c.dot(&w) + d.dot(&u_n(order))
+    }
+}

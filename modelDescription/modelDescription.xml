@@ -1,0 +1,303 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- The one source of seat.fmu's model description. fmu-seat/build.rs reads it to generate
+     the value references, names, start values and causalities the FMU uses; edit only here. -->
+<fmiModelDescription fmiVersion="2.0" modelName="seat" guid="{8c4f1a52-3d6e-4f0b-9a71-2e5b6c7d8e90}"
+  description="8-DOF seated driver (7-DOF human body, Patil and Palanichamy) on a 1-DOF seat suspension, vertical vibration about static equilibrium; exact discretisation of the linear model"
+  author="seat-fmu developers" version="0.1.0" generationTool="seat-fmu" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="seat" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true"
+    canInterpolateInputs="true" maxOutputDerivativeOrder="2" canRunAsynchronuously="false"
+    canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
+  <UnitDefinitions>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
+    <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
+    <Unit name="kg"><BaseUnit kg="1"/></Unit>
+    <Unit name="N/m"><BaseUnit kg="1" s="-2"/></Unit>
+    <Unit name="N.s/m"><BaseUnit kg="1" s="-1"/></Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logStatusError" description="errors: illegal calls, bad values (always logged)"/>
+    <Category name="logStatusWarning" description="warnings"/>
+    <Category name="logStatusDiscard" description="discarded steps"/>
+    <Category name="logCalls" description="every FMI call with its arguments"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="5" stepSize="0.001"/>
+  <ModelVariables>
+    <!-- index 1 -->
+    <ScalarVariable name="k_se" valueReference="0" causality="parameter" variability="tunable" initial="exact" description="stiffness of the seat suspension (seat mass to floor)">
+      <Real unit="N/m" start="19600" min="0"/>
+    </ScalarVariable>
+    <!-- index 2 -->
+    <ScalarVariable name="c_se" valueReference="1" causality="parameter" variability="tunable" initial="exact" description="damping of the seat suspension (seat mass to floor)">
+      <Real unit="N.s/m" start="2156" min="0"/>
+    </ScalarVariable>
+    <!-- index 3 -->
+    <ScalarVariable name="m_se" valueReference="2" causality="parameter" variability="fixed" initial="exact" description="mass of the seat">
+      <Real unit="kg" start="15"/>
+    </ScalarVariable>
+    <!-- index 4 -->
+    <ScalarVariable name="m1" valueReference="3" causality="parameter" variability="fixed" initial="exact" description="mass of the head and neck">
+      <Real unit="kg" start="5.55"/>
+    </ScalarVariable>
+    <!-- index 5 -->
+    <ScalarVariable name="m2" valueReference="4" causality="parameter" variability="fixed" initial="exact" description="mass of the back">
+      <Real unit="kg" start="6.94"/>
+    </ScalarVariable>
+    <!-- index 6 -->
+    <ScalarVariable name="m3" valueReference="5" causality="parameter" variability="fixed" initial="exact" description="mass of the upper torso">
+      <Real unit="kg" start="33.33"/>
+    </ScalarVariable>
+    <!-- index 7 -->
+    <ScalarVariable name="m4" valueReference="6" causality="parameter" variability="fixed" initial="exact" description="mass of the thorax">
+      <Real unit="kg" start="1.389"/>
+    </ScalarVariable>
+    <!-- index 8 -->
+    <ScalarVariable name="m5" valueReference="7" causality="parameter" variability="fixed" initial="exact" description="mass of the diaphragm">
+      <Real unit="kg" start="0.4629"/>
+    </ScalarVariable>
+    <!-- index 9 -->
+    <ScalarVariable name="m6" valueReference="8" causality="parameter" variability="fixed" initial="exact" description="mass of the abdomen">
+      <Real unit="kg" start="6.02"/>
+    </ScalarVariable>
+    <!-- index 10 -->
+    <ScalarVariable name="m7" valueReference="9" causality="parameter" variability="fixed" initial="exact" description="mass of the thighs and pelvis">
+      <Real unit="kg" start="27.7"/>
+    </ScalarVariable>
+    <!-- index 11 -->
+    <ScalarVariable name="k1" valueReference="10" causality="parameter" variability="fixed" initial="exact" description="stiffness head and neck to back">
+      <Real unit="N/m" start="53640" min="0"/>
+    </ScalarVariable>
+    <!-- index 12 -->
+    <ScalarVariable name="k2" valueReference="11" causality="parameter" variability="fixed" initial="exact" description="stiffness back to upper torso">
+      <Real unit="N/m" start="53640" min="0"/>
+    </ScalarVariable>
+    <!-- index 13 -->
+    <ScalarVariable name="k3" valueReference="12" causality="parameter" variability="fixed" initial="exact" description="stiffness upper torso to thorax">
+      <Real unit="N/m" start="8941" min="0"/>
+    </ScalarVariable>
+    <!-- index 14 -->
+    <ScalarVariable name="k4" valueReference="13" causality="parameter" variability="fixed" initial="exact" description="stiffness thorax to diaphragm">
+      <Real unit="N/m" start="8941" min="0"/>
+    </ScalarVariable>
+    <!-- index 15 -->
+    <ScalarVariable name="k5" valueReference="14" causality="parameter" variability="fixed" initial="exact" description="stiffness diaphragm to abdomen">
+      <Real unit="N/m" start="8941" min="0"/>
+    </ScalarVariable>
+    <!-- index 16 -->
+    <ScalarVariable name="k6" valueReference="15" causality="parameter" variability="fixed" initial="exact" description="stiffness abdomen to thighs and pelvis">
+      <Real unit="N/m" start="8941" min="0"/>
+    </ScalarVariable>
+    <!-- index 17 -->
+    <ScalarVariable name="k7" valueReference="16" causality="parameter" variability="fixed" initial="exact" description="stiffness back to thighs and pelvis">
+      <Real unit="N/m" start="53640" min="0"/>
+    </ScalarVariable>
+    <!-- index 18 -->
+    <ScalarVariable name="k8" valueReference="17" causality="parameter" variability="fixed" initial="exact" description="stiffness thighs and pelvis to seat mass">
+      <Real unit="N/m" start="25500" min="0"/>
+    </ScalarVariable>
+    <!-- index 19 -->
+    <ScalarVariable name="c1" valueReference="18" causality="parameter" variability="fixed" initial="exact" description="damping head and neck to back">
+      <Real unit="N.s/m" start="3651" min="0"/>
+    </ScalarVariable>
+    <!-- index 20 -->
+    <ScalarVariable name="c2" valueReference="19" causality="parameter" variability="fixed" initial="exact" description="damping back to upper torso">
+      <Real unit="N.s/m" start="3651" min="0"/>
+    </ScalarVariable>
+    <!-- index 21 -->
+    <ScalarVariable name="c3" valueReference="20" causality="parameter" variability="fixed" initial="exact" description="damping upper torso to thorax">
+      <Real unit="N.s/m" start="298" min="0"/>
+    </ScalarVariable>
+    <!-- index 22 -->
+    <ScalarVariable name="c4" valueReference="21" causality="parameter" variability="fixed" initial="exact" description="damping thorax to diaphragm">
+      <Real unit="N.s/m" start="298" min="0"/>
+    </ScalarVariable>
+    <!-- index 23 -->
+    <ScalarVariable name="c5" valueReference="22" causality="parameter" variability="fixed" initial="exact" description="damping diaphragm to abdomen">
+      <Real unit="N.s/m" start="298" min="0"/>
+    </ScalarVariable>
+    <!-- index 24 -->
+    <ScalarVariable name="c6" valueReference="23" causality="parameter" variability="fixed" initial="exact" description="damping abdomen to thighs and pelvis">
+      <Real unit="N.s/m" start="298" min="0"/>
+    </ScalarVariable>
+    <!-- index 25 -->
+    <ScalarVariable name="c7" valueReference="24" causality="parameter" variability="fixed" initial="exact" description="damping back to thighs and pelvis">
+      <Real unit="N.s/m" start="3651" min="0"/>
+    </ScalarVariable>
+    <!-- index 26 -->
+    <ScalarVariable name="c8" valueReference="25" causality="parameter" variability="fixed" initial="exact" description="damping thighs and pelvis to seat mass">
+      <Real unit="N.s/m" start="378" min="0"/>
+    </ScalarVariable>
+    <!-- index 27 -->
+    <ScalarVariable name="x_b" valueReference="26" causality="input" variability="continuous" description="vertical displacement of the floor (seat base), positive up">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <!-- index 28 -->
+    <ScalarVariable name="v_b" valueReference="27" causality="input" variability="continuous" description="vertical velocity of the floor (seat base), positive up">
+      <Real unit="m/s" start="0"/>
+    </ScalarVariable>
+    <!-- index 29 -->
+    <ScalarVariable name="x_se" valueReference="28" causality="output" variability="continuous" description="vertical displacement of the seat mass from static equilibrium, positive up">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 30 -->
+    <ScalarVariable name="x1" valueReference="29" causality="output" variability="continuous" description="vertical displacement of the head and neck from static equilibrium, positive up">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 31 -->
+    <ScalarVariable name="x2" valueReference="30" causality="output" variability="continuous" description="vertical displacement of the back from static equilibrium, positive up">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 32 -->
+    <ScalarVariable name="x3" valueReference="31" causality="output" variability="continuous" description="vertical displacement of the upper torso from static equilibrium, positive up">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 33 -->
+    <ScalarVariable name="x4" valueReference="32" causality="output" variability="continuous" description="vertical displacement of the thorax from static equilibrium, positive up">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 34 -->
+    <ScalarVariable name="x5" valueReference="33" causality="output" variability="continuous" description="vertical displacement of the diaphragm from static equilibrium, positive up">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 35 -->
+    <ScalarVariable name="x6" valueReference="34" causality="output" variability="continuous" description="vertical displacement of the abdomen from static equilibrium, positive up">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 36 -->
+    <ScalarVariable name="x7" valueReference="35" causality="output" variability="continuous" description="vertical displacement of the thighs and pelvis from static equilibrium, positive up">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 37 -->
+    <ScalarVariable name="v_se" valueReference="36" causality="output" variability="continuous" description="vertical velocity of the seat mass from static equilibrium, positive up">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 38 -->
+    <ScalarVariable name="v1" valueReference="37" causality="output" variability="continuous" description="vertical velocity of the head and neck from static equilibrium, positive up">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 39 -->
+    <ScalarVariable name="v2" valueReference="38" causality="output" variability="continuous" description="vertical velocity of the back from static equilibrium, positive up">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 40 -->
+    <ScalarVariable name="v3" valueReference="39" causality="output" variability="continuous" description="vertical velocity of the upper torso from static equilibrium, positive up">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 41 -->
+    <ScalarVariable name="v4" valueReference="40" causality="output" variability="continuous" description="vertical velocity of the thorax from static equilibrium, positive up">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 42 -->
+    <ScalarVariable name="v5" valueReference="41" causality="output" variability="continuous" description="vertical velocity of the diaphragm from static equilibrium, positive up">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 43 -->
+    <ScalarVariable name="v6" valueReference="42" causality="output" variability="continuous" description="vertical velocity of the abdomen from static equilibrium, positive up">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 44 -->
+    <ScalarVariable name="v7" valueReference="43" causality="output" variability="continuous" description="vertical velocity of the thighs and pelvis from static equilibrium, positive up">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 45 -->
+    <ScalarVariable name="a_se" valueReference="44" causality="output" variability="continuous" description="vertical acceleration of the seat mass from static equilibrium, positive up">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 46 -->
+    <ScalarVariable name="a1" valueReference="45" causality="output" variability="continuous" description="vertical acceleration of the head and neck from static equilibrium, positive up">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 47 -->
+    <ScalarVariable name="a2" valueReference="46" causality="output" variability="continuous" description="vertical acceleration of the back from static equilibrium, positive up">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 48 -->
+    <ScalarVariable name="a3" valueReference="47" causality="output" variability="continuous" description="vertical acceleration of the upper torso from static equilibrium, positive up">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 49 -->
+    <ScalarVariable name="a4" valueReference="48" causality="output" variability="continuous" description="vertical acceleration of the thorax from static equilibrium, positive up">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 50 -->
+    <ScalarVariable name="a5" valueReference="49" causality="output" variability="continuous" description="vertical acceleration of the diaphragm from static equilibrium, positive up">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 51 -->
+    <ScalarVariable name="a6" valueReference="50" causality="output" variability="continuous" description="vertical acceleration of the abdomen from static equilibrium, positive up">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 52 -->
+    <ScalarVariable name="a7" valueReference="51" causality="output" variability="continuous" description="vertical acceleration of the thighs and pelvis from static equilibrium, positive up">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 53 -->
+    <ScalarVariable name="ssws" valueReference="52" causality="output" variability="continuous" description="seat suspension working space x_se - x_b (seat mass relative to floor)">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 54 -->
+    <ScalarVariable name="F_b" valueReference="53" causality="output" variability="continuous" description="force of the seat suspension on the floor k_se (x_se - x_b) + c_se (v_se - v_b)">
+      <Real unit="N"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="29" dependencies=""/>
+      <Unknown index="30" dependencies=""/>
+      <Unknown index="31" dependencies=""/>
+      <Unknown index="32" dependencies=""/>
+      <Unknown index="33" dependencies=""/>
+      <Unknown index="34" dependencies=""/>
+      <Unknown index="35" dependencies=""/>
+      <Unknown index="36" dependencies=""/>
+      <Unknown index="37" dependencies=""/>
+      <Unknown index="38" dependencies=""/>
+      <Unknown index="39" dependencies=""/>
+      <Unknown index="40" dependencies=""/>
+      <Unknown index="41" dependencies=""/>
+      <Unknown index="42" dependencies=""/>
+      <Unknown index="43" dependencies=""/>
+      <Unknown index="44" dependencies=""/>
+      <Unknown index="45" dependencies="27 28" dependenciesKind="tunable tunable"/>
+      <Unknown index="46" dependencies=""/>
+      <Unknown index="47" dependencies=""/>
+      <Unknown index="48" dependencies=""/>
+      <Unknown index="49" dependencies=""/>
+      <Unknown index="50" dependencies=""/>
+      <Unknown index="51" dependencies=""/>
+      <Unknown index="52" dependencies=""/>
+      <Unknown index="53" dependencies="27" dependenciesKind="fixed"/>
+      <Unknown index="54" dependencies="27 28" dependenciesKind="tunable tunable"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="29"/>
+      <Unknown index="30"/>
+      <Unknown index="31"/>
+      <Unknown index="32"/>
+      <Unknown index="33"/>
+      <Unknown index="34"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
+      <Unknown index="37"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
+      <Unknown index="42"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
+      <Unknown index="53"/>
+      <Unknown index="54"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
