@@ -268,7 +268,7 @@
       <Unknown index="50" dependencies=""/>
       <Unknown index="51" dependencies=""/>
       <Unknown index="52" dependencies=""/>
-      <Unknown index="53" dependencies="27" dependenciesKind="fixed"/>
+      <Unknown index="53" dependencies="27" dependenciesKind="constant"/>
       <Unknown index="54" dependencies="27 28" dependenciesKind="tunable tunable"/>
     </Outputs>
     <InitialUnknowns>
