@@ -50,40 +50,106 @@ fn illegal_call_sequences_are_refused_and_logged() {
         ("fmi2Terminate", |i, _, _| i.terminate()),
         ("fmi2GetReal", |i, x1, _| i.get_vr(x1).0),
         ("fmi2SetReal", |i, _, xb| i.set_vr(xb, &[0.0])),
-        ("fmi2SetRealInputDerivatives", |i, _, _| i.set_input_derivatives(&["x_b"], &[1], &[0.0])),
-        ("fmi2GetRealOutputDerivatives", |i, _, _| i.output_derivatives(&["x1"], &[1]).0),
-        ("fmi2CancelStep", |i, _, _| unsafe { i.fmu.lib.fmi2CancelStep(i.c) }),
+        ("fmi2SetRealInputDerivatives", |i, _, _| {
+            i.set_input_derivatives(&["x_b"], &[1], &[0.0])
+        }),
+        ("fmi2GetRealOutputDerivatives", |i, _, _| {
+            i.output_derivatives(&["x1"], &[1]).0
+        }),
+        ("fmi2CancelStep", |i, _, _| unsafe {
+            i.fmu.lib.fmi2CancelStep(i.c)
+        }),
         ("fmi2GetRealStatus", |i, _, _| {
             let mut t = 0.0;
-            unsafe { i.fmu.lib.fmi2GetRealStatus(i.c, sys::fmi2StatusKind_fmi2LastSuccessfulTime, &mut t) }
+            unsafe {
+                i.fmu
+                    .lib
+                    .fmi2GetRealStatus(i.c, sys::fmi2StatusKind_fmi2LastSuccessfulTime, &mut t)
+            }
         }),
         ("fmi2GetDirectionalDerivative", |i, x1, xb| {
             let mut out = 0.0;
-            unsafe { i.fmu.lib.fmi2GetDirectionalDerivative(i.c, x1.as_ptr(), 1, xb.as_ptr(), 1, &1.0, &mut out) }
+            unsafe {
+                i.fmu.lib.fmi2GetDirectionalDerivative(
+                    i.c,
+                    x1.as_ptr(),
+                    1,
+                    xb.as_ptr(),
+                    1,
+                    &1.0,
+                    &mut out,
+                )
+            }
         }),
     ];
     // The states, each reached by a legal sequence; per state, which calls are illegal there,
     // and the legal way on from it (which must still work after the illegal call).
     type Way = fn(&Inst);
     let states: [(&str, Way, &[&str], Way); 4] = [
-        ("Instantiated", |_| {}, &[
-            "fmi2ExitInitializationMode", "fmi2DoStep", "fmi2Terminate", "fmi2GetReal",
-            "fmi2GetRealOutputDerivatives", "fmi2CancelStep", "fmi2GetRealStatus",
-            "fmi2GetDirectionalDerivative",
-        ], |i| i.init()),
-        ("InitializationMode", |i| { i.setup(0.0, None); i.enter_init(); }, &[
-            "fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2DoStep", "fmi2Terminate",
-            "fmi2GetRealOutputDerivatives", "fmi2CancelStep", "fmi2GetRealStatus",
-        ], |i| assert_eq!(i.exit_init(), OK)),
-        ("StepComplete", |i| i.init(), &[
-            "fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2ExitInitializationMode",
-            "fmi2CancelStep",
-        ], |_| {}),
-        ("Terminated", |i| { i.init(); i.terminate(); }, &[
-            "fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2ExitInitializationMode",
-            "fmi2DoStep", "fmi2Terminate", "fmi2SetReal", "fmi2SetRealInputDerivatives",
-            "fmi2CancelStep",
-        ], |i| { assert_eq!(i.reset(), OK); i.init(); }),
+        (
+            "Instantiated",
+            |_| {},
+            &[
+                "fmi2ExitInitializationMode",
+                "fmi2DoStep",
+                "fmi2Terminate",
+                "fmi2GetReal",
+                "fmi2GetRealOutputDerivatives",
+                "fmi2CancelStep",
+                "fmi2GetRealStatus",
+                "fmi2GetDirectionalDerivative",
+            ],
+            |i| i.init(),
+        ),
+        (
+            "InitializationMode",
+            |i| {
+                i.setup(0.0, None);
+                i.enter_init();
+            },
+            &[
+                "fmi2SetupExperiment",
+                "fmi2EnterInitializationMode",
+                "fmi2DoStep",
+                "fmi2Terminate",
+                "fmi2GetRealOutputDerivatives",
+                "fmi2CancelStep",
+                "fmi2GetRealStatus",
+            ],
+            |i| assert_eq!(i.exit_init(), OK),
+        ),
+        (
+            "StepComplete",
+            |i| i.init(),
+            &[
+                "fmi2SetupExperiment",
+                "fmi2EnterInitializationMode",
+                "fmi2ExitInitializationMode",
+                "fmi2CancelStep",
+            ],
+            |_| {},
+        ),
+        (
+            "Terminated",
+            |i| {
+                i.init();
+                i.terminate();
+            },
+            &[
+                "fmi2SetupExperiment",
+                "fmi2EnterInitializationMode",
+                "fmi2ExitInitializationMode",
+                "fmi2DoStep",
+                "fmi2Terminate",
+                "fmi2SetReal",
+                "fmi2SetRealInputDerivatives",
+                "fmi2CancelStep",
+            ],
+            |i| {
+                assert_eq!(i.reset(), OK);
+                i.init();
+            },
+        ),
     ];
     let mut checked = 0;
     for (state, reach, illegal, onward) in states {
@@ -97,7 +163,12 @@ fn illegal_call_sequences_are_refused_and_logged() {
                 checked += 1;
                 // Still in the same state, and usable: the legal way on works.
                 onward(&inst);
-                assert_eq!(inst.step(0.0, 1e-3), OK, "{name} in {state}: {:?}", inst.logs());
+                assert_eq!(
+                    inst.step(0.0, 1e-3),
+                    OK,
+                    "{name} in {state}: {:?}",
+                    inst.logs()
+                );
             } else {
                 assert_ne!(status, ERROR, "{name} in {state}: {:?}", inst.logs());
             }
@@ -113,7 +184,11 @@ fn null_instance_is_an_error_not_a_crash() {
     unsafe {
         assert_eq!(fmu.lib.fmi2DoStep(null, 0.0, 1e-3, 0), ERROR);
         assert_eq!(fmu.lib.fmi2Reset(null), ERROR);
-        assert_eq!(fmu.lib.fmi2SetReal(null, std::ptr::null(), 0, std::ptr::null()), ERROR);
+        assert_eq!(
+            fmu.lib
+                .fmi2SetReal(null, std::ptr::null(), 0, std::ptr::null()),
+            ERROR
+        );
         fmu.lib.fmi2FreeInstance(null);
     }
 }
@@ -122,11 +197,29 @@ fn null_instance_is_an_error_not_a_crash() {
 fn instantiate_refuses_what_it_cannot_be() {
     let fmu = Fmu::load();
     let cs = sys::fmi2Type_fmi2CoSimulation;
-    assert!(Inst::with(&fmu, "wrong-guid", cs, "{00000000-0000-0000-0000-000000000000}", false).is_none());
+    assert!(Inst::with(
+        &fmu,
+        "wrong-guid",
+        cs,
+        "{00000000-0000-0000-0000-000000000000}",
+        false
+    )
+    .is_none());
     let msg = &logs("wrong-guid")[0].1;
-    assert!(msg.contains("fmuGUID = {00000000-0000-0000-0000-000000000000}") && msg.contains(&fmu.guid()), "{msg}");
+    assert!(
+        msg.contains("fmuGUID = {00000000-0000-0000-0000-000000000000}")
+            && msg.contains(&fmu.guid()),
+        "{msg}"
+    );
 
-    assert!(Inst::with(&fmu, "model-exchange", sys::fmi2Type_fmi2ModelExchange, &fmu.guid(), false).is_none());
+    assert!(Inst::with(
+        &fmu,
+        "model-exchange",
+        sys::fmi2Type_fmi2ModelExchange,
+        &fmu.guid(),
+        false
+    )
+    .is_none());
     let msg = &logs("model-exchange")[0].1;
     assert!(msg.contains("Co-Simulation only"), "{msg}");
 
@@ -134,13 +227,43 @@ fn instantiate_refuses_what_it_cannot_be() {
     let mut cb = callbacks();
     cb.logger = None;
     let guid = std::ffi::CString::new(fmu.guid()).unwrap();
-    let c = unsafe { fmu.lib.fmi2Instantiate(c"no-logger".as_ptr(), cs, guid.as_ptr(), std::ptr::null(), &*cb, 0, 0) };
+    let c = unsafe {
+        fmu.lib.fmi2Instantiate(
+            c"no-logger".as_ptr(),
+            cs,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &*cb,
+            0,
+            0,
+        )
+    };
     assert!(c.is_null());
-    let c = unsafe { fmu.lib.fmi2Instantiate(c"no-callbacks".as_ptr(), cs, guid.as_ptr(), std::ptr::null(), std::ptr::null(), 0, 0) };
+    let c = unsafe {
+        fmu.lib.fmi2Instantiate(
+            c"no-callbacks".as_ptr(),
+            cs,
+            guid.as_ptr(),
+            std::ptr::null(),
+            std::ptr::null(),
+            0,
+            0,
+        )
+    };
     assert!(c.is_null());
     // No instance name.
     let cb = callbacks();
-    let c = unsafe { fmu.lib.fmi2Instantiate(std::ptr::null(), cs, guid.as_ptr(), std::ptr::null(), &*cb, 0, 0) };
+    let c = unsafe {
+        fmu.lib.fmi2Instantiate(
+            std::ptr::null(),
+            cs,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &*cb,
+            0,
+            0,
+        )
+    };
     assert!(c.is_null());
 }
 
@@ -166,15 +289,24 @@ fn reset_returns_to_the_freshly_instantiated_state() {
     assert_eq!(inst.reset(), OK);
     let fresh = Inst::new(&fmu, "reset-fresh");
     for name in ["k1", "k_se", "c_se", "m3", "x_b"] {
-        let (_, a) = { inst.enter_init(); inst.get(&[name]) };
-        let (_, b) = { fresh.enter_init(); fresh.get(&[name]) };
+        let (_, a) = {
+            inst.enter_init();
+            inst.get(&[name])
+        };
+        let (_, b) = {
+            fresh.enter_init();
+            fresh.get(&[name])
+        };
         assert_eq!(a, b, "{name} after reset");
         inst.reset();
         fresh.reset();
     }
     inst.init();
     fresh.init();
-    assert_eq!(run(&inst, 100, 1e-3, sine, &["a1"]), run(&fresh, 100, 1e-3, sine, &["a1"]));
+    assert_eq!(
+        run(&inst, 100, 1e-3, sine, &["a1"]),
+        run(&fresh, 100, 1e-3, sine, &["a1"])
+    );
     // The parameters set before the reset did change the response.
     let other = Inst::new(&fmu, "reset-other");
     other.init();

@@ -71,7 +71,13 @@ fn serialized_state_resumes_bit_identically_in_another_instance() {
     // Too small a buffer for serialisation.
     let (_, state) = b.get_state();
     let mut small = [0u8; 8];
-    assert_eq!(unsafe { fmu.lib.fmi2SerializeFMUstate(b.c, state, small.as_mut_ptr() as _, 8) }, ERROR);
+    assert_eq!(
+        unsafe {
+            fmu.lib
+                .fmi2SerializeFMUstate(b.c, state, small.as_mut_ptr() as _, 8)
+        },
+        ERROR
+    );
     b.assert_logged(&["size = 8 bytes"]);
     assert_eq!(b.free_state(state), OK);
 }
@@ -93,7 +99,13 @@ fn run_at(inst: &Inst, t0: f64, n: usize, floor: impl Fn(f64) -> (f64, f64)) -> 
 /// Each instance its own seat stiffness, so a mixed-up instance would show.
 fn simulate(fmu: &Fmu, i: usize) -> Vec<Vec<f64>> {
     let inst = Inst::new(fmu, &format!("par-{i}"));
-    assert_eq!(inst.set(&["k_se", "c_se"], &[5000.0 + 1000.0 * i as f64, 50.0 + 10.0 * i as f64]), OK);
+    assert_eq!(
+        inst.set(
+            &["k_se", "c_se"],
+            &[5000.0 + 1000.0 * i as f64, 50.0 + 10.0 * i as f64]
+        ),
+        OK
+    );
     inst.init();
     run(&inst, 2000, 1e-3, sine, &OUT)
 }
@@ -123,7 +135,9 @@ fn sixty_four_instances_on_eight_threads_match_the_serial_run() {
 #[test]
 fn interleaved_instances_do_not_share_state() {
     let fmu = Fmu::load();
-    let insts: Vec<Inst> = (0..16).map(|i| Inst::new(&fmu, &format!("ilv-{i}"))).collect();
+    let insts: Vec<Inst> = (0..16)
+        .map(|i| Inst::new(&fmu, &format!("ilv-{i}")))
+        .collect();
     for (i, inst) in insts.iter().enumerate() {
         inst.set(&["k_se"], &[5000.0 + 1000.0 * i as f64]);
         inst.init();

@@ -26,7 +26,10 @@ fn bad_values_are_refused_named_and_not_applied() {
     // Nothing was applied, and a set with one bad value applies none of its values.
     assert_eq!(inst.set(&["k_se", "k5"], &[7000.0, -2.0]), ERROR);
     inst.enter_init();
-    assert_eq!(inst.get(&["m3", "k5", "c_se", "x_b", "k_se"]).1, [33.33, 8941.0, 2156.0, 0.0, 19600.0]);
+    assert_eq!(
+        inst.get(&["m3", "k5", "c_se", "x_b", "k_se"]).1,
+        [33.33, 8941.0, 2156.0, 0.0, 19600.0]
+    );
     inst.exit_init();
 
     // After initialisation: fixed parameters and outputs cannot be set; tunable ones can.
@@ -58,12 +61,21 @@ fn bad_values_are_refused_named_and_not_applied() {
     // Integer, Boolean, String: there are none.
     let vr = [0u32];
     let mut i = 0;
-    assert_eq!(unsafe { fmu.lib.fmi2GetInteger(inst.c, vr.as_ptr(), 1, &mut i) }, ERROR);
+    assert_eq!(
+        unsafe { fmu.lib.fmi2GetInteger(inst.c, vr.as_ptr(), 1, &mut i) },
+        ERROR
+    );
     inst.assert_logged(&["no Integer variable has value reference 0"]);
-    assert_eq!(unsafe { fmu.lib.fmi2SetBoolean(inst.c, vr.as_ptr(), 1, &1) }, ERROR);
+    assert_eq!(
+        unsafe { fmu.lib.fmi2SetBoolean(inst.c, vr.as_ptr(), 1, &1) },
+        ERROR
+    );
     inst.assert_logged(&["no Boolean variable"]);
     // Null arrays with a length.
-    assert_eq!(unsafe { fmu.lib.fmi2GetReal(inst.c, std::ptr::null(), 2, &mut 0.0) }, ERROR);
+    assert_eq!(
+        unsafe { fmu.lib.fmi2GetReal(inst.c, std::ptr::null(), 2, &mut 0.0) },
+        ERROR
+    );
     inst.assert_logged(&["vr is NULL but its length is 2"]);
 }
 
@@ -143,7 +155,17 @@ fn directional_derivatives_match_finite_differences_and_the_model_structure() {
             let vk = inst.vrs(&[input]);
             let mut d = 0.0;
             assert_eq!(
-                unsafe { fmu.lib.fmi2GetDirectionalDerivative(inst.c, vu.as_ptr(), 1, vk.as_ptr(), 1, &1.0, &mut d) },
+                unsafe {
+                    fmu.lib.fmi2GetDirectionalDerivative(
+                        inst.c,
+                        vu.as_ptr(),
+                        1,
+                        vk.as_ptr(),
+                        1,
+                        &1.0,
+                        &mut d,
+                    )
+                },
                 OK
             );
             // Finite difference: outputs are linear in the inputs, so a central difference
@@ -156,11 +178,21 @@ fn directional_derivatives_match_finite_differences_and_the_model_structure() {
             let ym = inst.get1(name);
             inst.set(&[input], &[u0]);
             let fd = (yp - ym) / (2.0 * e);
-            assert!((d - fd).abs() <= 1e-6 * fd.abs().max(1.0), "d{name}/d{input}: {d} vs {fd}");
+            assert!(
+                (d - fd).abs() <= 1e-6 * fd.abs().max(1.0),
+                "d{name}/d{input}: {d} vs {fd}"
+            );
             // The model description declares exactly the direct dependencies there are.
-            let unknown = structure.iter().find(|u| u.index == index_of(name)).unwrap();
+            let unknown = structure
+                .iter()
+                .find(|u| u.index == index_of(name))
+                .unwrap();
             let declared = unknown.dependencies.contains(&index_of(input));
-            assert_eq!(declared, fd != 0.0, "{name} on {input}: declared {declared}, d = {fd}");
+            assert_eq!(
+                declared,
+                fd != 0.0,
+                "{name} on {input}: declared {declared}, d = {fd}"
+            );
         }
     }
 }
@@ -197,7 +229,10 @@ fn input_derivatives_make_large_steps_exact() {
             let t = k as f64 * h;
             assert_eq!(inst.set(&["x_b", "v_b"], &[rate * t, rate]), OK);
             if foh {
-                assert_eq!(inst.set_input_derivatives(&["x_b", "v_b"], &[1, 1], &[rate, 0.0]), OK);
+                assert_eq!(
+                    inst.set_input_derivatives(&["x_b", "v_b"], &[1, 1], &[rate, 0.0]),
+                    OK
+                );
             }
             assert_eq!(inst.step(t, h), OK);
         }
@@ -207,16 +242,25 @@ fn input_derivatives_make_large_steps_exact() {
     let coarse = go("foh-coarse", 1e-2, true);
     let held = go("zoh-coarse", 1e-2, false);
     for j in 0..3 {
-        assert!((fine[j] - coarse[j]).abs() < 1e-10 * fine[j].abs().max(1e-3), "{j}: {fine:?} vs {coarse:?}");
+        assert!(
+            (fine[j] - coarse[j]).abs() < 1e-10 * fine[j].abs().max(1e-3),
+            "{j}: {fine:?} vs {coarse:?}"
+        );
     }
-    assert!((held[0] - fine[0]).abs() > 1e-6, "zero-order hold should differ: {held:?} vs {fine:?}");
+    assert!(
+        (held[0] - fine[0]).abs() > 1e-6,
+        "zero-order hold should differ: {held:?} vs {fine:?}"
+    );
 
     let inst = Inst::new(&fmu, "foh-bad");
     assert_eq!(inst.set_input_derivatives(&["x_b"], &[2], &[1.0]), ERROR);
     inst.assert_logged(&["order 2 for x_b", "expected order 1"]);
     assert_eq!(inst.set_input_derivatives(&["a1"], &[1], &[1.0]), ERROR);
     inst.assert_logged(&["a1", "not an input"]);
-    assert_eq!(inst.set_input_derivatives(&["v_b"], &[1], &[f64::NAN]), ERROR);
+    assert_eq!(
+        inst.set_input_derivatives(&["v_b"], &[1], &[f64::NAN]),
+        ERROR
+    );
     inst.assert_logged(&["v_b = NaN"]);
 }
 
@@ -238,7 +282,11 @@ fn logging_honours_categories_and_always_reports_errors() {
     let n = inst.logs().len();
     assert_eq!(inst.set_debug_logging(false, &[]), OK);
     assert_eq!(inst.step(2e-3, 1e-3), OK);
-    assert_eq!(inst.logs().len(), n + 1, "only the fmi2SetDebugLogging call itself");
+    assert_eq!(
+        inst.logs().len(),
+        n + 1,
+        "only the fmi2SetDebugLogging call itself"
+    );
     // Unknown category.
     assert_eq!(inst.set_debug_logging(true, &["logEverything"]), ERROR);
     inst.assert_logged(&["unknown log category \"logEverything\"", "logCalls"]);
@@ -264,15 +312,39 @@ fn status_queries() {
     inst.init();
     run(&inst, 10, 1e-3, sine, &["x1"]);
     let mut t = 0.0;
-    assert_eq!(unsafe { fmu.lib.fmi2GetRealStatus(inst.c, sys::fmi2StatusKind_fmi2LastSuccessfulTime, &mut t) }, OK);
+    assert_eq!(
+        unsafe {
+            fmu.lib
+                .fmi2GetRealStatus(inst.c, sys::fmi2StatusKind_fmi2LastSuccessfulTime, &mut t)
+        },
+        OK
+    );
     assert!((t - 0.01).abs() < 1e-12);
     let mut b = 1;
-    assert_eq!(unsafe { fmu.lib.fmi2GetBooleanStatus(inst.c, sys::fmi2StatusKind_fmi2Terminated, &mut b) }, OK);
+    assert_eq!(
+        unsafe {
+            fmu.lib
+                .fmi2GetBooleanStatus(inst.c, sys::fmi2StatusKind_fmi2Terminated, &mut b)
+        },
+        OK
+    );
     assert_eq!(b, 0);
     let mut s = 0;
     assert_eq!(inst.set_debug_logging(true, &["logStatusDiscard"]), OK);
-    assert_eq!(unsafe { fmu.lib.fmi2GetStatus(inst.c, sys::fmi2StatusKind_fmi2DoStepStatus, &mut s) }, DISCARD);
+    assert_eq!(
+        unsafe {
+            fmu.lib
+                .fmi2GetStatus(inst.c, sys::fmi2StatusKind_fmi2DoStepStatus, &mut s)
+        },
+        DISCARD
+    );
     inst.assert_logged(&["never fmi2Pending"]);
     let mut p = std::ptr::null();
-    assert_eq!(unsafe { fmu.lib.fmi2GetStringStatus(inst.c, sys::fmi2StatusKind_fmi2PendingStatus, &mut p) }, DISCARD);
+    assert_eq!(
+        unsafe {
+            fmu.lib
+                .fmi2GetStringStatus(inst.c, sys::fmi2StatusKind_fmi2PendingStatus, &mut p)
+        },
+        DISCARD
+    );
 }

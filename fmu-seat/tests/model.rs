@@ -11,11 +11,32 @@ type V16 = SVector<f64, 16>;
 /// The paper's Table 1, typed from the paper (not read from the model description).
 fn table1() -> Params {
     Params {
-        m_se: 15.0, m1: 5.55, m2: 6.94, m3: 33.33, m4: 1.389, m5: 0.4629, m6: 6.02, m7: 27.7,
-        k_se: 19600.0, k1: 53640.0, k2: 53640.0, k3: 8941.0, k4: 8941.0, k5: 8941.0,
-        k6: 8941.0, k7: 53640.0, k8: 25500.0,
-        c_se: 2156.0, c1: 3651.0, c2: 3651.0, c3: 298.0, c4: 298.0, c5: 298.0, c6: 298.0,
-        c7: 3651.0, c8: 378.0,
+        m_se: 15.0,
+        m1: 5.55,
+        m2: 6.94,
+        m3: 33.33,
+        m4: 1.389,
+        m5: 0.4629,
+        m6: 6.02,
+        m7: 27.7,
+        k_se: 19600.0,
+        k1: 53640.0,
+        k2: 53640.0,
+        k3: 8941.0,
+        k4: 8941.0,
+        k5: 8941.0,
+        k6: 8941.0,
+        k7: 53640.0,
+        k8: 25500.0,
+        c_se: 2156.0,
+        c1: 3651.0,
+        c2: 3651.0,
+        c3: 298.0,
+        c4: 298.0,
+        c5: 298.0,
+        c6: 298.0,
+        c7: 3651.0,
+        c8: 378.0,
     }
 }
 
@@ -23,15 +44,20 @@ fn table1() -> Params {
 fn paper_accelerations(p: &Params, x: &[f64; 8], v: &[f64; 8], xb: f64, vb: f64) -> [f64; 8] {
     let (xse, x1, x2, x3, x4, x5, x6, x7) = (x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]);
     let (vse, v1, v2, v3, v4, v5, v6, v7) = (v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7]);
-    let ase = (-p.k_se * (xse - xb) - p.c_se * (vse - vb) + p.k8 * (x7 - xse) + p.c8 * (v7 - vse)) / p.m_se;
+    let ase = (-p.k_se * (xse - xb) - p.c_se * (vse - vb) + p.k8 * (x7 - xse) + p.c8 * (v7 - vse))
+        / p.m_se;
     let a7 = (p.k6 * (x6 - x7) + p.c6 * (v6 - v7) + p.k7 * (x2 - x7) + p.c7 * (v2 - v7)
-        - p.k8 * (x7 - xse) - p.c8 * (v7 - vse)) / p.m7;
+        - p.k8 * (x7 - xse)
+        - p.c8 * (v7 - vse))
+        / p.m7;
     let a6 = (p.k5 * (x5 - x6) + p.c5 * (v5 - v6) - p.k6 * (x6 - x7) - p.c6 * (v6 - v7)) / p.m6;
     let a5 = (p.k4 * (x4 - x5) + p.c4 * (v4 - v5) - p.k5 * (x5 - x6) - p.c5 * (v5 - v6)) / p.m5;
     let a4 = (p.k3 * (x3 - x4) + p.c3 * (v3 - v4) - p.k4 * (x4 - x5) - p.c4 * (v4 - v5)) / p.m4;
     let a3 = (-p.k2 * (x3 - x2) - p.c2 * (v3 - v2) - p.k3 * (x3 - x4) - p.c3 * (v3 - v4)) / p.m3;
     let a2 = (p.k1 * (x1 - x2) + p.c1 * (v1 - v2) + p.k2 * (x3 - x2) + p.c2 * (v3 - v2)
-        - p.k7 * (x2 - x7) - p.c7 * (v2 - v7)) / p.m2;
+        - p.k7 * (x2 - x7)
+        - p.c7 * (v2 - v7))
+        / p.m2;
     let a1 = (-p.k1 * (x1 - x2) - p.c1 * (v1 - v2)) / p.m1;
     [ase, a1, a2, a3, a4, a5, a6, a7]
 }
@@ -41,7 +67,9 @@ fn pseudo(n: usize, seed: u64) -> Vec<f64> {
     let mut s = seed;
     (0..n)
         .map(|_| {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
         })
         .collect()
@@ -95,7 +123,12 @@ fn state_space_matches_the_papers_equations() {
         for i in 0..8 {
             assert!((dz[i] - v[i]).abs() < 1e-15);
             let tol = 1e-12 * want[i].abs().max(1.0);
-            assert!((dz[8 + i] - want[i]).abs() < tol, "dof {i}: {} vs {}", dz[8 + i], want[i]);
+            assert!(
+                (dz[8 + i] - want[i]).abs() < tol,
+                "dof {i}: {} vs {}",
+                dz[8 + i],
+                want[i]
+            );
             assert!((sys.output(Output::A(i), &z, &u) - want[i]).abs() < tol);
         }
         let ssws = sys.output(Output::Ssws, &z, &u);
@@ -123,7 +156,11 @@ fn constant_floor_displacement_is_carried_by_every_mass() {
         seat.step(0.01).unwrap();
     }
     for i in 0..8 {
-        assert!((seat.state()[i] - xb).abs() < 1e-12, "x[{i}] = {}", seat.state()[i]);
+        assert!(
+            (seat.state()[i] - xb).abs() < 1e-12,
+            "x[{i}] = {}",
+            seat.state()[i]
+        );
         assert!(seat.state()[8 + i].abs() < 1e-10);
         assert!(seat.output(Output::A(i)).abs() < 1e-8);
     }
@@ -235,19 +272,28 @@ fn natural_frequencies_by_determinant(p: &Params) -> Vec<f64> {
     let k = DMatrix::from_iterator(8, 8, stiffness_matrix(p).iter().copied());
     let m = DMatrix::from_iterator(8, 8, mass_matrix(p).iter().copied());
     let det = |lambda: f64| (&k - &m * lambda).determinant();
-    let grid: Vec<f64> = (0..=20000).map(|i| 10f64.powf(-1.0 + 8.0 * i as f64 / 20000.0)).collect();
+    let grid: Vec<f64> = (0..=20000)
+        .map(|i| 10f64.powf(-1.0 + 8.0 * i as f64 / 20000.0))
+        .collect();
     let mut roots = Vec::new();
     for w in grid.windows(2) {
         let (mut a, mut b) = (w[0], w[1]);
         if det(a).signum() != det(b).signum() {
             for _ in 0..200 {
                 let mid = 0.5 * (a + b);
-                if det(a).signum() == det(mid).signum() { a = mid } else { b = mid }
+                if det(a).signum() == det(mid).signum() {
+                    a = mid
+                } else {
+                    b = mid
+                }
             }
             roots.push(0.5 * (a + b));
         }
     }
-    roots.iter().map(|l| l.sqrt() / (2.0 * std::f64::consts::PI)).collect()
+    roots
+        .iter()
+        .map(|l| l.sqrt() / (2.0 * std::f64::consts::PI))
+        .collect()
 }
 
 #[test]
@@ -300,7 +346,10 @@ fn outputs_derivatives_follow_the_state() {
     let mut s2 = s.clone();
     s2.step(h).unwrap();
     let fd = (s2.output(Output::A(1)) - before) / h;
-    assert!((fd - rate).abs() < 1e-3 * rate.abs().max(1.0), "{fd} vs {rate}");
+    assert!(
+        (fd - rate).abs() < 1e-3 * rate.abs().max(1.0),
+        "{fd} vs {rate}"
+    );
 }
 
 #[test]

@@ -18,6 +18,8 @@ pub struct Discrete {
     pub phi: SMatrix<f64, NSTATE, NSTATE>,
     pub gamma0: SMatrix<f64, NSTATE, NINPUT>,
     pub gamma1: SMatrix<f64, NSTATE, NINPUT>,
+    /// `[Φ Γ₀ Γ₁]`, column-major, for the step's single pass over contiguous columns.
+    packed: SMatrix<f64, NSTATE, NAUG>,
 }
 
 impl Discrete {
@@ -37,17 +39,38 @@ impl Discrete {
             gamma1: x
                 .fixed_view::<NSTATE, NINPUT>(0, NSTATE + NINPUT)
                 .into_owned(),
+            packed: x.fixed_view::<NSTATE, NAUG>(0, 0).into_owned(),
         }
     }
 
-    /// State after one step from `z`, input `u` at the step's start changing at rate `du`.
+    /// State after one step from `z`, input `u` at the step's start changing at rate `du`
+    /// (`None`: held). The FMU's hot path: one pass `Σⱼ columnⱼ · wⱼ` over contiguous
+    /// columns, which the compiler vectorises.
     #[inline]
     pub fn step(&self, z: &StateVec, u: &InputVec, du: Option<&InputVec>) -> StateVec {
-        let mut next = self.phi * z;
-        next.gemv(1.0, &self.gamma0, u, 1.0);
-        if let Some(du) = du {
-            next.gemv(1.0, &self.gamma1, du, 1.0);
-        }
-        next
+        let mut w = [0.0; NAUG];
+        w[..NSTATE].copy_from_slice(z.as_slice());
+        w[NSTATE..NSTATE + NINPUT].copy_from_slice(u.as_slice());
+        let n = match du {
+            Some(du) => {
+                w[NSTATE + NINPUT..].copy_from_slice(du.as_slice());
+                NAUG
+            }
+            None => NSTATE + NINPUT,
+        };
+        StateVec::from(combine(self.packed.as_slice(), &w[..n]))
     }
+}
+
+/// `Σⱼ columnⱼ · wⱼ`. Compiled twice, for baseline x86-64 and for AVX2 (chosen at run time);
+/// both do the same operations in the same order, so results are bit-identical either way.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+fn combine(columns: &[f64], w: &[f64]) -> [f64; NSTATE] {
+    let mut next = [0.0; NSTATE];
+    for (col, &wj) in columns.chunks_exact(NSTATE).zip(w) {
+        for (y, c) in next.iter_mut().zip(col) {
+            *y += c * wj;
+        }
+    }
+    next
 }

@@ -100,7 +100,8 @@ impl Seat {
         let pos = self.discrete(h);
         let foh = self.du != InputVec::zeros();
         let next = self.cache[pos].step(&self.z, &self.u, foh.then_some(&self.du));
-        if !next.iter().all(|v| v.is_finite()) {
+        // v·0 is 0 for finite v and NaN otherwise: one branch-free pass.
+        if !next.iter().fold(0.0, |acc, v| acc + v * 0.0).is_finite() {
             return Err(NonFinite);
         }
         self.z = next;

@@ -27,11 +27,27 @@ impl Output {
     pub const COUNT: usize = 3 * NDOF + 2;
 }
 
+/// `a·b` summed in four interleaved lanes: a short dependency chain, so it takes a few
+/// cycles rather than one floating-point add latency per term.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    debug_assert!(a.len() % 4 == 0 && a.len() == b.len());
+    let mut lanes = [0.0; 4];
+    for (ca, cb) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
+        for k in 0..4 {
+            lanes[k] += ca[k] * cb[k];
+        }
+    }
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3])
+}
+
 /// The continuous-time system matrices for one set of parameters.
 #[derive(Clone, Debug)]
 pub struct System {
     pub a: SMatrix<f64, NSTATE, NSTATE>,
     pub b: SMatrix<f64, NSTATE, NINPUT>,
+    /// Column `i`: the row of `[A B]` giving acceleration `i`, stored contiguously because
+    /// masters read accelerations at every step.
+    acc: SMatrix<f64, { NSTATE + NINPUT }, NDOF>,
     k_se: f64,
     c_se: f64,
 }
@@ -51,9 +67,17 @@ impl System {
         let mut b = SMatrix::<f64, NSTATE, NINPUT>::zeros();
         b.fixed_view_mut::<NDOF, NINPUT>(NDOF, 0)
             .copy_from(&(m_inv * input_matrix(p)));
+        let mut acc = SMatrix::<f64, { NSTATE + NINPUT }, NDOF>::zeros();
+        for i in 0..NDOF {
+            acc.fixed_view_mut::<NSTATE, 1>(0, i)
+                .copy_from(&a.row(NDOF + i).transpose());
+            acc.fixed_view_mut::<NINPUT, 1>(NSTATE, i)
+                .copy_from(&b.row(NDOF + i).transpose());
+        }
         System {
             a,
             b,
+            acc,
             k_se: p.k_se,
             c_se: p.c_se,
         }
@@ -72,8 +96,8 @@ impl System {
             Output::X(i) => c[i] = 1.0,
             Output::V(i) => c[NDOF + i] = 1.0,
             Output::A(i) => {
-                c = self.a.row(NDOF + i).transpose();
-                d = self.b.row(NDOF + i).transpose();
+                c = self.acc.fixed_view::<NSTATE, 1>(0, i).into_owned();
+                d = self.acc.fixed_view::<NINPUT, 1>(NSTATE, i).into_owned();
             }
             Output::Ssws => {
                 c[0] = 1.0;
@@ -93,6 +117,11 @@ impl System {
         match o {
             Output::X(i) => z[i],
             Output::V(i) => z[NDOF + i],
+            Output::A(i) => {
+                let row = self.acc.column(i);
+                let (c, d) = row.as_slice().split_at(NSTATE);
+                dot(c, z.as_slice()) + d[0] * u[0] + d[1] * u[1]
+            }
             _ => {
                 let (c, d) = self.output_row(o);
                 c.dot(z) + d.dot(u)

@@ -17,9 +17,11 @@ pub type Status = sys::fmi2Status;
 
 /// `SEAT_FMU`, or the one `scripts/build-fmu.sh` builds.
 pub fn fmu_path() -> PathBuf {
-    let path = std::env::var_os("SEAT_FMU").map(PathBuf::from).unwrap_or_else(|| {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/fmu/seat.fmu")
-    });
+    let path = std::env::var_os("SEAT_FMU")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/fmu/seat.fmu")
+        });
     assert!(
         path.exists(),
         "{} does not exist: build it first with scripts/build-fmu.sh (or set SEAT_FMU)",
@@ -36,7 +38,9 @@ pub struct Fmu {
 impl Fmu {
     pub fn load() -> Fmu {
         let import: Fmi2Import = fmi::import::from_path(fmu_path()).expect("load seat.fmu");
-        let lib = import.binding("seat").expect("load binaries/linux64/seat.so");
+        let lib = import
+            .binding("seat")
+            .expect("load binaries/linux64/seat.so");
         capture_logs();
         Fmu { import, lib }
     }
@@ -66,7 +70,9 @@ impl log::Log for Capture {
     }
     fn log(&self, r: &log::Record) {
         if r.module_path() == Some("logger") {
-            LOGS.lock().unwrap().push((r.target().to_string(), r.level(), r.args().to_string()));
+            LOGS.lock()
+                .unwrap()
+                .push((r.target().to_string(), r.level(), r.args().to_string()));
         }
     }
     fn flush(&self) {}
@@ -112,11 +118,23 @@ pub struct Inst<'a> {
 impl<'a> Inst<'a> {
     /// A Co-Simulation instance, logging off.
     pub fn new(fmu: &'a Fmu, name: &str) -> Inst<'a> {
-        Self::with(fmu, name, sys::fmi2Type_fmi2CoSimulation, &fmu.guid(), false)
-            .expect("fmi2Instantiate returned NULL")
+        Self::with(
+            fmu,
+            name,
+            sys::fmi2Type_fmi2CoSimulation,
+            &fmu.guid(),
+            false,
+        )
+        .expect("fmi2Instantiate returned NULL")
     }
 
-    pub fn with(fmu: &'a Fmu, name: &str, ty: sys::fmi2Type, guid: &str, logging: bool) -> Option<Inst<'a>> {
+    pub fn with(
+        fmu: &'a Fmu,
+        name: &str,
+        ty: sys::fmi2Type,
+        guid: &str,
+        logging: bool,
+    ) -> Option<Inst<'a>> {
         let cb = callbacks();
         let (cname, cguid) = (CString::new(name).unwrap(), CString::new(guid).unwrap());
         let c = unsafe {
@@ -130,7 +148,12 @@ impl<'a> Inst<'a> {
                 logging as i32,
             )
         };
-        (!c.is_null()).then(|| Inst { fmu, c, name: name.to_string(), _callbacks: cb })
+        (!c.is_null()).then(|| Inst {
+            fmu,
+            c,
+            name: name.to_string(),
+            _callbacks: cb,
+        })
     }
 
     pub fn logs(&self) -> Vec<(log::Level, String)> {
@@ -140,7 +163,9 @@ impl<'a> Inst<'a> {
     /// The last message logged, which must mention each of `words`.
     pub fn assert_logged(&self, words: &[&str]) {
         let logs = self.logs();
-        let (_, last) = logs.last().unwrap_or_else(|| panic!("{} logged nothing", self.name));
+        let (_, last) = logs
+            .last()
+            .unwrap_or_else(|| panic!("{} logged nothing", self.name));
         for w in words {
             assert!(last.contains(w), "{:?} does not mention {w:?}", last);
         }
@@ -148,7 +173,14 @@ impl<'a> Inst<'a> {
 
     pub fn setup(&self, start: f64, stop: Option<f64>) -> Status {
         unsafe {
-            self.fmu.lib.fmi2SetupExperiment(self.c, 0, 0.0, start, stop.is_some() as i32, stop.unwrap_or(0.0))
+            self.fmu.lib.fmi2SetupExperiment(
+                self.c,
+                0,
+                0.0,
+                start,
+                stop.is_some() as i32,
+                stop.unwrap_or(0.0),
+            )
         }
     }
     pub fn enter_init(&self) -> Status {
@@ -179,14 +211,22 @@ impl<'a> Inst<'a> {
         self.set_vr(&self.vrs(names), values)
     }
     pub fn set_vr(&self, vrs: &[u32], values: &[f64]) -> Status {
-        unsafe { self.fmu.lib.fmi2SetReal(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+        unsafe {
+            self.fmu
+                .lib
+                .fmi2SetReal(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        }
     }
     pub fn get(&self, names: &[&str]) -> (Status, Vec<f64>) {
         self.get_vr(&self.vrs(names))
     }
     pub fn get_vr(&self, vrs: &[u32]) -> (Status, Vec<f64>) {
         let mut v = vec![f64::NAN; vrs.len()];
-        let s = unsafe { self.fmu.lib.fmi2GetReal(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) };
+        let s = unsafe {
+            self.fmu
+                .lib
+                .fmi2GetReal(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr())
+        };
         (s, v)
     }
     pub fn get1(&self, name: &str) -> f64 {
@@ -200,21 +240,40 @@ impl<'a> Inst<'a> {
     pub fn set_input_derivatives(&self, names: &[&str], orders: &[i32], values: &[f64]) -> Status {
         let vrs = self.vrs(names);
         unsafe {
-            self.fmu.lib.fmi2SetRealInputDerivatives(self.c, vrs.as_ptr(), vrs.len(), orders.as_ptr(), values.as_ptr())
+            self.fmu.lib.fmi2SetRealInputDerivatives(
+                self.c,
+                vrs.as_ptr(),
+                vrs.len(),
+                orders.as_ptr(),
+                values.as_ptr(),
+            )
         }
     }
     pub fn output_derivatives(&self, names: &[&str], orders: &[i32]) -> (Status, Vec<f64>) {
         let vrs = self.vrs(names);
         let mut v = vec![f64::NAN; vrs.len()];
         let s = unsafe {
-            self.fmu.lib.fmi2GetRealOutputDerivatives(self.c, vrs.as_ptr(), vrs.len(), orders.as_ptr(), v.as_mut_ptr())
+            self.fmu.lib.fmi2GetRealOutputDerivatives(
+                self.c,
+                vrs.as_ptr(),
+                vrs.len(),
+                orders.as_ptr(),
+                v.as_mut_ptr(),
+            )
         };
         (s, v)
     }
     pub fn set_debug_logging(&self, on: bool, categories: &[&str]) -> Status {
-        let owned: Vec<CString> = categories.iter().map(|c| CString::new(*c).unwrap()).collect();
+        let owned: Vec<CString> = categories
+            .iter()
+            .map(|c| CString::new(*c).unwrap())
+            .collect();
         let ptrs: Vec<*const i8> = owned.iter().map(|c| c.as_ptr()).collect();
-        unsafe { self.fmu.lib.fmi2SetDebugLogging(self.c, on as i32, ptrs.len(), ptrs.as_ptr()) }
+        unsafe {
+            self.fmu
+                .lib
+                .fmi2SetDebugLogging(self.c, on as i32, ptrs.len(), ptrs.as_ptr())
+        }
     }
 
     // FMU state
@@ -233,14 +292,32 @@ impl<'a> Inst<'a> {
     }
     pub fn serialize(&self, s: sys::fmi2FMUstate) -> Vec<u8> {
         let mut size = 0;
-        assert_eq!(unsafe { self.fmu.lib.fmi2SerializedFMUstateSize(self.c, s, &mut size) }, OK);
+        assert_eq!(
+            unsafe {
+                self.fmu
+                    .lib
+                    .fmi2SerializedFMUstateSize(self.c, s, &mut size)
+            },
+            OK
+        );
         let mut buf = vec![0u8; size];
-        assert_eq!(unsafe { self.fmu.lib.fmi2SerializeFMUstate(self.c, s, buf.as_mut_ptr() as _, size) }, OK);
+        assert_eq!(
+            unsafe {
+                self.fmu
+                    .lib
+                    .fmi2SerializeFMUstate(self.c, s, buf.as_mut_ptr() as _, size)
+            },
+            OK
+        );
         buf
     }
     pub fn deserialize(&self, bytes: &[u8]) -> (Status, sys::fmi2FMUstate) {
         let mut s = std::ptr::null_mut();
-        let st = unsafe { self.fmu.lib.fmi2DeSerializeFMUstate(self.c, bytes.as_ptr() as _, bytes.len(), &mut s) };
+        let st = unsafe {
+            self.fmu
+                .lib
+                .fmi2DeSerializeFMUstate(self.c, bytes.as_ptr() as _, bytes.len(), &mut s)
+        };
         (st, s)
     }
 }
@@ -260,7 +337,13 @@ pub fn sine(t: f64) -> (f64, f64) {
 
 /// Runs an initialised instance over `n` steps of `h` on the floor `floor(t)`, returning
 /// `names` after every step.
-pub fn run(inst: &Inst, n: usize, h: f64, floor: impl Fn(f64) -> (f64, f64), names: &[&str]) -> Vec<Vec<f64>> {
+pub fn run(
+    inst: &Inst,
+    n: usize,
+    h: f64,
+    floor: impl Fn(f64) -> (f64, f64),
+    names: &[&str],
+) -> Vec<Vec<f64>> {
     let inputs = inst.vrs(&["x_b", "v_b"]);
     let outputs = inst.vrs(names);
     let mut rows = Vec::with_capacity(n);

@@ -1,0 +1,75 @@
+//! One communication step as a master does it, through the FMI C API of the built seat.so
+//! (set x_b, v_b; fmi2DoStep of 1 ms; get a1, a_se, ssws), beside the bare in-process model
+//! step, so the FMI overhead shows. Needs target/fmu/seat.fmu (scripts/build-fmu.sh).
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+use common::*;
+use criterion::{criterion_group, criterion_main, Criterion};
+use seat::description::start_params;
+use seat::model::{Output, Seat};
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let fmu = Fmu::load();
+    let inst = Inst::new(&fmu, "bench");
+    inst.init();
+    let inputs = inst.vrs(&["x_b", "v_b"]);
+    let outputs = inst.vrs(&["a1", "a_se", "ssws"]);
+    let lib = &fmu.lib;
+    let mut t = 0.0;
+    let mut y = [0.0; 3];
+    c.bench_function(
+        "fmi: set x_b v_b + fmi2DoStep 1 ms + get a1 a_se ssws",
+        |b| {
+            b.iter(|| unsafe {
+                let u = [black_box(0.01), black_box(0.1)];
+                lib.fmi2SetReal(inst.c, inputs.as_ptr(), 2, u.as_ptr());
+                lib.fmi2DoStep(inst.c, t, 1e-3, 1);
+                t += 1e-3;
+                lib.fmi2GetReal(inst.c, outputs.as_ptr(), 3, y.as_mut_ptr());
+                black_box(y)
+            })
+        },
+    );
+
+    let mut seat = Seat::new(start_params()).unwrap();
+    c.bench_function(
+        "model: set inputs + step 1 ms + a1 a_se ssws (in process)",
+        |b| {
+            b.iter(|| {
+                seat.set_input(0, black_box(0.01));
+                seat.set_input(1, black_box(0.1));
+                seat.step(1e-3).unwrap();
+                black_box([
+                    seat.output(Output::A(1)),
+                    seat.output(Output::A(0)),
+                    seat.output(Output::Ssws),
+                ])
+            })
+        },
+    );
+
+    c.bench_function(
+        "fmi: 5 s of simulated time (5000 steps of 1 ms, sine floor)",
+        |b| {
+            b.iter(|| {
+                let inst = Inst::new(&fmu, "bench-5s");
+                inst.init();
+                for k in 0..5000 {
+                    let tk = k as f64 * 1e-3;
+                    let (x, v) = sine(tk);
+                    unsafe {
+                        lib.fmi2SetReal(inst.c, inputs.as_ptr(), 2, [x, v].as_ptr());
+                        lib.fmi2DoStep(inst.c, tk, 1e-3, 1);
+                        lib.fmi2GetReal(inst.c, outputs.as_ptr(), 3, y.as_mut_ptr());
+                    }
+                }
+                black_box(y)
+            })
+        },
+    );
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,156 @@
+"""seat.fmu checked by FMPy, an independent FMI master, against an independent
+implementation of the paper's equations (numpy/scipy, written from the paper, not from the
+Rust code)."""
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import read_model_description, simulate_fmu
+from fmpy.validation import validate_fmu
+from scipy.linalg import expm
+
+ROOT = Path(__file__).resolve().parent.parent
+FMU = Path(os.environ.get("SEAT_FMU", ROOT / "target" / "fmu" / "seat.fmu"))
+
+# The paper's Table 1.
+P = dict(m_se=15.0, m1=5.55, m2=6.94, m3=33.33, m4=1.389, m5=0.4629, m6=6.02, m7=27.7,
+         k_se=19600.0, k1=53640.0, k2=53640.0, k3=8941.0, k4=8941.0, k5=8941.0, k6=8941.0,
+         k7=53640.0, k8=25500.0, c_se=2156.0, c1=3651.0, c2=3651.0, c3=298.0, c4=298.0,
+         c5=298.0, c6=298.0, c7=3651.0, c8=378.0)
+
+DOFS = ["se", "1", "2", "3", "4", "5", "6", "7"]
+
+
+def accelerations(p, x, v, xb, vb):
+    """Eqs. (1)-(8) of the paper, as printed (with c(x - x) read as c(v - v))."""
+    xse, x1, x2, x3, x4, x5, x6, x7 = x
+    vse, v1, v2, v3, v4, v5, v6, v7 = v
+    a = np.empty(8)
+    a[0] = (-p["k_se"] * (xse - xb) - p["c_se"] * (vse - vb) + p["k8"] * (x7 - xse) + p["c8"] * (v7 - vse)) / p["m_se"]
+    a[7] = (p["k6"] * (x6 - x7) + p["c6"] * (v6 - v7) + p["k7"] * (x2 - x7) + p["c7"] * (v2 - v7)
+            - p["k8"] * (x7 - xse) - p["c8"] * (v7 - vse)) / p["m7"]
+    a[6] = (p["k5"] * (x5 - x6) + p["c5"] * (v5 - v6) - p["k6"] * (x6 - x7) - p["c6"] * (v6 - v7)) / p["m6"]
+    a[5] = (p["k4"] * (x4 - x5) + p["c4"] * (v4 - v5) - p["k5"] * (x5 - x6) - p["c5"] * (v5 - v6)) / p["m5"]
+    a[4] = (p["k3"] * (x3 - x4) + p["c3"] * (v3 - v4) - p["k4"] * (x4 - x5) - p["c4"] * (v4 - v5)) / p["m4"]
+    a[3] = (-p["k2"] * (x3 - x2) - p["c2"] * (v3 - v2) - p["k3"] * (x3 - x4) - p["c3"] * (v3 - v4)) / p["m3"]
+    a[2] = (p["k1"] * (x1 - x2) + p["c1"] * (v1 - v2) + p["k2"] * (x3 - x2) + p["c2"] * (v3 - v2)
+            - p["k7"] * (x2 - x7) - p["c7"] * (v2 - v7)) / p["m2"]
+    a[1] = (-p["k1"] * (x1 - x2) - p["c1"] * (v1 - v2)) / p["m1"]
+    return a
+
+
+def state_space(p):
+    """A, B of z' = A z + B u by evaluating the (linear) equations on unit vectors."""
+    def rhs(z, u):
+        return np.concatenate([z[8:], accelerations(p, z[:8], z[8:], u[0], u[1])])
+    A = np.column_stack([rhs(e, np.zeros(2)) for e in np.eye(16)])
+    B = np.column_stack([rhs(np.zeros(16), e) for e in np.eye(2)])
+    return A, B, rhs
+
+
+def outputs(p, z, u, rhs):
+    """Every FMU output, by name, from state z and input u."""
+    dz = rhs(z, u)
+    y = {}
+    for i, d in enumerate(DOFS):
+        s = "_se" if d == "se" else d
+        y["x" + s], y["v" + s], y["a" + s] = z[i], z[8 + i], dz[8 + i]
+    y["ssws"] = z[0] - u[0]
+    y["F_b"] = p["k_se"] * (z[0] - u[0]) + p["c_se"] * (z[8] - u[1])
+    return y
+
+
+def sine_floor(t):
+    A, D, V = 0.025, 0.8, 6.38
+    w = np.pi * V / D
+    return A * np.sin(w * t), A * w * np.cos(w * t)
+
+
+def reference(p, t, xb, vb, h):
+    """FMPy's Co-Simulation protocol: at t_k set u_k, step h with u held, record after the
+    step (outputs use the still-held u_k). Exact ZOH steps by scipy's expm."""
+    A, B, rhs = state_space(p)
+    n = A.shape[0]
+    E = np.zeros((n + 2, n + 2))
+    E[:n, :n], E[:n, n:] = A * h, B * h
+    F = expm(E)
+    Phi, Gam = F[:n, :n], F[:n, n:]
+    z = np.zeros(16)
+    rows = [outputs(p, z, np.array([xb[0], vb[0]]), rhs)]
+    for k in range(len(t) - 1):
+        u = np.array([xb[k], vb[k]])
+        z = Phi @ z + Gam @ u
+        rows.append(outputs(p, z, u, rhs))
+    return {name: np.array([r[name] for r in rows]) for name in rows[0]}
+
+
+@pytest.fixture(scope="module")
+def fmu():
+    if not FMU.exists():
+        pytest.fail(f"{FMU} does not exist: build it with scripts/build-fmu.sh")
+    return str(FMU)
+
+
+def test_validate_fmu_reports_no_problem(fmu):
+    assert validate_fmu(fmu) == []
+    md = read_model_description(fmu, validate=True)
+    cs = md.coSimulation
+    assert cs.modelIdentifier == "seat"
+    assert cs.canHandleVariableCommunicationStepSize and cs.canInterpolateInputs
+    assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
+    assert not cs.canBeInstantiatedOnlyOncePerProcess and not cs.needsExecutionTool
+
+
+def simulate_sine(fmu, p=None, stop=5.0, h=1e-3):
+    t = np.round(np.arange(0.0, stop + h / 2, h), 12)
+    xb, vb = sine_floor(t)
+    signal = np.array(list(zip(t, xb, vb)), dtype=[("time", float), ("x_b", float), ("v_b", float)])
+    names = [v.name for v in read_model_description(fmu).modelVariables if v.causality == "output"]
+    res = simulate_fmu(fmu, stop_time=stop, step_size=h, output_interval=h, input=signal,
+                       output=names, start_values=p or {})
+    return t, xb, vb, res, names
+
+
+@pytest.mark.parametrize("seat", ["passive", "paper_sine_optimum"])
+def test_every_output_agrees_with_an_independent_implementation(fmu, seat):
+    over = {} if seat == "passive" else {"k_se": 5014.1, "c_se": 55.5}
+    p = dict(P, **over)
+    t, xb, vb, res, names = simulate_sine(fmu, over)
+    assert len(res) == len(t)
+    np.testing.assert_allclose(res["time"], t, atol=1e-9)
+    ref = reference(p, t, xb, vb, 1e-3)
+    assert len(names) == 26
+    for name in names:
+        peak = np.max(np.abs(ref[name]))
+        err = np.max(np.abs(res[name] - ref[name]))
+        assert err <= 1e-6 * peak, f"{name}: max error {err:.3e} vs peak {peak:.3e}"
+
+
+def test_passive_peak_head_acceleration_is_the_papers(fmu):
+    _, _, _, res, _ = simulate_sine(fmu)
+    peak = np.max(np.abs(res["a1"]))
+    paper = 8.7921
+    print(f"\npassive seat, sine floor, 0-5 s: peak |a1| = {peak:.4f} m/s2, paper (Table 6) {paper} m/s2, "
+          f"difference {100 * (peak - paper) / paper:+.2f} %")
+    assert abs(peak - paper) / paper < 0.02
+
+
+def test_readme_variable_table_is_the_model_description():
+    table = subprocess.run([sys.executable, str(ROOT / "scripts" / "describe.py"), "markdown"],
+                           check=True, capture_output=True, text=True).stdout
+    readme = (ROOT / "README.md").read_text()
+    assert table in readme, "README's variable table differs from modelDescription.xml: " \
+                            "paste the output of scripts/describe.py markdown"
+
+
+def test_readme_fmpy_snippet_runs(fmu, capsys):
+    readme = (ROOT / "README.md").read_text()
+    section = readme.split("## Using seat.fmu from FMPy", 1)[1]
+    code = section.split("```python", 1)[1].split("```", 1)[0]
+    exec(compile(code, "README.md", "exec"), {"FMU": fmu})
+    out = capsys.readouterr().out
+    peak = float(out.split()[3])
+    assert abs(peak - 8.7921) / 8.7921 < 0.02, out
