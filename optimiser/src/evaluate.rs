@@ -1,0 +1,227 @@
+//! Evaluating candidates: one co-simulation per candidate ([`Problem::simulate`]) on a pool
+//! of worker threads, each with its own FMU instance, reused across evaluations with
+//! `fmi2Reset` (or made anew when reset fails). Results come back in candidate order, so
+//! nothing depends on which worker ran what.
+
+use crate::excitation::Floor;
+use crate::fmu::{Fmu, FmuError, Instance};
+use crate::objective::{Accumulator, Objective};
+use std::sync::mpsc::{channel, Receiver, Sender};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+
+/// One candidate's result: the objective and each term's metric value.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Evaluation {
+    pub objective: f64,
+    pub terms: Vec<f64>,
+}
+
+/// Why an evaluation failed (an FMI error status, a non-finite output...).
+pub type Outcome = Result<Evaluation, String>;
+
+/// Everything one simulation needs, resolved to value references once.
+pub struct Problem {
+    pub fmu: Arc<Fmu>,
+    pub params: Vec<u32>,
+    inputs: [u32; 2],
+    outputs: Vec<u32>,
+    output_names: Vec<String>,
+    /// For each term, its output's index in `outputs`.
+    term_output: Vec<usize>,
+    pub objective: Objective,
+    pub floor: Arc<Floor>,
+    /// Give the FMU input derivatives (first-order hold) when it can interpolate inputs.
+    interpolate: bool,
+    echo_log: bool,
+}
+
+impl Problem {
+    pub fn new(
+        fmu: Arc<Fmu>,
+        params: &[String],
+        objective: Objective,
+        floor: Floor,
+        echo_log: bool,
+    ) -> Result<Problem, FmuError> {
+        let md = &fmu.description;
+        let params = params
+            .iter()
+            .map(|p| md.parameter(p).map(|v| v.vr))
+            .collect::<Result<_, _>>()?;
+        let inputs = [md.input("x_b")?.vr, md.input("v_b")?.vr];
+        let output_names = objective.outputs();
+        let outputs = output_names
+            .iter()
+            .map(|o| md.output(o).map(|v| v.vr))
+            .collect::<Result<_, _>>()?;
+        let term_output = objective
+            .terms
+            .iter()
+            .map(|t| output_names.iter().position(|o| *o == t.output).unwrap())
+            .collect();
+        let interpolate = md.can_interpolate_inputs;
+        Ok(Problem {
+            fmu,
+            params,
+            inputs,
+            outputs,
+            output_names,
+            term_output,
+            objective,
+            floor: Arc::new(floor),
+            interpolate,
+            echo_log,
+        })
+    }
+
+    /// A fresh or freshly reset instance, at parameter values `x`, on the floor, from 0 to
+    /// the end of the window.
+    pub fn simulate(&self, inst: &mut Instance, x: &[f64]) -> Outcome {
+        let fail = |e: crate::fmu::CallError| e.to_string();
+        let f = &*self.floor;
+        let mut acc: Vec<Accumulator> = self
+            .objective
+            .terms
+            .iter()
+            .map(|t| Accumulator::new(t.metric))
+            .collect();
+        let mut y = vec![0.0; self.outputs.len()];
+        let stop = f.steps() as f64 * f.h;
+        inst.set_real(&self.params, x).map_err(fail)?;
+        inst.setup_experiment(0.0, Some(stop)).map_err(fail)?;
+        inst.set_real(&self.inputs, &[f.x[0], f.v[0]])
+            .map_err(fail)?;
+        inst.enter_initialization_mode().map_err(fail)?;
+        inst.exit_initialization_mode().map_err(fail)?;
+        for k in 0..=f.steps() {
+            if k > 0 {
+                let t = (k - 1) as f64 * f.h;
+                if self.interpolate {
+                    let du = [(f.x[k] - f.x[k - 1]) / f.h, (f.v[k] - f.v[k - 1]) / f.h];
+                    inst.set_input_derivatives(&self.inputs, &du)
+                        .map_err(fail)?;
+                }
+                inst.do_step(t, f.h).map_err(fail)?;
+                inst.set_real(&self.inputs, &[f.x[k], f.v[k]])
+                    .map_err(fail)?;
+            }
+            inst.get_real(&self.outputs, &mut y).map_err(fail)?;
+            for (a, &j) in acc.iter_mut().zip(&self.term_output) {
+                a.add(y[j]);
+            }
+            if let Some(j) = y.iter().position(|v| !v.is_finite()) {
+                return Err(format!(
+                    "{} = {} at t = {} s",
+                    self.output_names[j],
+                    y[j],
+                    k as f64 * f.h
+                ));
+            }
+        }
+        inst.terminate().map_err(fail)?;
+        let terms: Vec<f64> = acc.iter().map(Accumulator::value).collect();
+        Ok(Evaluation {
+            objective: self.objective.total(&terms),
+            terms,
+        })
+    }
+}
+
+type Job = (usize, Vec<f64>);
+
+/// Worker threads, each owning one FMU instance.
+pub struct Pool {
+    jobs: Option<Sender<Job>>,
+    results: Receiver<(usize, Outcome)>,
+    workers: Vec<JoinHandle<()>>,
+}
+
+impl Pool {
+    pub fn new(problem: Arc<Problem>, threads: usize) -> Pool {
+        let (job_tx, job_rx) = channel::<Job>();
+        let (res_tx, results) = channel();
+        let job_rx = Arc::new(Mutex::new(job_rx));
+        let workers = (0..threads.max(1))
+            .map(|w| {
+                let (problem, jobs, results) = (problem.clone(), job_rx.clone(), res_tx.clone());
+                std::thread::Builder::new()
+                    .name(format!("fmu-worker-{w}"))
+                    .spawn(move || work(w, &problem, &jobs, &results))
+                    .expect("spawn worker thread")
+            })
+            .collect();
+        Pool {
+            jobs: Some(job_tx),
+            results,
+            workers,
+        }
+    }
+
+    /// Evaluates every candidate; outcomes in candidate order.
+    pub fn evaluate(&mut self, batch: &[Vec<f64>]) -> Vec<Outcome> {
+        let jobs = self.jobs.as_ref().expect("pool is open");
+        for (i, x) in batch.iter().enumerate() {
+            jobs.send((i, x.clone())).expect("workers are running");
+        }
+        let mut out: Vec<Option<Outcome>> = vec![None; batch.len()];
+        for _ in 0..batch.len() {
+            let (i, r) = self.results.recv().expect("a worker died");
+            out[i] = Some(r);
+        }
+        out.into_iter()
+            .map(|r| r.expect("one result per candidate"))
+            .collect()
+    }
+}
+
+impl Drop for Pool {
+    fn drop(&mut self) {
+        self.jobs.take();
+        for w in self.workers.drain(..) {
+            let _ = w.join();
+        }
+    }
+}
+
+fn work(
+    w: usize,
+    problem: &Problem,
+    jobs: &Mutex<Receiver<Job>>,
+    results: &Sender<(usize, Outcome)>,
+) {
+    let fmu = &*problem.fmu;
+    let mut inst: Option<Instance> = None;
+    let mut used = false;
+    loop {
+        let job = match jobs.lock() {
+            Ok(rx) => rx.recv(),
+            Err(_) => return,
+        };
+        let Ok((i, x)) = job else { return };
+        if used {
+            if let Some(current) = inst.as_mut() {
+                if current.reset().is_err() {
+                    inst = None;
+                }
+            }
+        }
+        if inst.is_none() {
+            match Instance::new(fmu, &format!("worker{w}"), problem.echo_log) {
+                Ok(new) => inst = Some(new),
+                Err(e) => {
+                    let _ = results.send((i, Err(e.to_string())));
+                    continue;
+                }
+            }
+        }
+        used = true;
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            problem.simulate(inst.as_mut().unwrap(), &x)
+        }))
+        .unwrap_or_else(|_| Err("internal error during the simulation".into()));
+        if results.send((i, outcome)).is_err() {
+            return;
+        }
+    }
+}

@@ -1,0 +1,194 @@
+//! The parts of an FMI 2.0 `modelDescription.xml` the optimiser needs, read with serde and
+//! quick-xml. Attributes and elements it does not need are ignored, so any valid FMI 2.0
+//! description loads (`<Annotations>`, `canHandleMultipleSetPerTimeInstant`, vendor tags...).
+
+use super::FmuError;
+use serde::Deserialize;
+
+#[derive(Deserialize)]
+struct Raw {
+    #[serde(rename = "@fmiVersion")]
+    fmi_version: String,
+    #[serde(rename = "@guid")]
+    guid: String,
+    #[serde(rename = "@modelName")]
+    model_name: String,
+    #[serde(rename = "CoSimulation")]
+    co_simulation: Option<RawCoSimulation>,
+    #[serde(rename = "ModelVariables", default)]
+    model_variables: RawVariables,
+}
+
+#[derive(Deserialize)]
+struct RawCoSimulation {
+    #[serde(rename = "@modelIdentifier")]
+    model_identifier: String,
+    #[serde(rename = "@canInterpolateInputs", default)]
+    can_interpolate_inputs: Option<String>,
+    #[serde(rename = "@canHandleVariableCommunicationStepSize", default)]
+    can_handle_variable_step: Option<String>,
+}
+
+#[derive(Deserialize, Default)]
+struct RawVariables {
+    #[serde(rename = "ScalarVariable", default)]
+    variables: Vec<RawVariable>,
+}
+
+#[derive(Deserialize)]
+struct RawVariable {
+    #[serde(rename = "@name")]
+    name: String,
+    #[serde(rename = "@valueReference")]
+    value_reference: u32,
+    #[serde(rename = "@causality", default)]
+    causality: Option<String>,
+    #[serde(rename = "@variability", default)]
+    variability: Option<String>,
+    #[serde(rename = "Real")]
+    real: Option<RawReal>,
+}
+
+#[derive(Deserialize)]
+struct RawReal {
+    #[serde(rename = "@start", default)]
+    start: Option<f64>,
+    #[serde(rename = "@unit", default)]
+    unit: Option<String>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+    Independent,
+}
+
+#[derive(Clone, Debug)]
+pub struct Variable {
+    pub name: String,
+    pub vr: u32,
+    pub causality: Causality,
+    pub variability: String,
+    /// Only Real variables can be optimised or observed.
+    pub is_real: bool,
+    pub start: Option<f64>,
+    pub unit: Option<String>,
+}
+
+#[derive(Clone, Debug)]
+pub struct ModelDescription {
+    pub guid: String,
+    pub model_name: String,
+    pub model_identifier: String,
+    pub can_interpolate_inputs: bool,
+    pub can_handle_variable_step: bool,
+    pub variables: Vec<Variable>,
+}
+
+fn flag(s: &Option<String>) -> bool {
+    matches!(s.as_deref(), Some("true") | Some("1"))
+}
+
+impl ModelDescription {
+    pub fn parse(xml: &str) -> Result<Self, FmuError> {
+        let raw: Raw =
+            quick_xml::de::from_str(xml).map_err(|e| FmuError::ModelDescription(e.to_string()))?;
+        if raw.fmi_version != "2.0" {
+            return Err(FmuError::FmiVersion(raw.fmi_version));
+        }
+        let cs = raw.co_simulation.ok_or(FmuError::NotCoSimulation)?;
+        let variables = raw
+            .model_variables
+            .variables
+            .into_iter()
+            .map(|v| {
+                let causality = match v.causality.as_deref().unwrap_or("local") {
+                    "parameter" => Causality::Parameter,
+                    "calculatedParameter" => Causality::CalculatedParameter,
+                    "input" => Causality::Input,
+                    "output" => Causality::Output,
+                    "independent" => Causality::Independent,
+                    _ => Causality::Local,
+                };
+                Variable {
+                    name: v.name,
+                    vr: v.value_reference,
+                    causality,
+                    variability: v.variability.unwrap_or_else(|| "continuous".into()),
+                    is_real: v.real.is_some(),
+                    start: v.real.as_ref().and_then(|r| r.start),
+                    unit: v.real.and_then(|r| r.unit),
+                }
+            })
+            .collect();
+        Ok(ModelDescription {
+            guid: raw.guid,
+            model_name: raw.model_name,
+            model_identifier: cs.model_identifier,
+            can_interpolate_inputs: flag(&cs.can_interpolate_inputs),
+            can_handle_variable_step: flag(&cs.can_handle_variable_step),
+            variables,
+        })
+    }
+
+    pub fn variable(&self, name: &str) -> Option<&Variable> {
+        self.variables.iter().find(|v| v.name == name)
+    }
+
+    fn names(&self, causality: Causality) -> String {
+        let names: Vec<&str> = self
+            .variables
+            .iter()
+            .filter(|v| v.causality == causality && v.is_real)
+            .map(|v| v.name.as_str())
+            .collect();
+        if names.is_empty() {
+            "none".into()
+        } else {
+            names.join(", ")
+        }
+    }
+
+    /// A Real parameter that can be set before initialisation.
+    pub fn parameter(&self, name: &str) -> Result<&Variable, FmuError> {
+        match self.variable(name) {
+            Some(v) if v.is_real && v.causality == Causality::Parameter => Ok(v),
+            _ => Err(FmuError::NoSuchVariable {
+                kind: "Real parameter",
+                name: name.into(),
+                model: self.model_name.clone(),
+                available: self.names(Causality::Parameter),
+            }),
+        }
+    }
+
+    /// A Real output (or any Real variable the FMU computes) to observe.
+    pub fn output(&self, name: &str) -> Result<&Variable, FmuError> {
+        match self.variable(name) {
+            Some(v) if v.is_real && v.causality != Causality::Input => Ok(v),
+            _ => Err(FmuError::NoSuchVariable {
+                kind: "Real output",
+                name: name.into(),
+                model: self.model_name.clone(),
+                available: self.names(Causality::Output),
+            }),
+        }
+    }
+
+    /// A Real input.
+    pub fn input(&self, name: &str) -> Result<&Variable, FmuError> {
+        match self.variable(name) {
+            Some(v) if v.is_real && v.causality == Causality::Input => Ok(v),
+            _ => Err(FmuError::NoSuchVariable {
+                kind: "Real input",
+                name: name.into(),
+                model: self.model_name.clone(),
+                available: self.names(Causality::Input),
+            }),
+        }
+    }
+}
