@@ -1,1 +1,61 @@
-fn main() {}
+//! Speed of the optimiser on seat.fmu (needs target/fmu/seat.fmu, scripts/build-fmu.sh):
+//! one evaluation of the paper's sine case (5 s window, 1 ms step) on one core; batches of 50
+//! distinct candidates on 1 and 2 threads (evaluations per second = 50 / time); the whole
+//! paper study (sine and step, 50 × 100) as `optimiser --fmu seat.fmu` runs it.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use optimiser::cli::{Args, Config};
+use optimiser::evaluate::{Pool, Problem};
+use optimiser::excitation::Floor;
+use optimiser::fmu::{Fmu, Instance};
+use optimiser::run::run_study;
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+
+fn seat_fmu() -> PathBuf {
+    std::env::var_os("SEAT_FMU")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/fmu/seat.fmu"))
+}
+
+fn bench(c: &mut Criterion) {
+    let config = Config::from_args(Args { fmu: Some(seat_fmu()), ..Default::default() }).unwrap();
+    let fmu = Arc::new(Fmu::open(&config.fmu).unwrap());
+    let sine = &config.studies[0];
+    let floor = Floor::sample(&sine.excitation, sine.stop_time, sine.step).unwrap();
+    let names: Vec<String> = sine.params.iter().map(|p| p.name.clone()).collect();
+    let problem = Arc::new(Problem::new(fmu.clone(), &names, sine.objective.clone(), floor, false).unwrap());
+
+    let mut inst = Instance::new(&fmu, "bench", false).unwrap();
+    c.bench_function("one evaluation: sine, 5 s at 1 ms, reset + simulate + objective", |b| {
+        b.iter(|| {
+            inst.reset().unwrap();
+            black_box(problem.simulate(&mut inst, &[19600.0, 2156.0]).unwrap())
+        })
+    });
+
+    let batch: Vec<Vec<f64>> = (0..50).map(|i| vec![5000.0 + 5000.0 * i as f64, 50.0 + 19.0 * i as f64]).collect();
+    let mut group = c.benchmark_group("batch of 50 evaluations");
+    group.sample_size(20);
+    for threads in [1, 2] {
+        let mut pool = Pool::new(problem.clone(), threads);
+        group.bench_function(format!("{threads} thread(s)"), |b| b.iter(|| black_box(pool.evaluate(&batch))));
+    }
+    group.finish();
+
+    let mut group = c.benchmark_group("paper study");
+    group.sample_size(10).measurement_time(Duration::from_secs(5));
+    group.bench_function("sine and step, 50 x 100, 2 threads", |b| {
+        b.iter(|| {
+            for s in &config.studies {
+                black_box(run_study(fmu.clone(), s, 2, false, |_| {}).unwrap());
+            }
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -57,12 +57,15 @@ fn fresh_seat() -> Seat {
 }
 
 fn variable(vr: u32) -> Outcome<&'static Variable> {
-    description::variable(vr).ok_or_else(|| {
-        Failure::error(format!(
-            "unknown value reference {vr}: this FMU's Real variables are 0..={}",
-            description::VARIABLES.len() - 1
-        ))
-    })
+    description::variable(vr).ok_or_else(|| unknown(vr))
+}
+
+#[cold]
+fn unknown(vr: u32) -> Failure {
+    Failure::error(format!(
+        "unknown value reference {vr}: this FMU's Real variables are 0..={}",
+        description::VARIABLES.len() - 1
+    ))
 }
 
 fn output(vr: u32, what: &str) -> Outcome<(Output, &'static str)> {
@@ -156,14 +159,12 @@ impl Instance {
 
     /// Sets all values or none: every value is checked before any is applied.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Outcome {
-        let mut params = *self.seat.params();
         let mut params_touched = false;
-        let mut inputs = [None; 2];
         for (&vr, &value) in vrs.iter().zip(values) {
             let v = variable(vr)?;
             finite(v.name, value)?;
             match v.kind {
-                Kind::Param { set, .. } => {
+                Kind::Param { .. } => {
                     if v.variability == Variability::Fixed && !self.settled() {
                         return Err(Failure::error(format!(
                             "{} is a fixed parameter: it can be set only before \
@@ -173,10 +174,9 @@ impl Instance {
                         )));
                     }
                     check_value(v.name, value).map_err(|e| Failure::error(e.to_string()))?;
-                    set(&mut params, value);
                     params_touched = true;
                 }
-                Kind::Input(j) => inputs[j] = Some(value),
+                Kind::Input(_) => {}
                 Kind::Output(_) => {
                     return Err(Failure::error(format!(
                         "{} is an output: it cannot be set (tried {value})",
@@ -185,15 +185,19 @@ impl Instance {
                 }
             }
         }
-        if params_touched {
+        // All checked: apply. (Inputs are the hot path: no parameter copy for them.)
+        let mut params = params_touched.then(|| *self.seat.params());
+        for (&vr, &value) in vrs.iter().zip(values) {
+            match description::variable(vr).map(|v| v.kind) {
+                Some(Kind::Param { set, .. }) => set(params.as_mut().unwrap(), value),
+                Some(Kind::Input(j)) => self.seat.set_input(j, value),
+                _ => {}
+            }
+        }
+        if let Some(params) = params {
             self.seat
                 .set_params(params)
                 .map_err(|e| Failure::error(e.to_string()))?;
-        }
-        for (j, v) in inputs.into_iter().enumerate() {
-            if let Some(v) = v {
-                self.seat.set_input(j, v);
-            }
         }
         if self.settled() {
             self.seat.settle();
@@ -212,15 +216,10 @@ impl Instance {
         Ok(())
     }
 
-    pub fn set_input_derivatives(
-        &mut self,
-        vrs: &[u32],
-        orders: &[i32],
-        values: &[f64],
-    ) -> Outcome {
-        let mut checked = Vec::with_capacity(vrs.len());
-        for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {
-            let (j, name) = input(vr, "only inputs have input derivatives")?;
+    pub fn set_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> Outcome {
+        let all = || vrs.iter().zip(orders).zip(values);
+        for ((&vr, &order), &value) in all() {
+            let (_, name) = input(vr, "only inputs have input derivatives")?;
             if order != 1 {
                 return Err(Failure::error(format!(
                     "derivative order {order} for {name}: this FMU interpolates inputs to \
@@ -228,10 +227,11 @@ impl Instance {
                 )));
             }
             finite(name, value)?;
-            checked.push((j, value));
         }
-        for (j, value) in checked {
-            self.seat.set_input_derivative(j, value);
+        for ((&vr, _), &value) in all() {
+            if let Some(Kind::Input(j)) = description::variable(vr).map(|v| v.kind) {
+                self.seat.set_input_derivative(j, value);
+            }
         }
         Ok(())
     }

@@ -44,33 +44,30 @@ impl Discrete {
     }
 
     /// State after one step from `z`, input `u` at the step's start changing at rate `du`
-    /// (`None`: held). The FMU's hot path: one pass `Σⱼ columnⱼ · wⱼ` over contiguous
-    /// columns, which the compiler vectorises.
+    /// (`None`: held). The FMU's hot path: one pass `Σⱼ columnⱼ · wⱼ` over the contiguous
+    /// columns of `[Φ Γ₀ Γ₁]`, which the compiler vectorises.
     #[inline]
     pub fn step(&self, z: &StateVec, u: &InputVec, du: Option<&InputVec>) -> StateVec {
-        let mut w = [0.0; NAUG];
-        w[..NSTATE].copy_from_slice(z.as_slice());
-        w[NSTATE..NSTATE + NINPUT].copy_from_slice(u.as_slice());
-        let n = match du {
-            Some(du) => {
-                w[NSTATE + NINPUT..].copy_from_slice(du.as_slice());
-                NAUG
-            }
-            None => NSTATE + NINPUT,
-        };
-        StateVec::from(combine(self.packed.as_slice(), &w[..n]))
+        let cols = self.packed.as_slice();
+        let (phi, gammas) = cols.split_at(NSTATE * NSTATE);
+        let (g0, g1) = gammas.split_at(NSTATE * NINPUT);
+        let mut next = [0.0; NSTATE];
+        combine(&mut next, phi, z.as_slice());
+        combine(&mut next, g0, u.as_slice());
+        if let Some(du) = du {
+            combine(&mut next, g1, du.as_slice());
+        }
+        StateVec::from(next)
     }
 }
 
-/// `Σⱼ columnⱼ · wⱼ`. Compiled twice, for baseline x86-64 and for AVX2 (chosen at run time);
-/// both do the same operations in the same order, so results are bit-identical either way.
+/// `next += Σⱼ columnⱼ · wⱼ`. Compiled twice, for baseline x86-64 and for AVX2 (chosen at run
+/// time); both do the same operations in the same order, so results are bit-identical.
 #[multiversion::multiversion(targets("x86_64+avx2"))]
-fn combine(columns: &[f64], w: &[f64]) -> [f64; NSTATE] {
-    let mut next = [0.0; NSTATE];
+fn combine(next: &mut [f64; NSTATE], columns: &[f64], w: &[f64]) {
     for (col, &wj) in columns.chunks_exact(NSTATE).zip(w) {
         for (y, c) in next.iter_mut().zip(col) {
             *y += c * wj;
         }
     }
-    next
 }

@@ -7,6 +7,17 @@ use super::{Discrete, InputVec, Output, ParamError, Params, StateVec, System, ND
 /// (e.g. a regular step and a shorter last one) then never recomputes.
 const CACHE: usize = 4;
 
+/// `v·0` is 0 for finite `v` and NaN otherwise; summed in four lanes, one vectorised pass.
+fn all_finite(v: &[f64]) -> bool {
+    let mut lanes = [0.0; 4];
+    for c in v.chunks_exact(4) {
+        for k in 0..4 {
+            lanes[k] += c[k] * 0.0;
+        }
+    }
+    (lanes[0] + lanes[1] + lanes[2] + lanes[3]) == 0.0
+}
+
 /// A step would have left the state non-finite.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct NonFinite;
@@ -98,10 +109,9 @@ impl Seat {
     /// A step whose result is not finite (inputs of absurd size) is not taken.
     pub fn step(&mut self, h: f64) -> Result<(), NonFinite> {
         let pos = self.discrete(h);
-        let foh = self.du != InputVec::zeros();
+        let foh = self.du[0] != 0.0 || self.du[1] != 0.0;
         let next = self.cache[pos].step(&self.z, &self.u, foh.then_some(&self.du));
-        // v·0 is 0 for finite v and NaN otherwise: one branch-free pass.
-        if !next.iter().fold(0.0, |acc, v| acc + v * 0.0).is_finite() {
+        if !all_finite(next.as_slice()) {
             return Err(NonFinite);
         }
         self.z = next;
@@ -116,13 +126,19 @@ impl Seat {
         match self.cache.iter().position(|d| d.h.to_bits() == h.to_bits()) {
             Some(pos) => pos,
             None => {
-                if self.cache.len() == CACHE {
-                    self.cache.remove(0);
-                }
-                self.cache.push(Discrete::new(&self.system, h));
+                self.add_discrete(h);
                 self.cache.len() - 1
             }
         }
+    }
+
+    /// Off the hot path: a new step size or new parameters.
+    #[inline(never)]
+    fn add_discrete(&mut self, h: f64) {
+        if self.cache.len() == CACHE {
+            self.cache.remove(0);
+        }
+        self.cache.push(Discrete::new(&self.system, h));
     }
 
     pub fn output(&self, o: Output) -> f64 {

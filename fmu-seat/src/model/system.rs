@@ -122,10 +122,8 @@ impl System {
                 let (c, d) = row.as_slice().split_at(NSTATE);
                 dot(c, z.as_slice()) + d[0] * u[0] + d[1] * u[1]
             }
-            _ => {
-                let (c, d) = self.output_row(o);
-                c.dot(z) + d.dot(u)
-            }
+            Output::Ssws => z[0] - u[0],
+            Output::Fb => self.k_se * (z[0] - u[0]) + self.c_se * (z[NDOF] - u[1]),
         }
     }
 

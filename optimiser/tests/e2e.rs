@@ -1,0 +1,130 @@
+//! The optimiser on the built seat.fmu, checked against a brute-force scan done here and
+//! against the paper's published optima; determinism across thread counts; failures counted.
+
+mod common;
+use optimiser::cli::{Args, Config};
+use optimiser::evaluate::{Pool, Problem};
+use optimiser::excitation::Floor;
+use optimiser::fmu::Fmu;
+use optimiser::run::{run_study, StudyResult};
+use optimiser::study::Study;
+use std::sync::Arc;
+
+fn paper_studies(extra: impl FnOnce(&mut Args)) -> (Arc<Fmu>, Vec<Study>) {
+    let mut args = Args { fmu: Some(common::seat_fmu()), ..Default::default() };
+    extra(&mut args);
+    let config = Config::from_args(args).unwrap();
+    (Arc::new(Fmu::open(&config.fmu).unwrap()), config.studies)
+}
+
+/// The objective over a grid of (k_se, c_se), refined twice around the best cell.
+fn brute_force(fmu: &Arc<Fmu>, study: &Study) -> (f64, Vec<f64>) {
+    let floor = Floor::sample(&study.excitation, study.stop_time, study.step).unwrap();
+    let names: Vec<String> = study.params.iter().map(|p| p.name.clone()).collect();
+    let problem = Problem::new(fmu.clone(), &names, study.objective.clone(), floor, false).unwrap();
+    let mut pool = Pool::new(Arc::new(problem), 2);
+    let (mut lo, mut hi) = (
+        study.params.iter().map(|p| p.lo).collect::<Vec<_>>(),
+        study.params.iter().map(|p| p.hi).collect::<Vec<_>>(),
+    );
+    let (bounds_lo, bounds_hi) = (lo.clone(), hi.clone());
+    let mut best = (f64::INFINITY, vec![]);
+    for n in [30, 15, 15] {
+        let axis = |k: usize| (0..=n).map(move |i| i as f64 / n as f64).map(move |f| (k, f));
+        let mut grid = vec![];
+        for (_, a) in axis(0) {
+            for (_, b) in axis(1) {
+                grid.push(vec![lo[0] + a * (hi[0] - lo[0]), lo[1] + b * (hi[1] - lo[1])]);
+            }
+        }
+        for (x, r) in grid.iter().zip(pool.evaluate(&grid)) {
+            let f = r.unwrap().objective;
+            if f < best.0 {
+                best = (f, x.clone());
+            }
+        }
+        // The next grid spans the cells around the best point, inside the bounds.
+        for k in 0..2 {
+            let cell = (hi[k] - lo[k]) / n as f64;
+            lo[k] = (best.1[k] - cell).max(bounds_lo[k]);
+            hi[k] = (best.1[k] + cell).min(bounds_hi[k]);
+        }
+    }
+    best
+}
+
+fn check_against_brute_force_and_paper(r: &StudyResult, fmu: &Arc<Fmu>, study: &Study) {
+    let (brute, at) = brute_force(fmu, study);
+    let ga = r.optimum.objective;
+    let paper = r.paper_optimum.as_ref().unwrap().objective;
+    println!(
+        "{}: GA {ga:.6} at {:?}; brute force {brute:.6} at {at:?}; paper's optimum {paper:.6}; {} simulations",
+        study.name,
+        r.optimum.params.iter().map(|p| p.value).collect::<Vec<_>>(),
+        r.simulations
+    );
+    assert!(ga <= brute * 1.005, "{}: GA {ga} is more than 0.5 % above brute force {brute}", study.name);
+    assert!(ga < paper, "{}: GA {ga} is not below the paper's optimum {paper}", study.name);
+    // The optimum is inside the bounds.
+    for (p, v) in study.params.iter().zip(&r.optimum.params) {
+        assert!((p.lo..=p.hi).contains(&v.value));
+    }
+}
+
+#[test]
+fn paper_studies_beat_brute_force_within_half_a_percent_and_the_papers_optimum() {
+    let (fmu, studies) = paper_studies(|_| {});
+    assert_eq!(studies.iter().map(|s| s.name.as_str()).collect::<Vec<_>>(), ["sine", "step"]);
+    for study in &studies {
+        let r = run_study(fmu.clone(), study, 2, false, |_| {}).unwrap();
+        assert_eq!(r.failures, 0);
+        check_against_brute_force_and_paper(&r, &fmu, study);
+        // The passive seat is the FMU's start values.
+        let passive = r.passive.as_ref().unwrap();
+        assert_eq!(passive.params[0].value, 19600.0);
+        assert!(r.optimum.objective < passive.objective);
+    }
+}
+
+#[test]
+fn same_seed_same_result_whatever_the_thread_count() {
+    let (fmu, studies) = paper_studies(|a| {
+        a.excitation = vec!["hump".into()];
+        a.mutation_rate = Some(0.3);
+        a.generations = Some(30);
+    });
+    let run = |threads| run_study(fmu.clone(), &studies[0], threads, false, |_| {}).unwrap();
+    let (one, two, four) = (run(1), run(2), run(4));
+    for other in [&two, &four] {
+        assert_eq!(
+            one.optimum.params.iter().map(|p| p.value.to_bits()).collect::<Vec<_>>(),
+            other.optimum.params.iter().map(|p| p.value.to_bits()).collect::<Vec<_>>()
+        );
+        assert_eq!(one.optimum.objective.to_bits(), other.optimum.objective.to_bits());
+        let bests = |r: &StudyResult| r.records.iter().map(|g| (g.best.to_bits(), g.mean.to_bits())).collect::<Vec<_>>();
+        assert_eq!(bests(&one), bests(other));
+        assert_eq!(one.simulations, other.simulations);
+    }
+    // And another seed goes another way.
+    let mut s = studies[0].clone();
+    s.seed = 2;
+    let other = run_study(fmu.clone(), &s, 2, false, |_| {}).unwrap();
+    assert_ne!(one.records[1].mean, other.records[1].mean);
+}
+
+#[test]
+fn failed_evaluations_are_counted_and_the_run_goes_on() {
+    // Negative masses are refused by the FMU (fmi2SetReal returns fmi2Error).
+    let (fmu, studies) = paper_studies(|a| {
+        a.excitation = vec!["sine".into()];
+        a.params = vec!["m_se=-5..30".into(), "c_se=50..1000".into()];
+        a.generations = Some(10);
+        a.mutation_rate = Some(0.3);
+    });
+    let r = run_study(fmu, &studies[0], 2, false, |_| {}).unwrap();
+    assert!(r.failures > 0, "some candidates have m_se <= 0");
+    assert!(r.failure_examples[0].contains("fmi2SetReal returned fmi2Error"), "{:?}", r.failure_examples);
+    assert!(r.failure_examples[0].contains("m_se = -"), "{:?}", r.failure_examples);
+    assert!(r.optimum.objective.is_finite());
+    assert!(r.optimum.params[0].value > 0.0);
+}
