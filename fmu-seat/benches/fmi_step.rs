@@ -34,22 +34,32 @@ fn bench(c: &mut Criterion) {
     );
 
     let orders = [1, 1];
-    c.bench_function("fmi: as above, with input derivatives (first-order hold)", |b| {
-        b.iter(|| unsafe {
-            let u = [black_box(0.01), black_box(0.1)];
-            lib.fmi2SetReal(inst.c, inputs.as_ptr(), 2, u.as_ptr());
-            lib.fmi2SetRealInputDerivatives(inst.c, inputs.as_ptr(), 2, orders.as_ptr(), [0.1, -0.5].as_ptr());
-            lib.fmi2DoStep(inst.c, t, 1e-3, 1);
-            t += 1e-3;
-            lib.fmi2GetReal(inst.c, outputs.as_ptr(), 3, y.as_mut_ptr());
-            black_box(y)
-        })
-    });
+    c.bench_function(
+        "fmi: as above, with input derivatives (first-order hold)",
+        |b| {
+            b.iter(|| unsafe {
+                let u = [black_box(0.01), black_box(0.1)];
+                lib.fmi2SetReal(inst.c, inputs.as_ptr(), 2, u.as_ptr());
+                lib.fmi2SetRealInputDerivatives(
+                    inst.c,
+                    inputs.as_ptr(),
+                    2,
+                    orders.as_ptr(),
+                    [0.1, -0.5].as_ptr(),
+                );
+                lib.fmi2DoStep(inst.c, t, 1e-3, 1);
+                t += 1e-3;
+                lib.fmi2GetReal(inst.c, outputs.as_ptr(), 3, y.as_mut_ptr());
+                black_box(y)
+            })
+        },
+    );
 
     let system = seat::model::System::new(&start_params());
-    c.bench_function("model: exact discretisation for a new h or parameter (expm 20x20)", |b| {
-        b.iter(|| black_box(seat::model::Discrete::new(&system, black_box(1e-3))))
-    });
+    c.bench_function(
+        "model: exact discretisation for a new h or parameter (expm 20x20)",
+        |b| b.iter(|| black_box(seat::model::Discrete::new(&system, black_box(1e-3)))),
+    );
 
     let mut seat = Seat::new(start_params()).unwrap();
     c.bench_function(

@@ -21,32 +21,46 @@ fn seat_fmu() -> PathBuf {
 }
 
 fn bench(c: &mut Criterion) {
-    let config = Config::from_args(Args { fmu: Some(seat_fmu()), ..Default::default() }).unwrap();
+    let config = Config::from_args(Args {
+        fmu: Some(seat_fmu()),
+        ..Default::default()
+    })
+    .unwrap();
     let fmu = Arc::new(Fmu::open(&config.fmu).unwrap());
     let sine = &config.studies[0];
     let floor = Floor::sample(&sine.excitation, sine.stop_time, sine.step).unwrap();
     let names: Vec<String> = sine.params.iter().map(|p| p.name.clone()).collect();
-    let problem = Arc::new(Problem::new(fmu.clone(), &names, sine.objective.clone(), floor, false).unwrap());
+    let problem =
+        Arc::new(Problem::new(fmu.clone(), &names, sine.objective.clone(), floor, false).unwrap());
 
     let mut inst = Instance::new(&fmu, "bench", false).unwrap();
-    c.bench_function("one evaluation: sine, 5 s at 1 ms, reset + simulate + objective", |b| {
-        b.iter(|| {
-            inst.reset().unwrap();
-            black_box(problem.simulate(&mut inst, &[19600.0, 2156.0]).unwrap())
-        })
-    });
+    c.bench_function(
+        "one evaluation: sine, 5 s at 1 ms, reset + simulate + objective",
+        |b| {
+            b.iter(|| {
+                inst.reset().unwrap();
+                black_box(problem.simulate(&mut inst, &[19600.0, 2156.0]).unwrap())
+            })
+        },
+    );
 
-    let batch: Vec<Vec<f64>> = (0..50).map(|i| vec![5000.0 + 5000.0 * i as f64, 50.0 + 19.0 * i as f64]).collect();
+    let batch: Vec<Vec<f64>> = (0..50)
+        .map(|i| vec![5000.0 + 5000.0 * i as f64, 50.0 + 19.0 * i as f64])
+        .collect();
     let mut group = c.benchmark_group("batch of 50 evaluations");
     group.sample_size(20);
     for threads in [1, 2] {
         let mut pool = Pool::new(problem.clone(), threads);
-        group.bench_function(format!("{threads} thread(s)"), |b| b.iter(|| black_box(pool.evaluate(&batch))));
+        group.bench_function(format!("{threads} thread(s)"), |b| {
+            b.iter(|| black_box(pool.evaluate(&batch)))
+        });
     }
     group.finish();
 
     let mut group = c.benchmark_group("paper study");
-    group.sample_size(10).measurement_time(Duration::from_secs(5));
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(5));
     group.bench_function("sine and step, 50 x 100, 2 threads", |b| {
         b.iter(|| {
             for s in &config.studies {

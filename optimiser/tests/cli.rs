@@ -7,7 +7,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn optimiser(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_optimiser")).args(args).output().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_optimiser"))
+        .args(args)
+        .output()
+        .unwrap()
 }
 
 fn assert_fails(out: &Output, code: i32, words: &[&str]) {
@@ -16,12 +19,20 @@ fn assert_fails(out: &Output, code: i32, words: &[&str]) {
     for w in words {
         assert!(err.contains(w), "stderr does not mention {w:?}: {err}");
     }
-    assert!(err.starts_with("optimiser: error: ") || code == 2 && err.starts_with("error:"), "{err}");
+    assert!(
+        err.starts_with("optimiser: error: ") || code == 2 && err.starts_with("error:"),
+        "{err}"
+    );
 }
 
 /// A copy of seat.fmu with its entries changed: `edit(name, bytes)` returns the new bytes or
 /// None to drop the entry; `extra` entries are added.
-fn variant(dir: &Path, name: &str, edit: impl Fn(&str, Vec<u8>) -> Option<Vec<u8>>, extra: &[(&str, &[u8])]) -> PathBuf {
+fn variant(
+    dir: &Path,
+    name: &str,
+    edit: impl Fn(&str, Vec<u8>) -> Option<Vec<u8>>,
+    extra: &[(&str, &[u8])],
+) -> PathBuf {
     let src = std::fs::File::open(common::seat_fmu()).unwrap();
     let mut zin = zip::ZipArchive::new(src).unwrap();
     let path = dir.join(name);
@@ -49,7 +60,11 @@ fn variant(dir: &Path, name: &str, edit: impl Fn(&str, Vec<u8>) -> Option<Vec<u8
 
 fn edit_xml(f: impl Fn(String) -> String) -> impl Fn(&str, Vec<u8>) -> Option<Vec<u8>> {
     move |name, bytes| {
-        Some(if name == "modelDescription.xml" { f(String::from_utf8(bytes).unwrap()).into_bytes() } else { bytes })
+        Some(if name == "modelDescription.xml" {
+            f(String::from_utf8(bytes).unwrap()).into_bytes()
+        } else {
+            bytes
+        })
     }
 }
 
@@ -60,23 +75,53 @@ fn bad_fmus_are_named_with_exit_code_2() {
     let s = |p: &Path| p.to_str().unwrap().to_string();
 
     assert_fails(&optimiser(&[]), 2, &["no FMU given", "--fmu"]);
-    assert_fails(&optimiser(&["--fmu", "/nonexistent/seat.fmu"]), 2, &["/nonexistent/seat.fmu", "cannot open it"]);
+    assert_fails(
+        &optimiser(&["--fmu", "/nonexistent/seat.fmu"]),
+        2,
+        &["/nonexistent/seat.fmu", "cannot open it"],
+    );
 
     let corrupt = d.join("corrupt.fmu");
     std::fs::write(&corrupt, b"this is not a zip file at all").unwrap();
-    assert_fails(&optimiser(&["--fmu", &s(&corrupt)]), 2, &["corrupt.fmu", "not a valid FMU (zip) archive"]);
+    assert_fails(
+        &optimiser(&["--fmu", &s(&corrupt)]),
+        2,
+        &["corrupt.fmu", "not a valid FMU (zip) archive"],
+    );
 
     let outside = std::env::temp_dir().join(format!("seat-zip-slip-{}.txt", std::process::id()));
     let slip_name = format!("../{}", outside.file_name().unwrap().to_str().unwrap());
     let slip = variant(d, "slip.fmu", |_, b| Some(b), &[(&slip_name, b"escaped")]);
-    assert_fails(&optimiser(&["--fmu", &s(&slip)]), 2, &["slip.fmu", &slip_name, "outside the extraction folder"]);
+    assert_fails(
+        &optimiser(&["--fmu", &s(&slip)]),
+        2,
+        &["slip.fmu", &slip_name, "outside the extraction folder"],
+    );
     assert!(!outside.exists(), "{} was written", outside.display());
 
-    let no_bin = variant(d, "nobin.fmu", |n, b| (!n.starts_with("binaries/")).then_some(b), &[]);
-    assert_fails(&optimiser(&["--fmu", &s(&no_bin)]), 2, &["no binary for this platform", "binaries/linux64/seat.so"]);
+    let no_bin = variant(
+        d,
+        "nobin.fmu",
+        |n, b| (!n.starts_with("binaries/")).then_some(b),
+        &[],
+    );
+    assert_fails(
+        &optimiser(&["--fmu", &s(&no_bin)]),
+        2,
+        &["no binary for this platform", "binaries/linux64/seat.so"],
+    );
 
-    let v1 = variant(d, "v1.fmu", edit_xml(|x| x.replace("fmiVersion=\"2.0\"", "fmiVersion=\"1.0\"")), &[]);
-    assert_fails(&optimiser(&["--fmu", &s(&v1)]), 2, &["fmiVersion=\"1.0\"", "expected \"2.0\""]);
+    let v1 = variant(
+        d,
+        "v1.fmu",
+        edit_xml(|x| x.replace("fmiVersion=\"2.0\"", "fmiVersion=\"1.0\"")),
+        &[],
+    );
+    assert_fails(
+        &optimiser(&["--fmu", &s(&v1)]),
+        2,
+        &["fmiVersion=\"1.0\"", "expected \"2.0\""],
+    );
 
     let me = variant(
         d,
@@ -84,14 +129,31 @@ fn bad_fmus_are_named_with_exit_code_2() {
         edit_xml(|x| {
             let start = x.find("<CoSimulation").unwrap();
             let end = start + x[start..].find("/>").unwrap() + 2;
-            format!("{}<ModelExchange modelIdentifier=\"seat\"/>{}", &x[..start], &x[end..])
+            format!(
+                "{}<ModelExchange modelIdentifier=\"seat\"/>{}",
+                &x[..start],
+                &x[end..]
+            )
         }),
         &[],
     );
-    assert_fails(&optimiser(&["--fmu", &s(&me)]), 2, &["no <CoSimulation> element", "Model Exchange"]);
+    assert_fails(
+        &optimiser(&["--fmu", &s(&me)]),
+        2,
+        &["no <CoSimulation> element", "Model Exchange"],
+    );
 
-    let no_md = variant(d, "nomd.fmu", |n, b| (n != "modelDescription.xml").then_some(b), &[]);
-    assert_fails(&optimiser(&["--fmu", &s(&no_md)]), 2, &["no modelDescription.xml"]);
+    let no_md = variant(
+        d,
+        "nomd.fmu",
+        |n, b| (n != "modelDescription.xml").then_some(b),
+        &[],
+    );
+    assert_fails(
+        &optimiser(&["--fmu", &s(&no_md)]),
+        2,
+        &["no modelDescription.xml"],
+    );
 }
 
 #[test]
@@ -100,17 +162,38 @@ fn bad_settings_are_named_with_exit_code_2() {
     let fmu = fmu.to_str().unwrap();
     let dir = tempfile::tempdir().unwrap();
     let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
-        (vec!["--param", "nope=1..2"], vec!["no Real parameter \"nope\"", "k_se, c_se"]),
-        (vec!["--param", "k_se=5..1"], vec!["lower bound 5 is not below upper bound 1"]),
+        (
+            vec!["--param", "nope=1..2"],
+            vec!["no Real parameter \"nope\"", "k_se, c_se"],
+        ),
+        (
+            vec!["--param", "k_se=5..1"],
+            vec!["lower bound 5 is not below upper bound 1"],
+        ),
         (vec!["--param", "k_se:5..1"], vec!["NAME=LO..HI"]),
         (vec!["--param", "a1=0..1"], vec!["no Real parameter \"a1\""]),
-        (vec!["--objective", "peak(zzz)"], vec!["no Real output \"zzz\"", "a1"]),
+        (
+            vec!["--objective", "peak(zzz)"],
+            vec!["no Real output \"zzz\"", "a1"],
+        ),
         (vec!["--objective", "1.5*max(a1)"], vec!["metric \"max\""]),
-        (vec!["--excitation", "square"], vec!["\"square\" is not known"]),
-        (vec!["--excitation", "csv:/nonexistent/floor.csv"], vec!["/nonexistent/floor.csv", "cannot read it"]),
-        (vec!["--stop-time", "1.0005"], vec!["not a whole number of --step"]),
+        (
+            vec!["--excitation", "square"],
+            vec!["\"square\" is not known"],
+        ),
+        (
+            vec!["--excitation", "csv:/nonexistent/floor.csv"],
+            vec!["/nonexistent/floor.csv", "cannot read it"],
+        ),
+        (
+            vec!["--stop-time", "1.0005"],
+            vec!["not a whole number of --step"],
+        ),
         (vec!["--step", "0"], vec!["--step 0"]),
-        (vec!["--population", "1"], vec!["population = 1", "at least 2"]),
+        (
+            vec!["--population", "1"],
+            vec!["population = 1", "at least 2"],
+        ),
         (vec!["--elite", "60"], vec!["elite = 60"]),
         (vec!["--threads", "0"], vec!["--threads 0"]),
     ];
@@ -123,17 +206,37 @@ fn bad_settings_are_named_with_exit_code_2() {
     let csv = dir.path().join("short.csv");
     std::fs::write(&csv, "time,x_b,v_b\n0,0,0\n1,0.01,0\n").unwrap();
     let spec = format!("csv:{}", csv.display());
-    assert_fails(&optimiser(&["--fmu", fmu, "--excitation", &spec]), 2, &["covers 0..1 s", "t = 1.001"]);
+    assert_fails(
+        &optimiser(&["--fmu", fmu, "--excitation", &spec]),
+        2,
+        &["covers 0..1 s", "t = 1.001"],
+    );
     // Study file with a misspelt key.
     let study = dir.path().join("study.toml");
     std::fs::write(&study, format!("fmu = {fmu:?}\npopulaton = 10\n")).unwrap();
-    assert_fails(&optimiser(&["--study", study.to_str().unwrap()]), 2, &["study.toml", "populaton"]);
+    assert_fails(
+        &optimiser(&["--study", study.to_str().unwrap()]),
+        2,
+        &["study.toml", "populaton"],
+    );
     // clap's own usage errors are exit code 2 too.
-    assert_eq!(optimiser(&["--fmu", fmu, "--seed", "x"]).status.code(), Some(2));
+    assert_eq!(
+        optimiser(&["--fmu", fmu, "--seed", "x"]).status.code(),
+        Some(2)
+    );
     // An output folder that cannot be made: results cannot be written, exit code 1.
     let file = dir.path().join("a-file");
     std::fs::write(&file, "").unwrap();
-    let out = optimiser(&["--fmu", fmu, "--excitation", "sine", "--generations", "1", "--out", file.to_str().unwrap()]);
+    let out = optimiser(&[
+        "--fmu",
+        fmu,
+        "--excitation",
+        "sine",
+        "--generations",
+        "1",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
     assert_fails(&out, 1, &["cannot write results", "a-file"]);
 }
 
@@ -165,36 +268,79 @@ fn extra_attributes_and_elements_of_a_valid_description_load() {
         "--out",
         dir.path().join("res").to_str().unwrap(),
     ]);
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 #[test]
 fn paper_study_prints_the_tables_and_writes_json_and_csv() {
     let dir = tempfile::tempdir().unwrap();
     let out_dir = dir.path().join("results");
-    let out = optimiser(&["--fmu", common::seat_fmu().to_str().unwrap(), "--out", out_dir.to_str().unwrap(), "--threads", "2"]);
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = optimiser(&[
+        "--fmu",
+        common::seat_fmu().to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--threads",
+        "2",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let stdout = String::from_utf8(out.stdout).unwrap();
-    for w in ["== study sine ==", "== study step ==", "paper GA", "5014.1", "42934.0", "8.79210", "21.34590", "objective"] {
+    for w in [
+        "== study sine ==",
+        "== study step ==",
+        "paper GA",
+        "5014.1",
+        "42934.0",
+        "8.79210",
+        "21.34590",
+        "objective",
+    ] {
         assert!(stdout.contains(w), "stdout lacks {w:?}:\n{stdout}");
     }
     for name in ["sine", "step"] {
-        let json: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out_dir.join(format!("{name}.json"))).unwrap()).unwrap();
+        let json: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out_dir.join(format!("{name}.json"))).unwrap(),
+        )
+        .unwrap();
         assert_eq!(json["study"]["seed"], 1);
-        assert_eq!(json["fmu"]["guid"], "{8c4f1a52-3d6e-4f0b-9a71-2e5b6c7d8e90}");
+        assert_eq!(
+            json["fmu"]["guid"],
+            "{8c4f1a52-3d6e-4f0b-9a71-2e5b6c7d8e90}"
+        );
         assert_eq!(json["study"]["ga"]["population"], 50);
         let terms = json["optimum"]["terms"].as_array().unwrap();
-        let total: f64 = [1.5, 1.0, 1.1].iter().zip(terms).map(|(w, t)| w * t["value"].as_f64().unwrap()).sum();
+        let total: f64 = [1.5, 1.0, 1.1]
+            .iter()
+            .zip(terms)
+            .map(|(w, t)| w * t["value"].as_f64().unwrap())
+            .sum();
         assert!((total - json["optimum"]["objective"].as_f64().unwrap()).abs() < 1e-12);
         assert!(json["evaluations"].as_u64().unwrap() >= 50);
         assert_eq!(json["failures"], 0);
         let csv = std::fs::read_to_string(out_dir.join(format!("{name}-generations.csv"))).unwrap();
         let mut lines = csv.lines();
-        assert_eq!(lines.next(), Some("generation,best,mean,worst,evaluations,time_s"));
-        let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|c| c.parse().unwrap()).collect()).collect();
+        assert_eq!(
+            lines.next(),
+            Some("generation,best,mean,worst,evaluations,time_s")
+        );
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+            .collect();
         assert_eq!(rows.len() as u64, json["generations"].as_u64().unwrap() + 1);
-        assert_eq!(rows.last().unwrap()[1], json["optimum"]["objective"].as_f64().unwrap());
+        assert_eq!(
+            rows.last().unwrap()[1],
+            json["optimum"]["objective"].as_f64().unwrap()
+        );
     }
 }
 
@@ -202,7 +348,22 @@ fn paper_study_prints_the_tables_and_writes_json_and_csv() {
 fn help_explains_each_setting_with_its_default() {
     let out = optimiser(&["--help"]);
     let help = String::from_utf8(out.stdout).unwrap();
-    for w in ["--fmu", "--param", "k_se=5000..300000", "--excitation", "--objective", "1.5*peak(a1)", "--stop-time", "[default: 5]", "--seed", "--threads", "--population", "[default: 50]", "--out", "--study"] {
+    for w in [
+        "--fmu",
+        "--param",
+        "k_se=5000..300000",
+        "--excitation",
+        "--objective",
+        "1.5*peak(a1)",
+        "--stop-time",
+        "[default: 5]",
+        "--seed",
+        "--threads",
+        "--population",
+        "[default: 50]",
+        "--out",
+        "--study",
+    ] {
         assert!(help.contains(w), "--help lacks {w:?}");
     }
 }

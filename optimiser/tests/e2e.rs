@@ -11,7 +11,10 @@ use optimiser::study::Study;
 use std::sync::Arc;
 
 fn paper_studies(extra: impl FnOnce(&mut Args)) -> (Arc<Fmu>, Vec<Study>) {
-    let mut args = Args { fmu: Some(common::seat_fmu()), ..Default::default() };
+    let mut args = Args {
+        fmu: Some(common::seat_fmu()),
+        ..Default::default()
+    };
     extra(&mut args);
     let config = Config::from_args(args).unwrap();
     (Arc::new(Fmu::open(&config.fmu).unwrap()), config.studies)
@@ -30,11 +33,18 @@ fn brute_force(fmu: &Arc<Fmu>, study: &Study) -> (f64, Vec<f64>) {
     let (bounds_lo, bounds_hi) = (lo.clone(), hi.clone());
     let mut best = (f64::INFINITY, vec![]);
     for n in [30, 15, 15] {
-        let axis = |k: usize| (0..=n).map(move |i| i as f64 / n as f64).map(move |f| (k, f));
+        let axis = |k: usize| {
+            (0..=n)
+                .map(move |i| i as f64 / n as f64)
+                .map(move |f| (k, f))
+        };
         let mut grid = vec![];
         for (_, a) in axis(0) {
             for (_, b) in axis(1) {
-                grid.push(vec![lo[0] + a * (hi[0] - lo[0]), lo[1] + b * (hi[1] - lo[1])]);
+                grid.push(vec![
+                    lo[0] + a * (hi[0] - lo[0]),
+                    lo[1] + b * (hi[1] - lo[1]),
+                ]);
             }
         }
         for (x, r) in grid.iter().zip(pool.evaluate(&grid)) {
@@ -63,8 +73,16 @@ fn check_against_brute_force_and_paper(r: &StudyResult, fmu: &Arc<Fmu>, study: &
         r.optimum.params.iter().map(|p| p.value).collect::<Vec<_>>(),
         r.simulations
     );
-    assert!(ga <= brute * 1.005, "{}: GA {ga} is more than 0.5 % above brute force {brute}", study.name);
-    assert!(ga < paper, "{}: GA {ga} is not below the paper's optimum {paper}", study.name);
+    assert!(
+        ga <= brute * 1.005,
+        "{}: GA {ga} is more than 0.5 % above brute force {brute}",
+        study.name
+    );
+    assert!(
+        ga < paper,
+        "{}: GA {ga} is not below the paper's optimum {paper}",
+        study.name
+    );
     // The optimum is inside the bounds.
     for (p, v) in study.params.iter().zip(&r.optimum.params) {
         assert!((p.lo..=p.hi).contains(&v.value));
@@ -74,7 +92,10 @@ fn check_against_brute_force_and_paper(r: &StudyResult, fmu: &Arc<Fmu>, study: &
 #[test]
 fn paper_studies_beat_brute_force_within_half_a_percent_and_the_papers_optimum() {
     let (fmu, studies) = paper_studies(|_| {});
-    assert_eq!(studies.iter().map(|s| s.name.as_str()).collect::<Vec<_>>(), ["sine", "step"]);
+    assert_eq!(
+        studies.iter().map(|s| s.name.as_str()).collect::<Vec<_>>(),
+        ["sine", "step"]
+    );
     for study in &studies {
         let r = run_study(fmu.clone(), study, 2, false, |_| {}).unwrap();
         assert_eq!(r.failures, 0);
@@ -97,11 +118,28 @@ fn same_seed_same_result_whatever_the_thread_count() {
     let (one, two, four) = (run(1), run(2), run(4));
     for other in [&two, &four] {
         assert_eq!(
-            one.optimum.params.iter().map(|p| p.value.to_bits()).collect::<Vec<_>>(),
-            other.optimum.params.iter().map(|p| p.value.to_bits()).collect::<Vec<_>>()
+            one.optimum
+                .params
+                .iter()
+                .map(|p| p.value.to_bits())
+                .collect::<Vec<_>>(),
+            other
+                .optimum
+                .params
+                .iter()
+                .map(|p| p.value.to_bits())
+                .collect::<Vec<_>>()
         );
-        assert_eq!(one.optimum.objective.to_bits(), other.optimum.objective.to_bits());
-        let bests = |r: &StudyResult| r.records.iter().map(|g| (g.best.to_bits(), g.mean.to_bits())).collect::<Vec<_>>();
+        assert_eq!(
+            one.optimum.objective.to_bits(),
+            other.optimum.objective.to_bits()
+        );
+        let bests = |r: &StudyResult| {
+            r.records
+                .iter()
+                .map(|g| (g.best.to_bits(), g.mean.to_bits()))
+                .collect::<Vec<_>>()
+        };
         assert_eq!(bests(&one), bests(other));
         assert_eq!(one.simulations, other.simulations);
     }
@@ -123,8 +161,16 @@ fn failed_evaluations_are_counted_and_the_run_goes_on() {
     });
     let r = run_study(fmu, &studies[0], 2, false, |_| {}).unwrap();
     assert!(r.failures > 0, "some candidates have m_se <= 0");
-    assert!(r.failure_examples[0].contains("fmi2SetReal returned fmi2Error"), "{:?}", r.failure_examples);
-    assert!(r.failure_examples[0].contains("m_se = -"), "{:?}", r.failure_examples);
+    assert!(
+        r.failure_examples[0].contains("fmi2SetReal returned fmi2Error"),
+        "{:?}",
+        r.failure_examples
+    );
+    assert!(
+        r.failure_examples[0].contains("m_se = -"),
+        "{:?}",
+        r.failure_examples
+    );
     assert!(r.optimum.objective.is_finite());
     assert!(r.optimum.params[0].value > 0.0);
 }

@@ -216,7 +216,12 @@ impl Instance {
         Ok(())
     }
 
-    pub fn set_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> Outcome {
+    pub fn set_input_derivatives(
+        &mut self,
+        vrs: &[u32],
+        orders: &[i32],
+        values: &[f64],
+    ) -> Outcome {
         let all = || vrs.iter().zip(orders).zip(values);
         for ((&vr, &order), &value) in all() {
             let (_, name) = input(vr, "only inputs have input derivatives")?;

@@ -36,16 +36,13 @@ pub struct Instance<'a> {
     log: Box<LogSink>,
 }
 
-/// Calls `fmi2…` through the loaded library (presence checked in `Fmu::open`).
+/// Calls an FMI function through the FMU's [`super::Api`] and checks its status.
 macro_rules! fmi {
-    ($self:ident . $f:ident ( $($arg:expr),* )) => {
-        match &$self.fmu.lib.$f {
-            // SAFETY: the arguments follow the FMI 2.0 signature the binding was generated
-            // from; `c` is a live instance of this library.
-            Ok(f) => $self.check(stringify!($f), unsafe { f($self.c $(, $arg)*) }),
-            Err(_) => Err($self.missing(stringify!($f))),
-        }
-    };
+    ($self:ident, $name:literal, $f:ident ( $($arg:expr),* )) => {{
+        // SAFETY: the arguments follow the FMI 2.0 signature; `c` is a live instance.
+        let status = unsafe { ($self.fmu.api().$f)($self.c $(, $arg)*) };
+        $self.check($name, status)
+    }};
 }
 
 impl<'a> Instance<'a> {
@@ -62,14 +59,9 @@ impl<'a> Instance<'a> {
         let guid = CString::new(fmu.description.guid.clone()).unwrap_or_default();
         let resources =
             CString::new(format!("file://{}/resources", fmu.dir().display())).unwrap_or_default();
-        let instantiate = fmu.lib.fmi2Instantiate.as_ref().map_err(|_| CallError {
-            call: "fmi2Instantiate",
-            status: "missing",
-            message: None,
-        })?;
         // SAFETY: valid strings and callbacks that outlive the instance.
         let c = unsafe {
-            instantiate(
+            (fmu.api().instantiate)(
                 name.as_ptr(),
                 sys::fmi2Type_fmi2CoSimulation,
                 guid.as_ptr(),
@@ -94,81 +86,106 @@ impl<'a> Instance<'a> {
         })
     }
 
+    #[inline]
     fn check(&self, call: &'static str, s: sys::fmi2Status) -> Result<(), CallError> {
         if s == sys::fmi2Status_fmi2OK || s == sys::fmi2Status_fmi2Warning {
             Ok(())
         } else {
-            Err(CallError {
-                call,
-                status: status_name(s),
-                message: self.log.take_problem(),
-            })
+            Err(self.failed(call, s))
         }
     }
 
-    fn missing(&self, call: &'static str) -> CallError {
+    #[cold]
+    fn failed(&self, call: &'static str, s: sys::fmi2Status) -> CallError {
         CallError {
             call,
-            status: "missing",
-            message: None,
+            status: status_name(s),
+            message: self.log.take_problem(),
         }
     }
 
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), CallError> {
         let (defined, stop) = (stop.is_some() as sys::fmi2Boolean, stop.unwrap_or(0.0));
-        fmi!(self.fmi2SetupExperiment(0, 0.0, start, defined, stop))
+        fmi!(
+            self,
+            "fmi2SetupExperiment",
+            setup_experiment(0, 0.0, start, defined, stop)
+        )
     }
 
     pub fn enter_initialization_mode(&mut self) -> Result<(), CallError> {
-        fmi!(self.fmi2EnterInitializationMode())
+        fmi!(
+            self,
+            "fmi2EnterInitializationMode",
+            enter_initialization_mode()
+        )
     }
 
     pub fn exit_initialization_mode(&mut self) -> Result<(), CallError> {
-        fmi!(self.fmi2ExitInitializationMode())
+        fmi!(
+            self,
+            "fmi2ExitInitializationMode",
+            exit_initialization_mode()
+        )
     }
 
     pub fn terminate(&mut self) -> Result<(), CallError> {
-        fmi!(self.fmi2Terminate())
+        fmi!(self, "fmi2Terminate", terminate())
     }
 
     pub fn reset(&mut self) -> Result<(), CallError> {
-        fmi!(self.fmi2Reset())
+        fmi!(self, "fmi2Reset", reset())
     }
 
+    #[inline]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), CallError> {
         assert_eq!(vrs.len(), values.len());
-        fmi!(self.fmi2SetReal(vrs.as_ptr(), vrs.len(), values.as_ptr()))
+        fmi!(
+            self,
+            "fmi2SetReal",
+            set_real(vrs.as_ptr(), vrs.len(), values.as_ptr())
+        )
     }
 
+    #[inline]
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), CallError> {
         assert_eq!(vrs.len(), values.len());
-        fmi!(self.fmi2GetReal(vrs.as_ptr(), vrs.len(), values.as_mut_ptr()))
+        fmi!(
+            self,
+            "fmi2GetReal",
+            get_real(vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+        )
     }
 
-    /// First-order input derivatives (only for FMUs with `canInterpolateInputs`).
-    pub fn set_input_derivatives(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), CallError> {
-        assert_eq!(vrs.len(), values.len());
-        let orders = [1; 8];
-        assert!(vrs.len() <= orders.len());
-        fmi!(self.fmi2SetRealInputDerivatives(
-            vrs.as_ptr(),
-            vrs.len(),
-            orders.as_ptr(),
-            values.as_ptr()
-        ))
+    /// First-order derivatives of two inputs (only for FMUs with `canInterpolateInputs`).
+    #[inline]
+    pub fn set_input_derivatives(
+        &mut self,
+        vrs: &[u32; 2],
+        values: &[f64; 2],
+    ) -> Result<(), CallError> {
+        let Some(f) = self.fmu.api().set_real_input_derivatives else {
+            return Err(CallError {
+                call: "fmi2SetRealInputDerivatives",
+                status: "missing",
+                message: None,
+            });
+        };
+        // SAFETY: two value references, orders and values, as the call says.
+        let status = unsafe { f(self.c, vrs.as_ptr(), 2, [1, 1].as_ptr(), values.as_ptr()) };
+        self.check("fmi2SetRealInputDerivatives", status)
     }
 
+    #[inline]
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), CallError> {
-        fmi!(self.fmi2DoStep(t, h, 1))
+        fmi!(self, "fmi2DoStep", do_step(t, h, 1))
     }
 }
 
 impl Drop for Instance<'_> {
     fn drop(&mut self) {
-        if let Ok(free) = &self.fmu.lib.fmi2FreeInstance {
-            // SAFETY: `c` is live and not used after this.
-            unsafe { free(self.c) }
-        }
+        // SAFETY: `c` is live and not used after this.
+        unsafe { (self.fmu.api().free_instance)(self.c) }
     }
 }
 

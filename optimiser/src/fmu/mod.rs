@@ -63,24 +63,100 @@ fn platform() -> Option<&'static str> {
 pub struct Fmu {
     pub path: PathBuf,
     pub description: ModelDescription,
-    lib: Fmi2Binding,
+    api: Api,
+    // Keeps the library loaded while `api`'s pointers are in use; dropped before `dir`.
+    _lib: Fmi2Binding,
     dir: tempfile::TempDir,
 }
 
-/// The functions the optimiser calls; checked present at load.
-const REQUIRED: [&str; 11] = [
-    "fmi2Instantiate",
-    "fmi2FreeInstance",
-    "fmi2SetupExperiment",
-    "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode",
-    "fmi2Terminate",
-    "fmi2Reset",
-    "fmi2SetReal",
-    "fmi2GetReal",
-    "fmi2DoStep",
-    "fmi2SetRealInputDerivatives",
-];
+use fmi_sys::fmi2 as sys;
+
+/// The FMI functions the optimiser calls, looked up once at load. Their types are spelled
+/// here and assigned from the bindgen bindings, so a mismatch with the FMI headers fails the
+/// build.
+#[derive(Clone, Copy)]
+pub(crate) struct Api {
+    pub instantiate: unsafe extern "C" fn(
+        sys::fmi2String,
+        sys::fmi2Type,
+        sys::fmi2String,
+        sys::fmi2String,
+        *const sys::fmi2CallbackFunctions,
+        sys::fmi2Boolean,
+        sys::fmi2Boolean,
+    ) -> sys::fmi2Component,
+    pub free_instance: unsafe extern "C" fn(sys::fmi2Component),
+    pub setup_experiment: unsafe extern "C" fn(
+        sys::fmi2Component,
+        sys::fmi2Boolean,
+        sys::fmi2Real,
+        sys::fmi2Real,
+        sys::fmi2Boolean,
+        sys::fmi2Real,
+    ) -> sys::fmi2Status,
+    pub enter_initialization_mode: unsafe extern "C" fn(sys::fmi2Component) -> sys::fmi2Status,
+    pub exit_initialization_mode: unsafe extern "C" fn(sys::fmi2Component) -> sys::fmi2Status,
+    pub terminate: unsafe extern "C" fn(sys::fmi2Component) -> sys::fmi2Status,
+    pub reset: unsafe extern "C" fn(sys::fmi2Component) -> sys::fmi2Status,
+    pub set_real: unsafe extern "C" fn(
+        sys::fmi2Component,
+        *const sys::fmi2ValueReference,
+        usize,
+        *const sys::fmi2Real,
+    ) -> sys::fmi2Status,
+    pub get_real: unsafe extern "C" fn(
+        sys::fmi2Component,
+        *const sys::fmi2ValueReference,
+        usize,
+        *mut sys::fmi2Real,
+    ) -> sys::fmi2Status,
+    pub do_step: unsafe extern "C" fn(
+        sys::fmi2Component,
+        sys::fmi2Real,
+        sys::fmi2Real,
+        sys::fmi2Boolean,
+    ) -> sys::fmi2Status,
+    /// Only for FMUs that can interpolate inputs.
+    pub set_real_input_derivatives: Option<
+        unsafe extern "C" fn(
+            sys::fmi2Component,
+            *const sys::fmi2ValueReference,
+            usize,
+            *const sys::fmi2Integer,
+            *const sys::fmi2Real,
+        ) -> sys::fmi2Status,
+    >,
+}
+
+impl Api {
+    fn new(lib: &Fmi2Binding, interpolates: bool) -> Result<Api, FmuError> {
+        macro_rules! get {
+            ($f:ident) => {
+                *lib.$f
+                    .as_ref()
+                    .map_err(|_| FmuError::MissingSymbol(stringify!($f)))?
+            };
+        }
+        let set_real_input_derivatives = if interpolates {
+            Some(get!(fmi2SetRealInputDerivatives))
+        } else {
+            None
+        };
+        Ok(Api {
+            instantiate: get!(fmi2Instantiate),
+            free_instance: get!(fmi2FreeInstance),
+            setup_experiment: get!(fmi2SetupExperiment),
+            enter_initialization_mode: get!(fmi2EnterInitializationMode),
+            exit_initialization_mode: get!(fmi2ExitInitializationMode),
+            terminate: get!(fmi2Terminate),
+            reset: get!(fmi2Reset),
+            set_real: get!(fmi2SetReal),
+            get_real: get!(fmi2GetReal),
+            do_step: get!(fmi2DoStep),
+            set_real_input_derivatives,
+        })
+    }
+}
 
 impl Fmu {
     pub fn open(path: &Path) -> Result<Fmu, FmuError> {
@@ -106,33 +182,18 @@ impl Fmu {
             path: rel.clone(),
             reason: e.to_string(),
         })?;
-        let present = |name: &str| -> bool {
-            match name {
-                "fmi2Instantiate" => lib.fmi2Instantiate.is_ok(),
-                "fmi2FreeInstance" => lib.fmi2FreeInstance.is_ok(),
-                "fmi2SetupExperiment" => lib.fmi2SetupExperiment.is_ok(),
-                "fmi2EnterInitializationMode" => lib.fmi2EnterInitializationMode.is_ok(),
-                "fmi2ExitInitializationMode" => lib.fmi2ExitInitializationMode.is_ok(),
-                "fmi2Terminate" => lib.fmi2Terminate.is_ok(),
-                "fmi2Reset" => lib.fmi2Reset.is_ok(),
-                "fmi2SetReal" => lib.fmi2SetReal.is_ok(),
-                "fmi2GetReal" => lib.fmi2GetReal.is_ok(),
-                "fmi2DoStep" => lib.fmi2DoStep.is_ok(),
-                "fmi2SetRealInputDerivatives" => {
-                    !description.can_interpolate_inputs || lib.fmi2SetRealInputDerivatives.is_ok()
-                }
-                _ => false,
-            }
-        };
-        if let Some(missing) = REQUIRED.into_iter().find(|n| !present(n)) {
-            return Err(FmuError::MissingSymbol(missing));
-        }
+        let api = Api::new(&lib, description.can_interpolate_inputs)?;
         Ok(Fmu {
             path: path.to_path_buf(),
             description,
-            lib,
+            api,
+            _lib: lib,
             dir,
         })
+    }
+
+    pub(crate) fn api(&self) -> &Api {
+        &self.api
     }
 
     /// The unpacked FMU's folder (its `resources/` is handed to instances).
