@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# The main job: builds seat.fmu and simulates the paper's passive seat on the sinusoidal
-# floor through the FMI C API, printing the peak responses beside the paper's Table 6.
+# The main job: builds seat.fmu and the optimiser, and runs the paper's two studies
+# (sinusoidal and step floor) with `optimiser --fmu seat.fmu`: the optimum seat k_se, c_se
+# beside the passive seat and the paper's Tables 4 and 6; results in results/.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 scripts/setup.sh
 scripts/build-fmu.sh
-cargo run --release -q -p fmu-seat --example passive -- "$root/target/fmu/seat.fmu"
+cargo build --release -q -p optimiser
+target/release/optimiser --fmu target/fmu/seat.fmu --out results "$@"

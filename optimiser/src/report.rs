@@ -41,7 +41,7 @@ pub fn print(r: &StudyResult, out: &mut impl Write) -> io::Result<()> {
     writeln!(out, "objective: {}", s.objective)?;
     writeln!(
         out,
-        "GA:        population {}, {} generations, elite {}, crossover fraction {} (heuristic, ratio {}), uniform mutation rate {}, stall {} generations at {}, seed {}",
+        "GA:        population {}, {} generations, elite {}, crossover fraction {} (heuristic, ratio {}), uniform mutation rate {}, stall {} generations at {:e}, seed {}",
         g.population, g.generations, g.elite, g.crossover_fraction, g.crossover_ratio, g.mutation_rate, g.stall_generations, g.tolerance, s.seed
     )?;
     writeln!(

@@ -367,3 +367,36 @@ fn help_explains_each_setting_with_its_default() {
         assert!(help.contains(w), "--help lacks {w:?}");
     }
 }
+
+#[test]
+fn the_example_study_file_is_the_default_study() {
+    use optimiser::cli::{Args, Config};
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let from_file = Config::from_args(Args {
+        study: Some(root.join("optimiser/studies/paper.toml")),
+        fmu: Some(common::seat_fmu()),
+        ..Default::default()
+    })
+    .unwrap();
+    let default = Config::from_args(Args {
+        fmu: Some(common::seat_fmu()),
+        ..Default::default()
+    })
+    .unwrap();
+    assert_eq!(
+        format!("{:?}", from_file.studies),
+        format!("{:?}", default.studies)
+    );
+    // A flag overrides the file.
+    let over = Config::from_args(Args {
+        study: Some(root.join("optimiser/studies/paper.toml")),
+        fmu: Some(common::seat_fmu()),
+        seed: Some(9),
+        population: Some(20),
+        ..Default::default()
+    })
+    .unwrap();
+    assert_eq!(over.studies[0].seed, 9);
+    assert_eq!(over.studies[0].ga.population, 20);
+    assert_eq!(over.studies[0].ga.generations, 100);
+}

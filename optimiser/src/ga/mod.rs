@@ -196,7 +196,7 @@ impl fmt::Display for Termination {
             Termination::Generations { limit } => write!(f, "reached the generation limit ({limit})"),
             Termination::Stalled { generations, tolerance } => write!(
                 f,
-                "stalled: the best objective improved by no more than {tolerance} (relative) over {generations} generations"
+                "stalled: the best objective improved by no more than {tolerance:e} (relative) over {generations} generations"
             ),
         }
     }
