@@ -91,6 +91,16 @@ pub struct Args {
     /// Folder for each study's NAME.json and NAME-generations.csv. [default: results]
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Folder for the report (report.md, figures as SVG and PNG). [default: OUT/report when
+    /// the studies are the paper's, none otherwise]
+    #[arg(long, value_name = "DIR")]
+    pub report: Option<PathBuf>,
+    /// No report, even for the paper's studies.
+    #[arg(long, conflicts_with = "report")]
+    pub no_report: bool,
+    /// Points per axis of the report's objective map, computed with the FMU. [default: 41]
+    #[arg(long, value_name = "N")]
+    pub report_grid: Option<usize>,
     /// No progress bar (it is shown only when stderr is a terminal anyway).
     #[arg(long)]
     pub no_progress: bool,
@@ -129,6 +139,8 @@ pub struct Config {
     pub studies: Vec<Study>,
     pub threads: usize,
     pub out: PathBuf,
+    pub report: Option<PathBuf>,
+    pub report_grid: usize,
     pub progress: bool,
     pub fmu_log: bool,
 }
@@ -246,11 +258,30 @@ impl Config {
             study.check_window().map_err(input)?;
             studies.push(study);
         }
+        let out: PathBuf = args.out.or(file.out).unwrap_or_else(|| "results".into());
+        let report = if args.no_report {
+            None
+        } else {
+            args.report.or_else(|| {
+                studies
+                    .iter()
+                    .all(Study::is_papers)
+                    .then(|| out.join("report"))
+            })
+        };
+        let report_grid = args.report_grid.unwrap_or(41);
+        if report_grid < 2 {
+            return Err(input(format!(
+                "--report-grid {report_grid}: expected at least 2 points per axis"
+            )));
+        }
         Ok(Config {
             fmu,
             studies,
             threads,
-            out: args.out.or(file.out).unwrap_or_else(|| "results".into()),
+            out,
+            report,
+            report_grid,
             progress: !args.no_progress && std::io::stderr().is_terminal(),
             fmu_log: args.fmu_log,
         })
@@ -267,6 +298,8 @@ pub fn main(args: Args) -> u8 {
         Ok(f) => Arc::new(f),
         Err(e) => return fail(EXIT_INPUT, &format!("{}: {e}", config.fmu.display())),
     };
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let mut done = vec![];
     for study in &config.studies {
         let bar = progress_bar(&config, study);
         let result = run_study(fmu.clone(), study, config.threads, config.fmu_log, |rec| {
@@ -274,9 +307,23 @@ pub fn main(args: Args) -> u8 {
             bar.set_message(format!("best {:.6}", rec.best));
         });
         bar.finish_and_clear();
-        let result = match result {
+        let mut result = match result {
             Ok(r) => r,
             Err(e) => return fail(EXIT_INPUT, &e.0),
+        };
+        let report = match &config.report {
+            Some(_) => match report::collect(&fmu, &mut result, config.threads, config.report_grid)
+            {
+                Ok(r) => Some(r),
+                Err(e) => {
+                    eprintln!(
+                        "optimiser: warning: no report for study {}: {e}",
+                        study.name
+                    );
+                    None
+                }
+            },
+            None => None,
         };
         let mut stdout = std::io::stdout().lock();
         if let Err(e) = report::print(&result, &mut stdout) {
@@ -289,6 +336,13 @@ pub fn main(args: Args) -> u8 {
                     EXIT_FAILED,
                     &format!("cannot write results to {}: {e}; check the folder is writable or pass --out DIR", config.out.display()),
                 )
+            }
+        }
+        if let (Some(dir), Some(rep)) = (&config.report, report) {
+            done.push((result, rep));
+            match report::write_report(dir, &done, &command) {
+                Ok(_) => eprintln!("optimiser: wrote {}", dir.join("report.md").display()),
+                Err(e) => return fail(EXIT_FAILED, &format!("cannot write the report: {e}")),
             }
         }
     }

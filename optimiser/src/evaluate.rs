@@ -75,18 +75,64 @@ impl Problem {
         })
     }
 
-    /// A fresh or freshly reset instance, at parameter values `x`, on the floor, from 0 to
-    /// the end of the window.
+    /// The objective at parameter values `x`, on a fresh or freshly reset instance.
     pub fn simulate(&self, inst: &mut Instance, x: &[f64]) -> Outcome {
-        let fail = |e: crate::fmu::CallError| e.to_string();
-        let f = &*self.floor;
         let mut acc: Vec<Accumulator> = self
             .objective
             .terms
             .iter()
             .map(|t| Accumulator::new(t.metric))
             .collect();
-        let mut y = vec![0.0; self.outputs.len()];
+        self.drive(inst, x, &self.outputs, &self.output_names, |y| {
+            for (a, &j) in acc.iter_mut().zip(&self.term_output) {
+                a.add(y[j]);
+            }
+        })?;
+        let terms: Vec<f64> = acc.iter().map(Accumulator::value).collect();
+        Ok(Evaluation {
+            objective: self.objective.total(&terms),
+            terms,
+        })
+    }
+
+    /// The time histories of `names` (every communication point from t = 0) at parameter
+    /// values `x`, one column per name.
+    pub fn trace(
+        &self,
+        inst: &mut Instance,
+        x: &[f64],
+        names: &[String],
+    ) -> Result<Vec<Vec<f64>>, String> {
+        let md = &self.fmu.description;
+        let vrs = names
+            .iter()
+            .map(|n| md.output(n).map(|v| v.vr))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| e.to_string())?;
+        let mut columns = vec![Vec::with_capacity(self.floor.x.len()); names.len()];
+        self.drive(inst, x, &vrs, names, |y| {
+            for (c, v) in columns.iter_mut().zip(y) {
+                c.push(*v);
+            }
+        })?;
+        Ok(columns)
+    }
+
+    /// From 0 to the end of the window at parameter values `x`: inputs set at every
+    /// communication point (with their derivatives over the coming step when the FMU can
+    /// interpolate), `outputs` read after initialisation and after every step and handed to
+    /// `sample`. Fails on an FMI error or a non-finite output.
+    fn drive(
+        &self,
+        inst: &mut Instance,
+        x: &[f64],
+        outputs: &[u32],
+        names: &[String],
+        mut sample: impl FnMut(&[f64]),
+    ) -> Result<(), String> {
+        let fail = |e: crate::fmu::CallError| e.to_string();
+        let f = &*self.floor;
+        let mut y = vec![0.0; outputs.len()];
         let stop = f.steps() as f64 * f.h;
         inst.set_real(&self.params, x).map_err(fail)?;
         inst.setup_experiment(0.0, Some(stop)).map_err(fail)?;
@@ -106,25 +152,18 @@ impl Problem {
                 inst.set_real(&self.inputs, &[f.x[k], f.v[k]])
                     .map_err(fail)?;
             }
-            inst.get_real(&self.outputs, &mut y).map_err(fail)?;
-            for (a, &j) in acc.iter_mut().zip(&self.term_output) {
-                a.add(y[j]);
-            }
+            inst.get_real(outputs, &mut y).map_err(fail)?;
             if let Some(j) = y.iter().position(|v| !v.is_finite()) {
                 return Err(format!(
                     "{} = {} at t = {} s",
-                    self.output_names[j],
+                    names[j],
                     y[j],
                     k as f64 * f.h
                 ));
             }
+            sample(&y);
         }
-        inst.terminate().map_err(fail)?;
-        let terms: Vec<f64> = acc.iter().map(Accumulator::value).collect();
-        Ok(Evaluation {
-            objective: self.objective.total(&terms),
-            terms,
-        })
+        inst.terminate().map_err(fail)
     }
 }
 

@@ -60,6 +60,9 @@ pub struct StudyResult {
     pub failure_examples: Vec<String>,
     /// Wall time of the GA (s).
     pub time: f64,
+    /// Peak |y| of the segments' responses, passive and optimum (filled in by the report).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub peaks: Vec<crate::report::Peak>,
     #[serde(skip)]
     pub records: Vec<Record>,
 }
@@ -213,6 +216,7 @@ pub fn run_study(
         failures: ev.failures,
         failure_examples: ev.failure_examples,
         time,
+        peaks: vec![],
         records: outcome.records,
     })
 }

@@ -1,0 +1,382 @@
+//! The report's figures, with plotters, each as SVG and PNG (text in an embedded DejaVu
+//! font, so no system fonts are needed): time histories passive against optimum, the GA's
+//! convergence, and the objective over the two parameters.
+
+use super::data::{label, HeatMap, Traces};
+use crate::ga::Record;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::colors::colormaps::ViridisRGB;
+use std::error::Error;
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+type Drawn = Result<(), Box<dyn Error>>;
+
+const PASSIVE: RGBColor = RGBColor(205, 70, 40);
+const OPTIMUM: RGBColor = RGBColor(30, 95, 200);
+const FONT: &str = "sans-serif";
+
+fn fonts() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The fonts are valid TrueType files shipped by the dejavu crate.
+        let _ = plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
+        let _ = plotters::style::register_font(FONT, FontStyle::Bold, dejavu::sans::bold());
+    });
+}
+
+/// Draws `$draw(&root, args)` into `$stem.svg` and `$stem.png`; returns both paths.
+macro_rules! render {
+    ($stem:expr, $size:expr, $draw:ident ( $($arg:expr),* )) => {{
+        fonts();
+        let (svg, png) = ($stem.with_extension("svg"), $stem.with_extension("png"));
+        {
+            let root = SVGBackend::new(&svg, $size).into_drawing_area();
+            $draw(&root $(, $arg)*).map_err(|e| format!("{}: {e}", svg.display()))?;
+            root.present().map_err(|e| format!("{}: {e}", svg.display()))?;
+        }
+        {
+            let root = BitMapBackend::new(&png, $size).into_drawing_area();
+            $draw(&root $(, $arg)*).map_err(|e| format!("{}: {e}", png.display()))?;
+            root.present().map_err(|e| format!("{}: {e}", png.display()))?;
+        }
+        Ok::<_, String>(vec![svg, png])
+    }};
+}
+
+fn unit(u: &str) -> String {
+    u.replace("s2", "s²")
+}
+
+/// Panels of time histories, two columns, passive against optimum; only `names` that the
+/// traces hold.
+pub fn histories(
+    stem: &Path,
+    title: &str,
+    traces: &Traces,
+    names: &[&str],
+) -> Result<Vec<PathBuf>, String> {
+    let cols: Vec<usize> = names
+        .iter()
+        .filter_map(|n| traces.names.iter().position(|m| m == n))
+        .collect();
+    if cols.is_empty() {
+        return Ok(vec![]);
+    }
+    let rows = cols.len().div_ceil(2) as u32;
+    render!(
+        stem,
+        (1100, 90 + 260 * rows),
+        draw_histories(title, traces, &cols)
+    )
+}
+
+fn draw_histories<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    tr: &Traces,
+    cols: &[usize],
+) -> Drawn
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let root = root.titled(title, (FONT, 26).into_font().style(FontStyle::Bold))?;
+    let rows = cols.len().div_ceil(2);
+    let panels = root.split_evenly((rows, 2));
+    let t_end = *tr.t.last().unwrap_or(&1.0);
+    for (p, &j) in panels.iter().zip(cols) {
+        let name = &tr.names[j];
+        let series: Vec<(&str, RGBColor, &Vec<f64>)> = tr
+            .passive
+            .as_ref()
+            .map(|c| ("passive seat", PASSIVE, &c[j]))
+            .into_iter()
+            .chain([("optimum", OPTIMUM, &tr.optimum[j])])
+            .collect();
+        let lo = series
+            .iter()
+            .flat_map(|s| s.2.iter())
+            .fold(0.0f64, |m, v| m.min(*v));
+        let hi = series
+            .iter()
+            .flat_map(|s| s.2.iter())
+            .fold(0.0f64, |m, v| m.max(*v));
+        let span = if hi > lo { hi - lo } else { 1.0 };
+        // Headroom above the curves for the legend.
+        let mut chart = ChartBuilder::on(p)
+            .caption(format!("{name}: {}", label(name)), (FONT, 19))
+            .margin(8)
+            .x_label_area_size(38)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..t_end, lo - 0.05 * span..hi + 0.4 * span)?;
+        chart
+            .configure_mesh()
+            .x_desc("t (s)")
+            .y_desc(format!("{name} ({})", unit(&tr.units[j])))
+            .label_style((FONT, 14))
+            .axis_desc_style((FONT, 15))
+            .x_labels(11)
+            .y_labels(7)
+            .light_line_style(TRANSPARENT)
+            .bold_line_style(RGBColor(225, 225, 225))
+            .draw()?;
+        for (lbl, color, values) in &series {
+            chart
+                .draw_series(LineSeries::new(
+                    tr.t.iter().copied().zip(values.iter().copied()),
+                    color.stroke_width(2),
+                ))?
+                .label(*lbl)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font((FONT, 14))
+            .draw()?;
+    }
+    Ok(())
+}
+
+/// Best and mean objective per generation, on a log scale.
+pub fn convergence(stem: &Path, title: &str, records: &[Record]) -> Result<Vec<PathBuf>, String> {
+    if records.is_empty() {
+        return Ok(vec![]);
+    }
+    render!(stem, (1000, 560), draw_convergence(title, records))
+}
+
+fn draw_convergence<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    records: &[Record],
+) -> Drawn
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let finite = |v: f64| v.is_finite() && v > 0.0;
+    let values: Vec<f64> = records
+        .iter()
+        .flat_map(|r| [r.best, r.mean])
+        .filter(|v| finite(*v))
+        .collect();
+    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = values.iter().copied().fold(0.0, f64::max);
+    let (lo, hi) = if lo < hi {
+        (lo / 1.2, hi * 1.2)
+    } else {
+        (lo / 2.0, lo * 2.0)
+    };
+    let last = records.last().unwrap().generation.max(1);
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, (FONT, 24).into_font().style(FontStyle::Bold))
+        .margin(14)
+        .x_label_area_size(45)
+        .y_label_area_size(80)
+        .build_cartesian_2d(0..last, (lo..hi).log_scale())?;
+    chart
+        .configure_mesh()
+        .x_desc("generation")
+        .y_desc("objective")
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 16))
+        .light_line_style(TRANSPARENT)
+        .bold_line_style(RGBColor(225, 225, 225))
+        .draw()?;
+    let line = |pick: fn(&Record) -> f64| {
+        records
+            .iter()
+            .filter(move |r| finite(pick(r)))
+            .map(move |r| (r.generation, pick(r)))
+    };
+    chart
+        .draw_series(LineSeries::new(
+            line(|r| r.mean),
+            RGBColor(150, 150, 150).stroke_width(2),
+        ))?
+        .label("population mean")
+        .legend(|(x, y)| {
+            PathElement::new(
+                vec![(x, y), (x + 24, y)],
+                RGBColor(150, 150, 150).stroke_width(3),
+            )
+        });
+    chart
+        .draw_series(LineSeries::new(line(|r| r.best), OPTIMUM.stroke_width(3)))?
+        .label("best")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], OPTIMUM.stroke_width(3)));
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FONT, 15))
+        .draw()?;
+    Ok(())
+}
+
+/// A marked point of the objective map.
+pub struct Mark {
+    pub label: String,
+    pub at: (f64, f64),
+    pub shape: Shape,
+}
+
+#[derive(Clone, Copy)]
+pub enum Shape {
+    Cross,
+    Circle,
+    Triangle,
+}
+
+/// The objective over the grid (log colour scale), the bounds, and the marks.
+pub fn objective_map(
+    stem: &Path,
+    title: &str,
+    heat: &HeatMap,
+    marks: &[Mark],
+) -> Result<Vec<PathBuf>, String> {
+    render!(stem, (1000, 760), draw_map(title, heat, marks))
+}
+
+fn draw_map<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    h: &HeatMap,
+    marks: &[Mark],
+) -> Drawn
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let root = root.titled(title, (FONT, 24).into_font().style(FontStyle::Bold))?;
+    let (main, bar) = root.split_horizontally(860);
+    let finite: Vec<f64> =
+        h.z.iter()
+            .flatten()
+            .copied()
+            .filter(|v| v.is_finite() && *v > 0.0)
+            .collect();
+    let zlo = finite.iter().copied().fold(f64::INFINITY, f64::min).ln();
+    let zhi = finite.iter().copied().fold(0.0, f64::max).ln();
+    let shade = |v: f64| {
+        if !(v.is_finite() && v > 0.0) {
+            return RGBColor(255, 255, 255);
+        }
+        let f = if zhi > zlo {
+            (v.ln() - zlo) / (zhi - zlo)
+        } else {
+            0.5
+        };
+        ViridisRGB::get_color(f as f32)
+    };
+    let (dx, dy) = (h.x[1] - h.x[0], h.y[1] - h.y[0]);
+    let (x0, x1) = (h.x[0] - dx / 2.0, h.x[h.x.len() - 1] + dx / 2.0);
+    let (y0, y1) = (h.y[0] - dy / 2.0, h.y[h.y.len() - 1] + dy / 2.0);
+    let unit = |n: &str| match n {
+        "k_se" => " (N/m)",
+        "c_se" => " (N·s/m)",
+        _ => "",
+    };
+    let mut chart = ChartBuilder::on(&main)
+        .margin(12)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(format!("{}{}", h.names[0], unit(&h.names[0])))
+        .y_desc(format!("{}{}", h.names[1], unit(&h.names[1])))
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 16))
+        .draw()?;
+    chart.draw_series(h.x.iter().enumerate().flat_map(|(i, &x)| {
+        let shade = &shade;
+        h.y.iter().enumerate().map(move |(j, &y)| {
+            Rectangle::new(
+                [(x - dx / 2.0, y - dy / 2.0), (x + dx / 2.0, y + dy / 2.0)],
+                shade(h.z[i][j]).filled(),
+            )
+        })
+    }))?;
+    let [(bx0, bx1), (by0, by1)] = h.bounds;
+    chart
+        .draw_series(std::iter::once(Rectangle::new(
+            [(bx0, by0), (bx1, by1)],
+            WHITE.stroke_width(2),
+        )))?
+        .label("bounds")
+        .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], BLACK.stroke_width(2)));
+    for m in marks {
+        let (x, y) = m.at;
+        let s = match m.shape {
+            Shape::Cross => chart
+                .draw_series(std::iter::once(Cross::new((x, y), 11, RED.stroke_width(4))))?
+                .legend(|(x, y)| Cross::new((x + 10, y), 7, RED.stroke_width(3))),
+            Shape::Circle => chart
+                .draw_series(std::iter::once(Circle::new(
+                    (x, y),
+                    10,
+                    WHITE.stroke_width(3),
+                )))?
+                .legend(|(x, y)| Circle::new((x + 10, y), 7, BLACK.stroke_width(3))),
+            Shape::Triangle => chart
+                .draw_series(std::iter::once(TriangleMarker::new(
+                    (x, y),
+                    11,
+                    RGBColor(255, 150, 0).filled(),
+                )))?
+                .legend(|(x, y)| {
+                    TriangleMarker::new((x + 10, y), 7, RGBColor(255, 150, 0).filled())
+                }),
+        };
+        s.label(m.label.clone());
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .label_font((FONT, 15))
+        .draw()?;
+
+    // Colour bar: objective on the same log scale.
+    let (zmin, zmax) = (zlo.exp(), zhi.exp().max(zlo.exp() * 1.0001));
+    let mut cb = ChartBuilder::on(&bar)
+        .margin_top(12)
+        .margin_bottom(62)
+        .margin_right(52)
+        .y_label_area_size(0)
+        .right_y_label_area_size(50)
+        .build_cartesian_2d(0.0..1.0, (zmin..zmax).log_scale())?;
+    cb.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_labels(12)
+        .y_label_formatter(&|v| format!("{v:.3}"))
+        .y_desc("objective")
+        .label_style((FONT, 13))
+        .axis_desc_style((FONT, 14))
+        .draw()?;
+    let steps = 120;
+    cb.draw_series((0..steps).map(|i| {
+        let (a, b) = (i as f64 / steps as f64, (i + 1) as f64 / steps as f64);
+        let v0 = (zlo + a * (zhi - zlo)).exp();
+        let v1 = (zlo + b * (zhi - zlo)).exp();
+        Rectangle::new(
+            [(0.0, v0), (1.0, v1)],
+            ViridisRGB::get_color(a as f32).filled(),
+        )
+    }))?;
+    Ok(())
+}
