@@ -5,7 +5,7 @@
 //! - [`excitation`], [`objective`]: the floor motion fed in, the comfort measure taken out.
 //! - [`evaluate`]: one simulation per candidate, on a pool with an instance per worker.
 //! - [`study`]: a study's settings and the paper's two studies; [`run`]: running one.
-//! - [`report`]: tables on stdout, JSON and CSV results.
+//! - [`report`]: tables on stdout, JSON and CSV results, and the report with its figures.
 //! - [`cli`]: flags and study files into a validated configuration.
 
 pub mod cli;

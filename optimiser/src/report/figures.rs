@@ -125,7 +125,7 @@ where
         for (lbl, color, values) in &series {
             chart
                 .draw_series(LineSeries::new(
-                    tr.t.iter().copied().zip(values.iter().copied()),
+                    envelope(&tr.t, values, 700),
                     color.stroke_width(2),
                 ))?
                 .label(*lbl)
@@ -142,6 +142,28 @@ where
             .draw()?;
     }
     Ok(())
+}
+
+/// At most `2·buckets` points that keep each bucket's lowest and highest sample, in time
+/// order: the curve drawn is the same at a panel's resolution, and every peak stays.
+fn envelope(t: &[f64], y: &[f64], buckets: usize) -> Vec<(f64, f64)> {
+    let per = y.len().div_ceil(buckets).max(1);
+    let mut out = Vec::with_capacity(2 * buckets);
+    for (ts, ys) in t.chunks(per).zip(y.chunks(per)) {
+        let (mut lo, mut hi) = (0, 0);
+        for (i, v) in ys.iter().enumerate() {
+            if *v < ys[lo] {
+                lo = i;
+            }
+            if *v > ys[hi] {
+                hi = i;
+            }
+        }
+        for i in if lo <= hi { [lo, hi] } else { [hi, lo] } {
+            out.push((ts[i], ys[i]));
+        }
+    }
+    out
 }
 
 /// Best and mean objective per generation, on a log scale.

@@ -1,0 +1,382 @@
+//! The report: its numbers are the JSON result's, its figures are real images with the
+//! expected series, and a report for an FMU with other outputs shows what exists.
+
+mod common;
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::Path;
+use std::process::Command;
+
+fn run(args: &[&str]) {
+    let out = Command::new(env!("CARGO_BIN_EXE_optimiser"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// Rows of the Markdown table under `heading`: the cells of each row.
+fn table(md: &str, heading: &str) -> Vec<Vec<String>> {
+    let section = md
+        .split(heading)
+        .nth(1)
+        .unwrap_or_else(|| panic!("no {heading}"));
+    section
+        .lines()
+        .skip_while(|l| !l.starts_with('|'))
+        .take_while(|l| l.starts_with('|'))
+        .skip(2)
+        .map(|l| {
+            l.trim_matches('|')
+                .split('|')
+                .map(|c| c.trim().trim_matches('`').to_string())
+                .collect()
+        })
+        .collect()
+}
+
+/// A printed number equals `v` to its printed precision.
+fn same(cell: &str, v: f64) -> bool {
+    let digits = cell
+        .split('.')
+        .nth(1)
+        .map(|d| d.trim_end_matches(" %").len())
+        .unwrap_or(0) as i32;
+    let printed: f64 = cell
+        .trim_end_matches(" %")
+        .parse()
+        .unwrap_or_else(|_| panic!("{cell:?} is not a number"));
+    (printed - v).abs() <= 0.5 * 10f64.powi(-digits) + 1e-12
+}
+
+#[test]
+fn report_numbers_are_the_json_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("results");
+    run(&[
+        "--fmu",
+        common::seat_fmu().to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--report-grid",
+        "9",
+    ]);
+    let md = std::fs::read_to_string(out.join("report/report.md")).unwrap();
+    assert!(
+        md.contains("{8c4f1a52-3d6e-4f0b-9a71-2e5b6c7d8e90}")
+            && md.contains("seed 1")
+            && md.contains("--report-grid 9")
+    );
+    for (i, study) in ["sine", "step"].iter().enumerate() {
+        let json: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join(format!("{study}.json"))).unwrap(),
+        )
+        .unwrap();
+        let part = md.split("## Study `").nth(i + 1).unwrap();
+        // Table 6: every segment, passive and optimum, and the paper's numbers beside them.
+        let rows = table(part, "### Peak responses");
+        let peaks = json["peaks"].as_array().unwrap();
+        assert_eq!(rows.len(), peaks.len());
+        assert_eq!(rows.len(), 16, "a1..a7, a_se, x1..x7, ssws");
+        for (row, p) in rows.iter().zip(peaks) {
+            assert_eq!(row[0], p["output"].as_str().unwrap());
+            let (pas, opt) = (
+                p["passive"].as_f64().unwrap(),
+                p["optimum"].as_f64().unwrap(),
+            );
+            assert!(
+                same(&row[2], pas),
+                "{study} {}: {} vs {pas}",
+                row[0],
+                row[2]
+            );
+            assert!(
+                same(&row[3], opt),
+                "{study} {}: {} vs {opt}",
+                row[0],
+                row[3]
+            );
+            assert!(
+                same(&row[4], 100.0 * (pas - opt) / pas),
+                "{study} {} reduction {}",
+                row[0],
+                row[4]
+            );
+            if let Some(pp) = p["paper_passive"].as_f64() {
+                assert!(same(&row[5], pp));
+                assert!(same(&row[6], p["paper_ga"].as_f64().unwrap()));
+            } else {
+                assert_eq!(row[5], "-");
+            }
+        }
+        // The objective terms the GA saw equal the traces' peaks (two computations agree).
+        let term = |n: usize| json["optimum"]["terms"][n]["value"].as_f64().unwrap();
+        let peak = |name: &str| {
+            peaks.iter().find(|p| p["output"] == name).unwrap()["optimum"]
+                .as_f64()
+                .unwrap()
+        };
+        assert!((term(0) - peak("a1")).abs() < 1e-12);
+        assert!((term(1) - peak("ssws")).abs() < 1e-12);
+        assert!((term(2) - peak("a_se")).abs() < 1e-12);
+        // Table 4.
+        let rows = table(part, "### Seat settings");
+        let opt = &json["optimum"]["params"];
+        assert_eq!(rows[0][0], "k_se");
+        assert!(same(&rows[0][2], opt[0]["value"].as_f64().unwrap()));
+        assert!(same(&rows[1][2], opt[1]["value"].as_f64().unwrap()));
+        assert!(same(
+            &rows[2][2],
+            json["optimum"]["objective"].as_f64().unwrap()
+        ));
+        assert!(same(
+            &rows[2][3],
+            json["paper_optimum"]["objective"].as_f64().unwrap()
+        ));
+        // Figures: valid images with the expected series.
+        for fig in [
+            "accelerations",
+            "displacements",
+            "convergence",
+            "objective-map",
+        ] {
+            let stem = out.join(format!("report/{study}-{fig}"));
+            check_png(&stem.with_extension("png"));
+            let svg = std::fs::read_to_string(stem.with_extension("svg")).unwrap();
+            assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+            assert!(
+                md.contains(&format!("({study}-{fig}.png)")),
+                "report.md embeds {study}-{fig}.png"
+            );
+        }
+        let svg =
+            std::fs::read_to_string(out.join(format!("report/{study}-accelerations.svg"))).unwrap();
+        assert_eq!(
+            curves(&svg, "#CD4628"),
+            8,
+            "passive curve in each of 8 panels"
+        );
+        assert_eq!(
+            curves(&svg, "#1E5FC8"),
+            8,
+            "optimum curve in each of 8 panels"
+        );
+        let svg =
+            std::fs::read_to_string(out.join(format!("report/{study}-convergence.svg"))).unwrap();
+        let n = json["generations"].as_u64().unwrap() as usize + 1;
+        assert_eq!(
+            curves_with(&svg, "#1E5FC8", n),
+            1,
+            "best objective, one point per generation"
+        );
+        let svg =
+            std::fs::read_to_string(out.join(format!("report/{study}-objective-map.svg"))).unwrap();
+        assert!(svg.matches("<rect").count() >= 81, "a 9x9 grid of cells");
+    }
+}
+
+/// Polylines of `color` with many points: the data curves (legend samples have two).
+fn curves(svg: &str, color: &str) -> usize {
+    curves_with(svg, color, 100)
+}
+
+fn curves_with(svg: &str, color: &str, min_points: usize) -> usize {
+    svg.split("<polyline")
+        .skip(1)
+        .map(|p| p.split("/>").next().unwrap_or(""))
+        .filter(|p| p.contains(&format!("stroke=\"{color}\"")))
+        .filter(|p| {
+            p.split("points=\"")
+                .nth(1)
+                .map(|pts| pts.split_whitespace().count() >= min_points)
+                .unwrap_or(false)
+        })
+        .count()
+}
+
+/// A PNG that decodes, has a sensible size, and is not blank.
+fn check_png(path: &Path) {
+    let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert!(
+        info.width >= 800 && info.height >= 500,
+        "{}: {}x{}",
+        path.display(),
+        info.width,
+        info.height
+    );
+    let px = info.color_type.samples() * (info.bit_depth as usize).div_ceil(8);
+    let pixels = &buf[..info.buffer_size()];
+    let white = pixels
+        .chunks(px)
+        .filter(|p| p.iter().take(3).all(|&c| c > 250))
+        .count();
+    let total = pixels.len() / px;
+    assert!(white < total * 98 / 100, "{} is blank", path.display());
+    let colours: std::collections::HashSet<&[u8]> = pixels.chunks(px).collect();
+    assert!(
+        colours.len() > 20,
+        "{}: only {} colours",
+        path.display(),
+        colours.len()
+    );
+}
+
+#[test]
+fn report_for_an_fmu_with_other_outputs_shows_what_exists() {
+    let dir = tempfile::tempdir().unwrap();
+    // seat.fmu with a3 and x5 renamed: the report cannot know them.
+    let src = std::fs::File::open(common::seat_fmu()).unwrap();
+    let mut zin = zip::ZipArchive::new(src).unwrap();
+    let fmu = dir.path().join("renamed.fmu");
+    let mut zout = zip::ZipWriter::new(std::fs::File::create(&fmu).unwrap());
+    for i in 0..zin.len() {
+        let mut e = zin.by_index(i).unwrap();
+        if e.is_dir() {
+            continue;
+        }
+        let mut bytes = vec![];
+        std::io::copy(&mut e, &mut bytes).unwrap();
+        if e.name() == "modelDescription.xml" {
+            let xml = String::from_utf8(bytes).unwrap();
+            bytes = xml
+                .replace("name=\"a3\"", "name=\"torso_acc\"")
+                .replace("name=\"x5\"", "name=\"diaphragm_disp\"")
+                .into_bytes();
+        }
+        zout.start_file(e.name(), zip::write::SimpleFileOptions::default())
+            .unwrap();
+        zout.write_all(&bytes).unwrap();
+    }
+    zout.finish().unwrap();
+    let out = dir.path().join("results");
+    let report = dir.path().join("report");
+    run(&[
+        "--fmu",
+        fmu.to_str().unwrap(),
+        "--excitation",
+        "sine",
+        "--generations",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+        "--report-grid",
+        "5",
+    ]);
+    let md = std::fs::read_to_string(report.join("report.md")).unwrap();
+    assert!(md.contains("The FMU has no output a3, x5"), "{md}");
+    let rows = table(&md, "### Peak responses");
+    let outputs: Vec<&str> = rows.iter().map(|r| r[0].as_str()).collect();
+    assert!(!outputs.contains(&"a3") && !outputs.contains(&"x5") && outputs.contains(&"a1"));
+    let svg = std::fs::read_to_string(report.join("sine-accelerations.svg")).unwrap();
+    assert_eq!(curves(&svg, "#1E5FC8"), 7, "7 acceleration panels");
+    check_png(&report.join("sine-accelerations.png"));
+    let json: HashMap<String, serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(out.join("sine.json")).unwrap()).unwrap();
+    assert_eq!(json["peaks"].as_array().unwrap().len(), 14);
+}
+
+#[test]
+fn no_report_unless_asked_for_a_study_of_ones_own() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("results");
+    let fmu = common::seat_fmu();
+    run(&[
+        "--fmu",
+        fmu.to_str().unwrap(),
+        "--excitation",
+        "hump",
+        "--generations",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!out.join("report").exists());
+    run(&[
+        "--fmu",
+        fmu.to_str().unwrap(),
+        "--excitation",
+        "sine",
+        "--generations",
+        "2",
+        "--no-report",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!out.join("report").exists());
+}
+
+/// docs/report/ (shown in the README, made by scripts/docs.sh) is what the main job makes now.
+#[test]
+fn docs_report_is_current() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("results");
+    run(&[
+        "--fmu",
+        common::seat_fmu().to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let keep = |md: &str| -> Vec<String> {
+        md.lines()
+            .filter(|l| {
+                !(l.starts_with("Made by") || l.starts_with("FMU:") || l.starts_with("- run:"))
+            })
+            .map(String::from)
+            .collect()
+    };
+    let fresh = keep(&std::fs::read_to_string(out.join("report/report.md")).unwrap());
+    let docs = keep(&std::fs::read_to_string(root.join("docs/report/report.md")).unwrap());
+    for (a, b) in fresh.iter().zip(&docs) {
+        assert_eq!(
+            a, b,
+            "docs/report/report.md is out of date: run scripts/docs.sh"
+        );
+    }
+    assert_eq!(
+        fresh.len(),
+        docs.len(),
+        "docs/report/report.md is out of date: run scripts/docs.sh"
+    );
+    // The README's figures are there, and its numbers are the report's.
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    for png in readme
+        .split("](docs/report/")
+        .skip(1)
+        .map(|s| s.split(')').next().unwrap())
+    {
+        assert!(
+            root.join("docs/report").join(png).exists(),
+            "README shows docs/report/{png}, which does not exist"
+        );
+    }
+    let table = readme
+        .split("### What it finds")
+        .nth(1)
+        .unwrap()
+        .split("\n\n")
+        .nth(1)
+        .unwrap();
+    let report = docs.join("\n");
+    for cell in table.lines().skip(2).flat_map(|l| l.split('|').skip(2)) {
+        for num in cell
+            .split([',', ' ', '*'])
+            .filter(|s| s.parse::<f64>().is_ok())
+        {
+            assert!(
+                report.contains(num),
+                "README's {num} is not in docs/report/report.md"
+            );
+        }
+    }
+}
