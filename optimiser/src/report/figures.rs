@@ -377,15 +377,21 @@ where
     let mut cb = ChartBuilder::on(&bar)
         .margin_top(12)
         .margin_bottom(62)
-        .margin_right(52)
+        .margin_right(20)
         .y_label_area_size(0)
-        .right_y_label_area_size(50)
+        .right_y_label_area_size(72)
         .build_cartesian_2d(0.0..1.0, (zmin..zmax).log_scale())?;
     cb.configure_mesh()
         .disable_mesh()
         .disable_x_axis()
         .y_labels(12)
-        .y_label_formatter(&|v| format!("{v:.3}"))
+        .y_label_formatter(&|v| {
+            if *v < 10.0 {
+                format!("{v:.1}")
+            } else {
+                format!("{v:.0}")
+            }
+        })
         .y_desc("objective")
         .label_style((FONT, 13))
         .axis_desc_style((FONT, 14))
