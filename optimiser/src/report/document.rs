@@ -91,14 +91,14 @@ fn study(
     writeln!(md, "- parameters: {}", bounds.join(", ")).unwrap();
     writeln!(
         md,
-        "- GA: population {}, {} generations, elite {}, crossover fraction {} (heuristic, ratio {}), uniform mutation rate {}, stall {} generations at {:e}; seed {}, {} threads",
-        g.population, g.generations, g.elite, g.crossover_fraction, g.crossover_ratio, g.mutation_rate, g.stall_generations, g.tolerance, s.seed, r.threads
+        "- GA: population {}, {} generations, elite {}, crossover fraction {} (heuristic, ratio {}), uniform mutation rate {}, stall {} generations at {:e}; seed {}",
+        g.population, g.generations, g.elite, g.crossover_fraction, g.crossover_ratio, g.mutation_rate, g.stall_generations, g.tolerance, s.seed
     )
     .unwrap();
     writeln!(
         md,
-        "- run: {} after {} generations; {} candidates, {} simulations, {} failed; {:.2} s\n",
-        r.termination, r.generations, r.evaluations, r.simulations, r.failures, r.time
+        "- run: {} after {} generations; {} candidates, {} simulations, {} failed; {:.2} s on {} threads\n",
+        r.termination, r.generations, r.evaluations, r.simulations, r.failures, r.time, r.threads
     )
     .unwrap();
 
