@@ -2,7 +2,6 @@
 //! code 2; a valid FMI 2.0 description with extra attributes and elements still loads.
 
 mod common;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -23,49 +22,6 @@ fn assert_fails(out: &Output, code: i32, words: &[&str]) {
         err.starts_with("optimiser: error: ") || code == 2 && err.starts_with("error:"),
         "{err}"
     );
-}
-
-/// A copy of seat.fmu with its entries changed: `edit(name, bytes)` returns the new bytes or
-/// None to drop the entry; `extra` entries are added.
-fn variant(
-    dir: &Path,
-    name: &str,
-    edit: impl Fn(&str, Vec<u8>) -> Option<Vec<u8>>,
-    extra: &[(&str, &[u8])],
-) -> PathBuf {
-    let src = std::fs::File::open(common::seat_fmu()).unwrap();
-    let mut zin = zip::ZipArchive::new(src).unwrap();
-    let path = dir.join(name);
-    let mut zout = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
-    let opts = zip::write::SimpleFileOptions::default();
-    for i in 0..zin.len() {
-        let mut e = zin.by_index(i).unwrap();
-        if e.is_dir() {
-            continue;
-        }
-        let mut bytes = vec![];
-        std::io::copy(&mut e, &mut bytes).unwrap();
-        if let Some(bytes) = edit(e.name(), bytes) {
-            zout.start_file(e.name(), opts).unwrap();
-            zout.write_all(&bytes).unwrap();
-        }
-    }
-    for (n, b) in extra {
-        zout.start_file(*n, opts).unwrap();
-        zout.write_all(b).unwrap();
-    }
-    zout.finish().unwrap();
-    path
-}
-
-fn edit_xml(f: impl Fn(String) -> String) -> impl Fn(&str, Vec<u8>) -> Option<Vec<u8>> {
-    move |name, bytes| {
-        Some(if name == "modelDescription.xml" {
-            f(String::from_utf8(bytes).unwrap()).into_bytes()
-        } else {
-            bytes
-        })
-    }
 }
 
 #[test]
@@ -91,7 +47,7 @@ fn bad_fmus_are_named_with_exit_code_2() {
 
     let outside = std::env::temp_dir().join(format!("seat-zip-slip-{}.txt", std::process::id()));
     let slip_name = format!("../{}", outside.file_name().unwrap().to_str().unwrap());
-    let slip = variant(d, "slip.fmu", |_, b| Some(b), &[(&slip_name, b"escaped")]);
+    let slip = common::variant(d, "slip.fmu", |_, b| Some(b), &[(&slip_name, b"escaped")]);
     assert_fails(
         &optimiser(&["--fmu", &s(&slip)]),
         2,
@@ -99,7 +55,7 @@ fn bad_fmus_are_named_with_exit_code_2() {
     );
     assert!(!outside.exists(), "{} was written", outside.display());
 
-    let no_bin = variant(
+    let no_bin = common::variant(
         d,
         "nobin.fmu",
         |n, b| (!n.starts_with("binaries/")).then_some(b),
@@ -111,10 +67,10 @@ fn bad_fmus_are_named_with_exit_code_2() {
         &["no binary for this platform", "binaries/linux64/seat.so"],
     );
 
-    let v1 = variant(
+    let v1 = common::variant(
         d,
         "v1.fmu",
-        edit_xml(|x| x.replace("fmiVersion=\"2.0\"", "fmiVersion=\"1.0\"")),
+        common::edit_xml(|x| x.replace("fmiVersion=\"2.0\"", "fmiVersion=\"1.0\"")),
         &[],
     );
     assert_fails(
@@ -123,10 +79,10 @@ fn bad_fmus_are_named_with_exit_code_2() {
         &["fmiVersion=\"1.0\"", "expected \"2.0\""],
     );
 
-    let me = variant(
+    let me = common::variant(
         d,
         "me.fmu",
-        edit_xml(|x| {
+        common::edit_xml(|x| {
             let start = x.find("<CoSimulation").unwrap();
             let end = start + x[start..].find("/>").unwrap() + 2;
             format!(
@@ -143,7 +99,7 @@ fn bad_fmus_are_named_with_exit_code_2() {
         &["no <CoSimulation> element", "Model Exchange"],
     );
 
-    let no_md = variant(
+    let no_md = common::variant(
         d,
         "nomd.fmu",
         |n, b| (n != "modelDescription.xml").then_some(b),
@@ -243,10 +199,10 @@ fn bad_settings_are_named_with_exit_code_2() {
 #[test]
 fn extra_attributes_and_elements_of_a_valid_description_load() {
     let dir = tempfile::tempdir().unwrap();
-    let fmu = variant(
+    let fmu = common::variant(
         dir.path(),
         "extra.fmu",
-        edit_xml(|x| {
+        common::edit_xml(|x| {
             x.replace(
                 "causality=\"parameter\" variability=\"tunable\"",
                 "causality=\"parameter\" variability=\"tunable\" canHandleMultipleSetPerTimeInstant=\"true\"",

@@ -3,7 +3,6 @@
 
 mod common;
 use std::collections::HashMap;
-use std::io::Write;
 use std::path::Path;
 use std::process::Command;
 
@@ -233,29 +232,15 @@ fn check_png(path: &Path) {
 fn report_for_an_fmu_with_other_outputs_shows_what_exists() {
     let dir = tempfile::tempdir().unwrap();
     // seat.fmu with a3 and x5 renamed: the report cannot know them.
-    let src = std::fs::File::open(common::seat_fmu()).unwrap();
-    let mut zin = zip::ZipArchive::new(src).unwrap();
-    let fmu = dir.path().join("renamed.fmu");
-    let mut zout = zip::ZipWriter::new(std::fs::File::create(&fmu).unwrap());
-    for i in 0..zin.len() {
-        let mut e = zin.by_index(i).unwrap();
-        if e.is_dir() {
-            continue;
-        }
-        let mut bytes = vec![];
-        std::io::copy(&mut e, &mut bytes).unwrap();
-        if e.name() == "modelDescription.xml" {
-            let xml = String::from_utf8(bytes).unwrap();
-            bytes = xml
-                .replace("name=\"a3\"", "name=\"torso_acc\"")
+    let fmu = common::variant(
+        dir.path(),
+        "renamed.fmu",
+        common::edit_xml(|x| {
+            x.replace("name=\"a3\"", "name=\"torso_acc\"")
                 .replace("name=\"x5\"", "name=\"diaphragm_disp\"")
-                .into_bytes();
-        }
-        zout.start_file(e.name(), zip::write::SimpleFileOptions::default())
-            .unwrap();
-        zout.write_all(&bytes).unwrap();
-    }
-    zout.finish().unwrap();
+        }),
+        &[],
+    );
     let out = dir.path().join("results");
     let report = dir.path().join("report");
     run(&[
