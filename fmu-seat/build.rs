@@ -53,6 +53,7 @@ fn main() {
 
     let mut vars = String::new();
     let mut params = String::new();
+    let mut named = String::new();
     let mut inputs = vec![None, None];
     let mut n_outputs = 0;
     let svs = root
@@ -81,6 +82,7 @@ fn main() {
             "parameter" => {
                 let start = start.unwrap_or_else(|| panic!("parameter {name} has no start"));
                 writeln!(params, "        {name}: {start:?},").unwrap();
+                write!(named, "({name:?}, self.{name}), ").unwrap();
                 format!("Kind::Param {{ get: |p| p.{name}, set: |p, v| p.{name} = v }}")
             }
             "input" => {
@@ -116,6 +118,12 @@ fn main() {
     writeln!(
         out,
         "pub fn start_params() -> Params {{\n    Params {{\n{params}    }}\n}}"
+    )
+    .unwrap();
+    let n_params = params.lines().count();
+    writeln!(
+        out,
+        "impl Params {{\n    /// Every parameter with its name, in value-reference order.\n    pub fn named(&self) -> [(&'static str, f64); {n_params}] {{\n        [{named}]\n    }}\n}}"
     )
     .unwrap();
     let inputs: Vec<f64> = inputs

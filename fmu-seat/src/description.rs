@@ -44,8 +44,3 @@ include!(concat!(env!("OUT_DIR"), "/description.rs"));
 pub fn variable(vr: u32) -> Option<&'static Variable> {
     VARIABLES.get(vr as usize)
 }
-
-/// The variable called `name`.
-pub fn by_name(name: &str) -> Option<&'static Variable> {
-    VARIABLES.iter().find(|v| v.name == name)
-}

@@ -85,40 +85,8 @@ impl Params {
         ]
     }
 
-    /// Every parameter with its name, for validation and reporting.
-    pub fn named(&self) -> [(&'static str, f64); 26] {
-        let p = self;
-        [
-            ("m_se", p.m_se),
-            ("m1", p.m1),
-            ("m2", p.m2),
-            ("m3", p.m3),
-            ("m4", p.m4),
-            ("m5", p.m5),
-            ("m6", p.m6),
-            ("m7", p.m7),
-            ("k_se", p.k_se),
-            ("k1", p.k1),
-            ("k2", p.k2),
-            ("k3", p.k3),
-            ("k4", p.k4),
-            ("k5", p.k5),
-            ("k6", p.k6),
-            ("k7", p.k7),
-            ("k8", p.k8),
-            ("c_se", p.c_se),
-            ("c1", p.c1),
-            ("c2", p.c2),
-            ("c3", p.c3),
-            ("c4", p.c4),
-            ("c5", p.c5),
-            ("c6", p.c6),
-            ("c7", p.c7),
-            ("c8", p.c8),
-        ]
-    }
-
-    /// The first parameter the model cannot use, if any.
+    /// The first parameter the model cannot use, if any. (`named()` is generated from the
+    /// model description, in `crate::description`.)
     pub fn validate(&self) -> Result<(), ParamError> {
         self.named()
             .into_iter()
