@@ -196,6 +196,8 @@ where
     } else {
         (lo / 2.0, lo * 2.0)
     };
+    // From a power of ten, so the log axis labels the low end too.
+    let lo = 10f64.powf(lo.log10().floor());
     let last = records.last().unwrap().generation.max(1);
     let mut chart = ChartBuilder::on(root)
         .caption(title, (FONT, 24).into_font().style(FontStyle::Bold))
@@ -207,6 +209,14 @@ where
         .configure_mesh()
         .x_desc("generation")
         .y_desc("objective")
+        .y_labels(12)
+        .y_label_formatter(&|v| {
+            if *v < 10.0 {
+                format!("{v:.2}")
+            } else {
+                format!("{v:.0}")
+            }
+        })
         .label_style((FONT, 15))
         .axis_desc_style((FONT, 16))
         .light_line_style(TRANSPARENT)
