@@ -157,14 +157,17 @@ impl Instance {
         Ok(())
     }
 
-    /// Sets all values or none: every value is checked before any is applied.
+    /// Sets all values or none: every value is checked before any is applied. One pass:
+    /// values are staged (inputs in place, parameters in a copy made only when one is set).
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Outcome {
-        let mut params_touched = false;
+        let mut inputs = [None; 2];
+        let mut params = None;
         for (&vr, &value) in vrs.iter().zip(values) {
             let v = variable(vr)?;
             finite(v.name, value)?;
             match v.kind {
-                Kind::Param { .. } => {
+                Kind::Input(j) => inputs[j] = Some(value),
+                Kind::Param { set, .. } => {
                     if v.variability == Variability::Fixed && !self.settled() {
                         return Err(Failure::error(format!(
                             "{} is a fixed parameter: it can be set only before \
@@ -174,9 +177,8 @@ impl Instance {
                         )));
                     }
                     check_value(v.name, value).map_err(|e| Failure::error(e.to_string()))?;
-                    params_touched = true;
+                    set(params.get_or_insert(*self.seat.params()), value);
                 }
-                Kind::Input(_) => {}
                 Kind::Output(_) => {
                     return Err(Failure::error(format!(
                         "{} is an output: it cannot be set (tried {value})",
@@ -185,19 +187,15 @@ impl Instance {
                 }
             }
         }
-        // All checked: apply. (Inputs are the hot path: no parameter copy for them.)
-        let mut params = params_touched.then(|| *self.seat.params());
-        for (&vr, &value) in vrs.iter().zip(values) {
-            match description::variable(vr).map(|v| v.kind) {
-                Some(Kind::Param { set, .. }) => set(params.as_mut().unwrap(), value),
-                Some(Kind::Input(j)) => self.seat.set_input(j, value),
-                _ => {}
-            }
-        }
         if let Some(params) = params {
             self.seat
                 .set_params(params)
                 .map_err(|e| Failure::error(e.to_string()))?;
+        }
+        for (j, v) in inputs.into_iter().enumerate() {
+            if let Some(v) = v {
+                self.seat.set_input(j, v);
+            }
         }
         if self.settled() {
             self.seat.settle();
@@ -222,9 +220,9 @@ impl Instance {
         orders: &[i32],
         values: &[f64],
     ) -> Outcome {
-        let all = || vrs.iter().zip(orders).zip(values);
-        for ((&vr, &order), &value) in all() {
-            let (_, name) = input(vr, "only inputs have input derivatives")?;
+        let mut staged = [None; 2];
+        for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {
+            let (j, name) = input(vr, "only inputs have input derivatives")?;
             if order != 1 {
                 return Err(Failure::error(format!(
                     "derivative order {order} for {name}: this FMU interpolates inputs to \
@@ -232,10 +230,11 @@ impl Instance {
                 )));
             }
             finite(name, value)?;
+            staged[j] = Some(value);
         }
-        for ((&vr, _), &value) in all() {
-            if let Some(Kind::Input(j)) = description::variable(vr).map(|v| v.kind) {
-                self.seat.set_input_derivative(j, value);
+        for (j, v) in staged.into_iter().enumerate() {
+            if let Some(v) = v {
+                self.seat.set_input_derivative(j, v);
             }
         }
         Ok(())

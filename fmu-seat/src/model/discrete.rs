@@ -51,23 +51,25 @@ impl Discrete {
         let cols = self.packed.as_slice();
         let (phi, gammas) = cols.split_at(NSTATE * NSTATE);
         let (g0, g1) = gammas.split_at(NSTATE * NINPUT);
-        let mut next = [0.0; NSTATE];
-        combine(&mut next, phi, z.as_slice());
-        combine(&mut next, g0, u.as_slice());
-        if let Some(du) = du {
-            combine(&mut next, g1, du.as_slice());
-        }
+        let g1 = if du.is_some() { g1 } else { &[] };
+        let du = du.map(|d| d.as_slice()).unwrap_or(&[]);
+        let next = combine(phi, z.as_slice(), g0, u.as_slice(), g1, du);
         StateVec::from(next)
     }
 }
 
-/// `next += Σⱼ columnⱼ · wⱼ`. Compiled twice, for baseline x86-64 and for AVX2 (chosen at run
-/// time); both do the same operations in the same order, so results are bit-identical.
+/// `Σⱼ columnⱼ · wⱼ` over the column blocks `(Φ, z)`, `(Γ₀, u)`, `(Γ₁, du)`. Compiled twice,
+/// for baseline x86-64 and for AVX2 (chosen at run time); both do the same operations in the
+/// same order, so results are bit-identical.
 #[multiversion::multiversion(targets("x86_64+avx2"))]
-fn combine(next: &mut [f64; NSTATE], columns: &[f64], w: &[f64]) {
-    for (col, &wj) in columns.chunks_exact(NSTATE).zip(w) {
-        for (y, c) in next.iter_mut().zip(col) {
-            *y += c * wj;
+fn combine(phi: &[f64], z: &[f64], g0: &[f64], u: &[f64], g1: &[f64], du: &[f64]) -> [f64; NSTATE] {
+    let mut next = [0.0; NSTATE];
+    for (cols, w) in [(phi, z), (g0, u), (g1, du)] {
+        for (col, &wj) in cols.chunks_exact(NSTATE).zip(w) {
+            for (y, c) in next.iter_mut().zip(col) {
+                *y += c * wj;
+            }
         }
     }
+    next
 }
