@@ -144,7 +144,7 @@ impl Problem {
             if k > 0 {
                 let t = (k - 1) as f64 * f.h;
                 if self.interpolate {
-                    let du = [(f.x[k] - f.x[k - 1]) / f.h, (f.v[k] - f.v[k - 1]) / f.h];
+                    let du = [f.dx[k - 1], f.dv[k - 1]];
                     inst.set_input_derivatives(&self.inputs, &du)
                         .map_err(fail)?;
                 }

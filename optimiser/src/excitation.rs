@@ -259,6 +259,9 @@ pub struct Floor {
     pub h: f64,
     pub x: Vec<f64>,
     pub v: Vec<f64>,
+    /// Slopes of `x`, `v` over each step (first-order hold between the samples).
+    pub dx: Vec<f64>,
+    pub dv: Vec<f64>,
 }
 
 impl Floor {
@@ -270,7 +273,14 @@ impl Floor {
             x.push(xk);
             v.push(vk);
         }
-        Ok(Floor { h, x, v })
+        let slope = |s: &[f64]| s.windows(2).map(|w| (w[1] - w[0]) / h).collect();
+        Ok(Floor {
+            h,
+            dx: slope(&x),
+            dv: slope(&v),
+            x,
+            v,
+        })
     }
 
     /// Number of steps.

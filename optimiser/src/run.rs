@@ -9,7 +9,7 @@ use crate::ga::{self, Bounds, Ga, Record, Termination};
 use crate::paper;
 use crate::study::Study;
 use serde::Serialize;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -78,28 +78,29 @@ struct Evaluator {
 
 impl Evaluator {
     fn outcomes(&mut self, batch: &[Vec<f64>]) -> Vec<Outcome> {
-        let key = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<u64>>();
-        let mut todo: Vec<Vec<f64>> = vec![];
-        for x in batch {
-            let k = key(x);
-            if !self.cache.contains_key(&k) && !todo.iter().any(|t| key(t) == k) {
-                todo.push(x.clone());
-            }
-        }
-        let results = self.pool.evaluate(&todo);
+        let keys: Vec<Vec<u64>> = batch
+            .iter()
+            .map(|x| x.iter().map(|v| v.to_bits()).collect())
+            .collect();
+        let mut seen = HashSet::new();
+        let todo: Vec<usize> = (0..batch.len())
+            .filter(|&i| !self.cache.contains_key(&keys[i]) && seen.insert(&keys[i]))
+            .collect();
+        let xs: Vec<Vec<f64>> = todo.iter().map(|&i| batch[i].clone()).collect();
+        let results = self.pool.evaluate(&xs);
         self.simulations += todo.len();
-        for (x, r) in todo.iter().zip(results) {
+        for (&i, r) in todo.iter().zip(results) {
             if let Err(e) = &r {
                 self.failures += 1;
                 if self.failure_examples.len() < 5 {
-                    let at: Vec<String> = x.iter().map(|v| format!("{v}")).collect();
+                    let at: Vec<String> = batch[i].iter().map(|v| format!("{v}")).collect();
                     self.failure_examples
                         .push(format!("at ({}): {e}", at.join(", ")));
                 }
             }
-            self.cache.insert(key(x), r);
+            self.cache.insert(keys[i].clone(), r);
         }
-        batch.iter().map(|x| self.cache[&key(x)].clone()).collect()
+        keys.iter().map(|k| self.cache[k].clone()).collect()
     }
 
     fn point(&mut self, names: &[String], study: &Study, x: &[f64]) -> Option<Point> {
