@@ -44,6 +44,21 @@ pub struct Traces {
     pub optimum: Vec<Vec<f64>>,
 }
 
+impl Traces {
+    /// The same histories up to time `until` (s).
+    pub fn until(&self, until: f64) -> Traces {
+        let n = self.t.partition_point(|&t| t <= until + 1e-12);
+        let cut = |c: &Vec<Vec<f64>>| c.iter().map(|v| v[..n].to_vec()).collect();
+        Traces {
+            t: self.t[..n].to_vec(),
+            names: self.names.clone(),
+            units: self.units.clone(),
+            passive: self.passive.as_ref().map(cut),
+            optimum: cut(&self.optimum),
+        }
+    }
+}
+
 /// Peak |y| of one output, ours and the paper's (Table 6).
 #[derive(Clone, Debug, Serialize)]
 pub struct Peak {

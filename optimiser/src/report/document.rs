@@ -243,6 +243,20 @@ fn study(
         &ACCELERATIONS,
     )?;
     figure(md, accel, &format!("Acceleration histories of the body segments and the seat, {floor} floor (the paper's Fig. {})", if floor == "step" { 5 } else { 3 }));
+    if matches!(floor, "step" | "hump") && s.stop_time > 0.5 {
+        // A transient: the first half second, where the peaks are, drawn large.
+        let start = figures::histories(
+            &stem("accelerations-start"),
+            &format!("Accelerations, {floor} floor, first 0.5 s"),
+            &rep.traces.until(0.5),
+            &ACCELERATIONS,
+        )?;
+        figure(
+            md,
+            start,
+            &format!("The same over the first 0.5 s of the {floor}"),
+        );
+    }
     let disp = figures::histories(
         &stem("displacements"),
         &format!("Displacements, {floor} floor: passive seat against optimum"),
