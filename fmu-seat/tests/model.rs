@@ -260,10 +260,10 @@ fn exact_steps_compose_whatever_the_step_size() {
     // And with held inputs, zero-order hold.
     let d = Discrete::new(&System::new(&p), 0.01);
     let h = Discrete::new(&System::new(&p), 0.005);
-    let phi2: SMatrix<f64, 16, 16> = h.phi * h.phi;
-    assert!((phi2 - d.phi).norm() < 1e-12 * d.phi.norm());
-    let g2 = h.phi * h.gamma0 + h.gamma0;
-    assert!((g2 - d.gamma0).norm() < 1e-12 * d.gamma0.norm());
+    let phi2: SMatrix<f64, 16, 16> = h.phi() * h.phi();
+    assert!((phi2 - d.phi()).norm() < 1e-12 * d.phi().norm());
+    let g2 = h.phi() * h.gamma0() + h.gamma0();
+    assert!((g2 - d.gamma0()).norm() < 1e-12 * d.gamma0().norm());
 }
 
 /// Undamped natural frequencies (Hz) by det(K - λM) = 0: sign changes of the determinant on

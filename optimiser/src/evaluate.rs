@@ -31,8 +31,6 @@ pub struct Problem {
     term_output: Vec<usize>,
     pub objective: Objective,
     pub floor: Arc<Floor>,
-    /// Give the FMU input derivatives (first-order hold) when it can interpolate inputs.
-    interpolate: bool,
     echo_log: bool,
 }
 
@@ -60,7 +58,6 @@ impl Problem {
             .iter()
             .map(|t| output_names.iter().position(|o| *o == t.output).unwrap())
             .collect();
-        let interpolate = md.can_interpolate_inputs;
         Ok(Problem {
             fmu,
             params,
@@ -70,7 +67,6 @@ impl Problem {
             term_output,
             objective,
             floor: Arc::new(floor),
-            interpolate,
             echo_log,
         })
     }
@@ -143,7 +139,8 @@ impl Problem {
         for k in 0..=f.steps() {
             if k > 0 {
                 let t = (k - 1) as f64 * f.h;
-                if self.interpolate {
+                // First-order hold when the FMU can interpolate inputs.
+                if self.fmu.description.can_interpolate_inputs {
                     let du = [f.dx[k - 1], f.dv[k - 1]];
                     inst.set_input_derivatives(&self.inputs, &du)
                         .map_err(fail)?;

@@ -68,26 +68,31 @@ fn unknown(vr: u32) -> Failure {
     ))
 }
 
-fn output(vr: u32, what: &str) -> Outcome<(Output, &'static str)> {
+/// The variable `vr` if it is of the kind `pick` accepts (named `kind` in the message).
+fn of_kind<T>(
+    vr: u32,
+    kind: &str,
+    what: &str,
+    pick: fn(Kind) -> Option<T>,
+) -> Outcome<(T, &'static str)> {
     let v = variable(vr)?;
-    match v.kind {
-        Kind::Output(o) => Ok((o, v.name)),
-        _ => Err(Failure::error(format!(
-            "{} (vr {vr}) is not an output: {what}",
-            v.name
-        ))),
-    }
+    pick(v.kind)
+        .map(|t| (t, v.name))
+        .ok_or_else(|| Failure::error(format!("{} (vr {vr}) is not an {kind}: {what}", v.name)))
+}
+
+fn output(vr: u32, what: &str) -> Outcome<(Output, &'static str)> {
+    of_kind(vr, "output", what, |k| match k {
+        Kind::Output(o) => Some(o),
+        _ => None,
+    })
 }
 
 fn input(vr: u32, what: &str) -> Outcome<(usize, &'static str)> {
-    let v = variable(vr)?;
-    match v.kind {
-        Kind::Input(j) => Ok((j, v.name)),
-        _ => Err(Failure::error(format!(
-            "{} (vr {vr}) is not an input: {what}",
-            v.name
-        ))),
-    }
+    of_kind(vr, "input", what, |k| match k {
+        Kind::Input(j) => Some(j),
+        _ => None,
+    })
 }
 
 fn finite(name: &str, value: f64) -> Outcome {

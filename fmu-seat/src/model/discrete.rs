@@ -15,9 +15,6 @@ const NAUG: usize = NSTATE + 2 * NINPUT;
 #[derive(Clone, Debug)]
 pub struct Discrete {
     pub h: f64,
-    pub phi: SMatrix<f64, NSTATE, NSTATE>,
-    pub gamma0: SMatrix<f64, NSTATE, NINPUT>,
-    pub gamma1: SMatrix<f64, NSTATE, NINPUT>,
     /// `[Φ Γ₀ Γ₁]`, column-major, for the step's single pass over contiguous columns.
     packed: SMatrix<f64, NSTATE, NAUG>,
 }
@@ -34,13 +31,20 @@ impl Discrete {
         let x = e.exp();
         Discrete {
             h,
-            phi: x.fixed_view::<NSTATE, NSTATE>(0, 0).into_owned(),
-            gamma0: x.fixed_view::<NSTATE, NINPUT>(0, NSTATE).into_owned(),
-            gamma1: x
-                .fixed_view::<NSTATE, NINPUT>(0, NSTATE + NINPUT)
-                .into_owned(),
             packed: x.fixed_view::<NSTATE, NAUG>(0, 0).into_owned(),
         }
+    }
+
+    /// `Φ = e^{Ah}`.
+    pub fn phi(&self) -> SMatrix<f64, NSTATE, NSTATE> {
+        self.packed.fixed_view::<NSTATE, NSTATE>(0, 0).into_owned()
+    }
+
+    /// `Γ₀`: the response to inputs held over the step.
+    pub fn gamma0(&self) -> SMatrix<f64, NSTATE, NINPUT> {
+        self.packed
+            .fixed_view::<NSTATE, NINPUT>(0, NSTATE)
+            .into_owned()
     }
 
     /// State after one step from `z`, input `u` at the step's start changing at rate `du`

@@ -53,10 +53,6 @@ impl Seat {
         &self.params
     }
 
-    pub fn system(&self) -> &System {
-        &self.system
-    }
-
     /// Replaces the parameters; the step maps are recomputed on the next step.
     pub fn set_params(&mut self, params: Params) -> Result<(), ParamError> {
         params.validate()?;
