@@ -1,7 +1,8 @@
 //! One communication step as a master does it, through the FMI C API of the built seat.so
 //! (set x_b, v_b; fmi2DoStep of 1 ms; get a1, a_se, ssws), beside the bare in-process model
 //! step, so the FMI overhead shows, and the step's matrix–vector product alone, beside the
-//! serial form it replaced. Needs target/fmu/seat.fmu (scripts/build-fmu.sh).
+//! serial form it replaced. Measures `SEAT_FMU` (e.g. target/fmu/seat.fmu, scripts/build-fmu.sh),
+//! else this build's own library.
 
 #[path = "../tests/common/mod.rs"]
 mod common;

@@ -1,5 +1,5 @@
-//! Random FMI 2.0 Co-Simulation call sequences through the C API of the built `seat.fmu`
-//! (`SEAT_FMU`, or `target/fmu/seat.fmu` from `scripts/build-fmu.sh`), checked against a
+//! Random FMI 2.0 Co-Simulation call sequences through the C API of `seat.fmu` (`SEAT_FMU`,
+//! or assembled from the library cargo built for this run), checked against a
 //! shadow of the standard's state machine (`fuzz/shadow.rs`).
 //!
 //! Each sequence is 1–40 calls on one instance: setup, initialisation, fmi2SetReal and

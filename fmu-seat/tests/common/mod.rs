@@ -1,4 +1,5 @@
-//! A small FMI 2.0 master for the tests: loads the built `seat.fmu` with the `fmi` crate
+//! A small FMI 2.0 master for the tests: loads `seat.fmu` (`fmu_file.rs`: `SEAT_FMU`, or
+//! assembled from the library cargo built for this run) with the `fmi` crate
 //! (unzip, model description, bindgen bindings), drives instances through the raw C API and
 //! captures what the FMU logs.
 #![allow(dead_code, unused_imports)]
@@ -15,20 +16,9 @@ pub use sys::{
 };
 pub type Status = sys::fmi2Status;
 
-/// `SEAT_FMU`, or the one `scripts/build-fmu.sh` builds.
-pub fn fmu_path() -> PathBuf {
-    let path = std::env::var_os("SEAT_FMU")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/fmu/seat.fmu")
-        });
-    assert!(
-        path.exists(),
-        "{} does not exist: build it first with scripts/build-fmu.sh (or set SEAT_FMU)",
-        path.display()
-    );
-    path
-}
+#[path = "fmu_file.rs"]
+mod fmu_file;
+pub use fmu_file::fmu_path;
 
 pub struct Fmu {
     pub import: Fmi2Import,

@@ -8,7 +8,6 @@ use fmi::fmi2::import::Fmi2Import;
 use fmi::traits::FmiImport;
 use std::cell::RefCell;
 use std::ffi::CString;
-use std::path::PathBuf;
 use std::ptr::null_mut;
 use std::sync::OnceLock;
 
@@ -144,20 +143,9 @@ pub struct Fmu {
 unsafe impl Sync for Fmu {}
 unsafe impl Send for Fmu {}
 
-/// `SEAT_FMU`, or the one `scripts/build-fmu.sh` builds.
-pub fn fmu_path() -> PathBuf {
-    let path = std::env::var_os("SEAT_FMU")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/fmu/seat.fmu")
-        });
-    assert!(
-        path.exists(),
-        "{} does not exist: build it first with scripts/build-fmu.sh (or set SEAT_FMU)",
-        path.display()
-    );
-    path
-}
+#[path = "../common/fmu_file.rs"]
+mod fmu_file;
+pub use fmu_file::fmu_path;
 
 /// The FMU, loaded once per process.
 pub fn fmu() -> &'static Fmu {
