@@ -183,6 +183,11 @@ pub struct Args {
     /// optimum, every traced output at every communication point.
     #[arg(long)]
     pub save_histories: bool,
+    /// Score a design instead of searching: a value for each --param, e.g.
+    /// k_se=5000,c_se=50; repeat for several. Each study prints every design's objective,
+    /// terms, metrics and constraints and writes them to OUT/NAME-evaluation.json.
+    #[arg(long, value_name = "NAME=VALUE,...", conflicts_with_all = ["report", "save_histories"])]
+    pub evaluate: Vec<String>,
     /// No progress bar (it is shown only when stderr is a terminal anyway).
     #[arg(long)]
     pub no_progress: bool,
@@ -291,6 +296,8 @@ pub struct Config {
     pub report: Option<PathBuf>,
     pub report_grid: usize,
     pub save_histories: bool,
+    /// Designs to score instead of searching (`--evaluate`), in the parameters' order.
+    pub evaluate: Vec<Vec<f64>>,
     pub progress: bool,
     pub fmu_log: bool,
     pub limits: Limits,
@@ -536,7 +543,13 @@ impl Config {
             studies.push(study);
         }
         let out: PathBuf = args.out.or(file.out).unwrap_or_else(|| "results".into());
-        let report = if args.no_report {
+        let evaluate = args
+            .evaluate
+            .iter()
+            .map(|d| crate::design::parse(d, &params))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(input)?;
+        let report = if args.no_report || !evaluate.is_empty() {
             None
         } else {
             args.report.or_else(|| {
@@ -572,6 +585,7 @@ impl Config {
             report,
             report_grid,
             save_histories: args.save_histories,
+            evaluate,
             progress: !args.no_progress && std::io::stderr().is_terminal(),
             fmu_log: args.fmu_log,
             limits: args.limits.limits(),
@@ -746,6 +760,20 @@ pub fn main(args: Args) -> u8 {
                 continue;
             }
         }
+        if !config.evaluate.is_empty() {
+            let options = run::Options {
+                engine: engine.clone(),
+                echo_log: config.fmu_log,
+                checkpoint: None,
+                resume: None,
+            };
+            match evaluate(&fmu, study, index, options, &config) {
+                EXIT_OK => {}
+                EXIT_ALL_FAILED => code = EXIT_ALL_FAILED,
+                failed => return failed,
+            }
+            continue;
+        }
         let bar = progress_bar(&config, study);
         let options = run::Options {
             engine: engine.clone(),
@@ -850,6 +878,48 @@ pub fn main(args: Args) -> u8 {
         }
     }
     code
+}
+
+/// `--evaluate`: scores the designs on `study`, prints and writes them; the exit code.
+fn evaluate(
+    fmu: &Arc<Fmu>,
+    study: &Study,
+    index: usize,
+    options: run::Options,
+    config: &Config,
+) -> u8 {
+    let (inputs, scored) =
+        match run::evaluate_designs(fmu.clone(), study, index, options, &config.evaluate) {
+            Ok(s) => s,
+            Err(e) => return fail(EXIT_INPUT, &e.0),
+        };
+    let e = crate::design::Evaluation::new(
+        study,
+        crate::results::FmuInfo::of(fmu),
+        inputs,
+        &config.evaluate,
+        scored,
+    );
+    if let Err(err) = e.print(&mut std::io::stdout().lock()) {
+        return fail(EXIT_FAILED, &format!("writing to stdout: {err}"));
+    }
+    match e.write(&config.out) {
+        Ok(path) => eprintln!("optimiser: wrote {}", path.display()),
+        Err(err) => {
+            return fail(
+                EXIT_FAILED,
+                &format!("cannot write results to {}: {err}", config.out.display()),
+            )
+        }
+    }
+    if e.all_failed() {
+        fail(
+            EXIT_ALL_FAILED,
+            &format!("study {}: every design failed", study.name),
+        )
+    } else {
+        EXIT_OK
+    }
 }
 
 fn fail(code: u8, msg: &str) -> u8 {

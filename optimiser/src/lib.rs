@@ -6,7 +6,8 @@
 //!    decides what is written when (results first, then the objective map and the report).
 //!    [`limits`]: the caps on its settings and the memory they need, checked up front.
 //!    [`signals`]: SIGINT, SIGTERM and SIGHUP remove the temporary folders and end the run.
-//! 2. [`report`]: renders, and only renders: tables on stdout, JSON and CSV results, the
+//! 2. [`design`]: designs scored alone (`--evaluate`), printed and written.
+//!    [`report`]: renders, and only renders: tables on stdout, JSON and CSV results, the
 //!    report with its figures. Knows no FMU, no pool, no simulation.
 //! 3. [`analysis`]: after the GA, with the FMU: time histories, peaks, the weighted signals'
 //!    rms against the ISO 2631-1 comfort ranges, the objective map.
@@ -35,6 +36,7 @@ pub mod checkpoint;
 pub mod cli;
 pub mod comfort;
 pub mod constraint;
+pub mod design;
 pub mod drive;
 pub mod evaluate;
 pub mod excitation;

@@ -218,6 +218,31 @@ fn named(labels: Vec<String>, values: &[f64]) -> Vec<Named> {
         .collect()
 }
 
+/// Scores `designs` (each a value per optimised parameter, in the study's order) as the GA
+/// scores its candidates, on the same engine, without a search: `--evaluate`. Each design's
+/// point, or why its simulation failed, and the FMU's inputs as driven.
+#[allow(clippy::type_complexity)]
+pub fn evaluate_designs(
+    fmu: Arc<Fmu>,
+    study: &Study,
+    index: usize,
+    options: Options,
+    designs: &[Vec<f64>],
+) -> Result<(Vec<crate::study::Binding>, Vec<Result<Point, String>>), InputError> {
+    let problem = problem(&fmu, study, options.echo_log)?;
+    let inputs = problem.inputs.clone();
+    let names: Vec<String> = study.params.iter().map(|p| p.name.clone()).collect();
+    let labels = problem.metric_labels().to_vec();
+    let mut pool = options.engine.pool(Arc::new(problem), index);
+    let scored = pool
+        .evaluate(designs)
+        .into_iter()
+        .zip(designs)
+        .map(|(r, x)| r.map(|e| point(&names, study, &labels, x, &e)))
+        .collect();
+    Ok((inputs, scored))
+}
+
 /// Runs `study` in process on `threads` threads, without checkpoints.
 pub fn run_study(
     fmu: Arc<Fmu>,
