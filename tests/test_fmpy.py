@@ -72,22 +72,49 @@ def sine_floor(t):
     return A * np.sin(w * t), A * w * np.cos(w * t)
 
 
-def reference(p, t, xb, vb, h):
+def reference(p, t, xb, vb, h, hold="zoh"):
     """FMPy's Co-Simulation protocol: at t_k set u_k, step h with u held, record after the
-    step (outputs use the still-held u_k). Exact ZOH steps by scipy's expm."""
+    step (outputs use the still-held u_k). Exact ZOH steps by scipy's expm. With
+    hold="foh" the input moves linearly to u_k+1 over the step (input derivatives), exact by
+    the augmented exponential exp([[A, B, 0], [0, 0, I], [0, 0, 0]] h)."""
     A, B, rhs = state_space(p)
     n = A.shape[0]
-    E = np.zeros((n + 2, n + 2))
-    E[:n, :n], E[:n, n:] = A * h, B * h
+    E = np.zeros((n + 4, n + 4))
+    E[:n, :n], E[:n, n:n + 2], E[n:n + 2, n + 2:] = A * h, B * h, np.eye(2) * h
     F = expm(E)
-    Phi, Gam = F[:n, :n], F[:n, n:]
+    Phi, Gam0, Gam1 = F[:n, :n], F[:n, n:n + 2], F[:n, n + 2:]
     z = np.zeros(16)
+    z[:8] = xb[0]
     rows = [outputs(p, z, np.array([xb[0], vb[0]]), rhs)]
     for k in range(len(t) - 1):
         u = np.array([xb[k], vb[k]])
-        z = Phi @ z + Gam @ u
-        rows.append(outputs(p, z, u, rhs))
+        w = (np.array([xb[k + 1], vb[k + 1]]) - u) / h if hold == "foh" else np.zeros(2)
+        z = Phi @ z + Gam0 @ u + Gam1 @ w
+        rows.append(outputs(p, z, u + h * w, rhs))
     return {name: np.array([r[name] for r in rows]) for name in rows[0]}
+
+
+def random_parameters(seed):
+    """Every parameter of the model at its own random value inside its declared range
+    (masses 0.5-40 kg, stiffnesses 5e3-9e4 N/m, dampings 50-4000 N.s/m; the seat's k_se, c_se
+    in the optimiser's bounds), so that a coefficient used in the place of another shows."""
+    rng = np.random.default_rng(seed)
+    p = {}
+    for name in P:
+        if name.startswith("m"):
+            p[name] = float(rng.uniform(0.5, 40.0))
+        elif name.startswith("k"):
+            p[name] = float(rng.uniform(5e3, 9e4))
+        else:
+            p[name] = float(rng.uniform(50.0, 4000.0))
+    p["k_se"] = float(rng.uniform(5000.0, 300000.0))
+    p["c_se"] = float(rng.uniform(50.0, 1000.0))
+    assert len(set(p.values())) == len(p)
+    return p
+
+
+RANDOM_SEED = 20261215
+STATES = [f"{q}{s}" for q in "xv" for s in ["_se"] + [str(i) for i in range(1, 8)]]
 
 
 @pytest.fixture(scope="module")
@@ -117,19 +144,108 @@ def simulate_sine(fmu, p=None, stop=5.0, h=1e-3):
     return t, xb, vb, res, names
 
 
-@pytest.mark.parametrize("seat", ["passive", "paper_sine_optimum"])
+@pytest.mark.parametrize("seat", ["passive", "paper_sine_optimum", "random"])
 def test_every_output_agrees_with_an_independent_implementation(fmu, seat):
-    over = {} if seat == "passive" else {"k_se": 5014.1, "c_se": 55.5}
+    """Every output at every point within 1e-10 of its peak (both sides are exact; they agree
+    to about 1e-13). Table 1 has equal values (k1 = k2 = k7, k3 = k6, ...), under which a
+    coefficient used in the place of another cannot show: the "random" seat sets every
+    parameter to its own value."""
+    if seat == "random":
+        over = random_parameters(RANDOM_SEED)
+        print(f"\nparameters from seed {RANDOM_SEED}: {over}")
+    else:
+        over = {} if seat == "passive" else {"k_se": 5014.1, "c_se": 55.5}
     p = dict(P, **over)
     t, xb, vb, res, names = simulate_sine(fmu, over)
     assert len(res) == len(t)
     np.testing.assert_allclose(res["time"], t, atol=1e-9)
     ref = reference(p, t, xb, vb, 1e-3)
     assert len(names) == 27
+    worst = 0.0
     for name in names:
         peak = np.max(np.abs(ref[name]))
         err = np.max(np.abs(res[name] - ref[name]))
-        assert err <= 1e-6 * peak, f"{name}: max error {err:.3e} vs peak {peak:.3e}"
+        worst = max(worst, err / peak)
+        assert err <= 1e-10 * peak, f"{name}: max error {err:.3e} vs peak {peak:.3e}"
+    print(f"\nlargest error over the outputs, relative to each one's peak: {worst:.1e}")
+
+
+def test_first_order_hold_and_output_derivatives_through_the_c_api(fmu):
+    """FMPy's low-level slave, every parameter at its own random value: at each communication
+    point the floor's values and their slopes to the next point (fmi2SetRealInputDerivatives,
+    order 1), then every output, and its first and second derivatives
+    (fmi2GetRealOutputDerivatives), against the reference: the exact first-order-hold step,
+    y' = C(Az + Bu) + D u' and y'' = C(A(Az + Bu) + B u') for y = Cz + Du, with u' the slopes
+    set. Each within 1e-10 of its peak. FMPy raises on any status worse than a warning."""
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave
+    md = read_model_description(fmu)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    names = [v.name for v in md.modelVariables if v.causality == "output"]
+    p = random_parameters(RANDOM_SEED + 1)
+    print(f"\nparameters from seed {RANDOM_SEED + 1}: {p}")
+    h, n = 1e-3, 400
+    t = np.arange(n + 1) * h
+    xb, vb = sine_floor(t)
+    xb, vb = xb + 0.004, vb  # away from 0 at the start: the model starts at rest on x_b(0)
+    ref = reference(p, t, xb, vb, h, hold="foh")
+    A, B, rhs = state_space(p)
+
+    def linear(name):
+        """(c, d) with y = c z + d u: the output of unit states and unit inputs."""
+        c = np.array([outputs(p, e, np.zeros(2), rhs)[name] for e in np.eye(16)])
+        d = np.array([outputs(p, np.zeros(16), e, rhs)[name] for e in np.eye(2)])
+        c0 = outputs(p, np.zeros(16), np.zeros(2), rhs)[name]  # F_total's constant weight
+        return c - c0, d - c0
+
+    cd = {name: linear(name) for name in names}
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(fmu), modelIdentifier="seat",
+                      instanceName="foh")
+    slave.instantiate()
+    got = {name: np.empty((3, n + 1)) for name in names}
+    want = {name: np.empty((3, n + 1)) for name in names}
+    try:
+        slave.setReal([vr[k] for k in P], [p[k] for k in P])
+        slave.setupExperiment(startTime=0.0)
+        slave.setReal([vr["x_b"], vr["v_b"]], [xb[0], vb[0]])
+        slave.enterInitializationMode()
+        slave.exitInitializationMode()
+        outs = [vr[name] for name in names]
+        z = np.zeros(16)
+        z[:8] = xb[0]
+        for k in range(n + 1):
+            if k > 0:
+                slave.setReal([vr["x_b"], vr["v_b"]], [xb[k], vb[k]])
+            u = np.array([xb[k], vb[k]])
+            w = (np.array([xb[k + 1], vb[k + 1]]) - u) / h if k < n else np.zeros(2)
+            if k < n:
+                slave.setRealInputDerivatives([vr["x_b"], vr["v_b"]], [1, 1], list(w))
+            values = slave.getReal(outs)
+            d1 = slave.getRealOutputDerivatives(outs, [1] * len(outs))
+            d2 = slave.getRealOutputDerivatives(outs, [2] * len(outs))
+            # The derivatives from the FMU's own state (x and v are outputs, checked against
+            # the reference as order 0), so that they test the formula, not the trajectory
+            # twice: A and A² would magnify the trajectories' last-digit differences.
+            z = np.array([values[names.index(s)] for s in STATES])
+            dz = A @ z + B @ u
+            ddz = A @ dz + B @ w
+            for i, name in enumerate(names):
+                c, d = cd[name]
+                got[name][:, k] = values[i], d1[i], d2[i]
+                want[name][:, k] = ref[name][k], c @ dz + d @ w, c @ ddz
+            if k < n:
+                slave.doStep(t[k], h)
+        slave.terminate()
+    finally:
+        slave.freeInstance()
+    worst = 0.0
+    for name in names:
+        for order in range(3):
+            peak = np.max(np.abs(want[name][order]))
+            err = np.max(np.abs(got[name][order] - want[name][order]))
+            worst = max(worst, err / peak)
+            assert err <= 1e-10 * peak, f"{name}, order {order}: max error {err:.3e} vs peak {peak:.3e}"
+    print(f"largest error over outputs and orders 0-2, relative to the peak: {worst:.1e}")
 
 
 def test_passive_peak_head_acceleration_is_the_papers(fmu):

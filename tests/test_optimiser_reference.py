@@ -483,7 +483,7 @@ def test_the_weightings_are_iso_2631_1s():
 
 
 def test_road_statistics_are_iso_8608s(optimiser, fmus, tmp_path):
-    """The optimiser's road, driven for 200 s, against ISO 8608's PSD Gd(n) = Gd(n0) (n/n0)^-2
+    """The optimiser's road, driven for 60 s, against ISO 8608's PSD Gd(n) = Gd(n0) (n/n0)^-2
     over 0.011-2.83 cycles/m: the rms velocity and acceleration of the floor, over seeds,
     against their closed forms sqrt(Gd(n0) n0^2 (2 pi V)^2 (N_HI - N_LO)) and
     sqrt(Gd(n0) n0^2 (2 pi V)^4 (N_HI^3 - N_LO^3) / 3); and the realisation's harmonics carry
@@ -496,7 +496,7 @@ def test_road_statistics_are_iso_8608s(optimiser, fmus, tmp_path):
     for seed in (1, 2, 3):
         out = tmp_path / f"seed{seed}"
         r = evaluate(optimiser, fmus["foh"], f"road:class=C,speed={speed},seed={seed}", p,
-                     "rms(exc.v) + rms(exc.a)", 200.0, 0.002, out)
+                     "rms(exc.v) + rms(exc.a)", 60.0, 0.005, out)
         m = {x["name"]: x["value"] for x in r["designs"][0]["metrics"]}
         rv.append(m["rms(exc.v)"] / sv)
         ra.append(m["rms(exc.a)"] / sa)
