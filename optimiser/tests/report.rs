@@ -313,8 +313,11 @@ fn no_report_unless_asked_for_a_study_of_ones_own() {
 }
 
 /// docs/report/ (shown in the README, made by scripts/docs.sh) is what the main job makes now.
+/// It compares the code with an earlier run of the same code, so it says whether docs/ is up
+/// to date, not whether the numbers are right: that is checked against independent
+/// computations (tests/test_optimiser_reference.py, tests/test_fmpy.py, the model's tests).
 #[test]
-fn docs_report_is_current() {
+fn docs_report_is_up_to_date_not_a_check_that_its_numbers_are_right() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("results");
