@@ -1,5 +1,8 @@
 //! The optimiser on the built seat.fmu, checked against a brute-force scan done here and
-//! against the paper's published optima; determinism across thread counts; failures counted.
+//! against the paper's published optima, and on an objective whose interior optimum is known
+//! in closed form; determinism across thread counts; failures counted. (The scan runs the
+//! same simulation as the GA; tests/test_optimiser_reference.py checks that simulation, and
+//! the paper studies' optima, against an independent exact solution.)
 
 mod common;
 use optimiser::cli::{Args, Config};
@@ -101,6 +104,42 @@ fn paper_studies_beat_brute_force_within_half_a_percent_and_the_papers_optimum()
         let passive = r.passive.as_ref().unwrap();
         assert_eq!(passive.params[0].value, 19600.0);
         assert!(r.optimum.objective < passive.objective);
+    }
+}
+
+/// Beside the paper's studies, whose optima lie on a corner of the bounds: an objective whose
+/// minimiser is inside the bounds and known in closed form, through the FMU and the
+/// expression language. `sag = m_susp g / k_se` is a calculated parameter of seat.fmu and
+/// `c_se` a parameter, so `(peak(sag)/0.04 - 1)^2 + (peak(c_se)/300 - 1)^2` is 0 exactly at
+/// `k_se = m_susp g / 0.04`, `c_se = 300`, with `m_susp` the sum of Table 1's masses. The
+/// paper's GA settings, 10 seeds: each within 1e-3 (relative) of it. A search no better than
+/// its 3500 or so random draws would land there with a probability of about 4e-4.
+#[test]
+fn the_ga_finds_an_interior_optimum_known_in_closed_form() {
+    let (fmu, studies) = paper_studies(|a| {
+        a.excitation = vec!["sine".into()];
+        a.objective = vec!["(peak(sag)/0.04 - 1)^2 + (peak(c_se)/300 - 1)^2".into()];
+        a.stop_time = Some(0.01);
+    });
+    let m_susp = 15.0 + 5.55 + 6.94 + 33.33 + 1.389 + 0.4629 + 6.02 + 27.7;
+    let (k_star, c_star) = (m_susp * 9.80665 / 0.04, 300.0);
+    for seed in 1..=10 {
+        let mut study = studies[0].clone();
+        study.seed = seed;
+        let r = run_study(fmu.clone(), &study, 2, false, |_| {}).unwrap();
+        let (k, c) = (r.optimum.params[0].value, r.optimum.params[1].value);
+        println!(
+            "seed {seed}: k_se {k} ({:+.1e}), c_se {c} ({:+.1e}), objective {:.1e}, {} simulations",
+            k / k_star - 1.0,
+            c / c_star - 1.0,
+            r.optimum.objective,
+            r.simulations
+        );
+        assert!(
+            (k / k_star - 1.0).abs() < 1e-3 && (c / c_star - 1.0).abs() < 1e-3,
+            "seed {seed}: ({k}, {c}), the optimum is ({k_star}, {c_star})"
+        );
+        assert!(r.on_bounds.is_empty(), "{:?}", r.on_bounds);
     }
 }
 
