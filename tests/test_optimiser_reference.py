@@ -505,3 +505,92 @@ def test_road_statistics_are_iso_8608s(optimiser, fmus, tmp_path):
     print(f"\nrms velocity / ISO 8608: {rv}; rms acceleration / ISO 8608: {ra}")
     for ratio in rv + ra:
         assert abs(ratio - 1) < 0.01, (rv, ra)
+
+
+# ---- the paper's studies, as the optimiser runs them by default ----
+
+TABLE_1 = dict(m_se=15.0, m1=5.55, m2=6.94, m3=33.33, m4=1.389, m5=0.4629, m6=6.02, m7=27.7,
+               k1=53640.0, k2=53640.0, k3=8941.0, k4=8941.0, k5=8941.0, k6=8941.0, k7=53640.0,
+               k8=25500.0, c1=3651.0, c2=3651.0, c3=298.0, c4=298.0, c5=298.0, c6=298.0,
+               c7=3651.0, c8=378.0)
+
+
+def paper_objective(k_se, c_se, floor, h=1e-3):
+    """The paper's objective 1.5 peak|a1| + peak|ssws| + 1.1 peak|a_se| over 0-5 s, and every
+    output's peak, for Table 1's body on the seat (k_se, c_se), first-order hold."""
+    p = dict(TABLE_1, k_se=k_se, c_se=c_se)
+    y = simulate(p, np.column_stack(floor[:2]), h, "foh")
+    peaks = {name: np.max(np.abs(v)) for name, v in y.items()}
+    return 1.5 * peaks["a1"] + peaks["ssws"] + 1.1 * peaks["a_se"], peaks
+
+
+def table(md, heading):
+    """The rows of the Markdown table under `heading`, as lists of cells."""
+    lines = md.split(heading, 1)[1].splitlines()
+    rows = [l for l in lines[next(i for i, l in enumerate(lines) if l.startswith("|")):]]
+    rows = rows[:next((i for i, l in enumerate(rows) if not l.startswith("|")), len(rows))]
+    return [[c.strip().strip("`") for c in r.strip("|").split("|")] for r in rows[2:]]
+
+
+def printed(cell, value):
+    """A number printed in the report equals `value` to the digits printed."""
+    text = cell.replace(" %", "")
+    digits = len(text.split(".")[1]) if "." in text else 0
+    return abs(float(text) - value) <= 0.5 * 10 ** -digits * (1 + 1e-9)
+
+
+def test_the_paper_studies_and_their_report_against_the_reference(optimiser, tmp_path):
+    """The default run (the paper's two studies, its GA settings, seed 1): the objective and
+    metrics of the passive seat, the optimum found and the paper's optimum, and every output's
+    peak, as the JSON gives them, within 1e-10 of the reference; the report's tables (this
+    run's and docs/report/report.md) to the digits they print. Then facts no run of the
+    optimiser's own code can supply: on the reference, the optimum scores no worse than a
+    grid over the bounds and than its neighbours, and better than the paper's optimum."""
+    out = tmp_path / "results"
+    run = subprocess.run([optimiser, "--fmu", str(FMU), "--out", str(out), "--threads", "2",
+                          "--report-grid", "3"], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    t = np.arange(5001) * 1e-3
+    floors = {"sine": sine(t), "step": step(t, rise=0.005)}
+    reports = {"this run": (out / "report" / "report.md").read_text(),
+               "docs": (ROOT / "docs" / "report" / "report.md").read_text()}
+    for i, name in enumerate(["sine", "step"]):
+        r = json.loads((out / f"{name}.json").read_text())
+        floor = floors[name]
+        ref = {}
+        for which in ["passive", "optimum", "reference"]:
+            point = r[which]
+            k, c = (q["value"] for q in point["params"])
+            obj, peaks = paper_objective(k, c, floor)
+            ref[which] = (k, c, obj, peaks)
+            m = {x["name"]: x["value"] for x in point["metrics"]}
+            for o in ["a1", "ssws", "a_se"]:
+                assert abs(m[f"peak({o})"] - peaks[o]) <= 1e-10 * peaks[o], (name, which, o)
+            assert abs(point["objective"] - obj) <= 1e-10 * obj, (name, which, point["objective"], obj)
+        assert (ref["passive"][0], ref["passive"][1]) == (19600.0, 2156.0)
+        for p in r["peaks"]:
+            for which in ["passive", "optimum"]:
+                want = ref[which][3][p["output"]]
+                assert abs(p[which] - want) <= 1e-10 * want, (name, p, which, want)
+        for where, md in reports.items():
+            part = md.split("## Study `")[i + 1]
+            assert part.startswith(f"{name}`")
+            rows = table(part, "### Peak responses")
+            assert len(rows) == 16
+            for row in rows:
+                assert printed(row[2], ref["passive"][3][row[0]]), (where, name, row)
+                assert printed(row[3], ref["optimum"][3][row[0]]), (where, name, row)
+            (objective_row,) = [row for row in table(part, "### Seat settings") if row[0].startswith("objective")]
+            for cell, which in zip(objective_row[1:4], ["passive", "optimum", "reference"]):
+                assert printed(cell, ref[which][2]), (where, name, objective_row)
+        # Facts: the optimum against the reference's own scan of the bounds and its neighbours.
+        k, c, best, _ = ref["optimum"]
+        grid = [(kk, cc) for kk in np.linspace(5000, 300000, 5) for cc in np.linspace(50, 1000, 5)]
+        near = [(min(max(k + dk, 5000), 300000), min(max(c + dc, 50), 1000))
+                for dk, dc in [(1475, 0), (-1475, 0), (0, 4.75), (0, -4.75)]]
+        for kk, cc in grid + near:
+            if (kk, cc) != (k, c):
+                assert paper_objective(kk, cc, floor)[0] >= best, (name, kk, cc, best)
+        assert best < ref["reference"][2], (name, best, ref["reference"][2])
+        print(f"\n{name}: optimum ({k}, {c}) scores {best:.6f} on the reference; the paper's "
+              f"{ref['reference'][2]:.6f}, the passive seat {ref['passive'][2]:.6f}")
