@@ -599,3 +599,81 @@ fn study_files_hold_inputs_and_held_parameters() {
         e.0
     );
 }
+
+/// `--evaluate`: designs scored without a search, a failing one reported with its reason,
+/// bad designs refused. (Its numbers are checked against an exact reference in
+/// tests/test_optimiser_reference.py.)
+#[test]
+fn evaluate_scores_designs_without_a_search() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("results");
+    let fmu = common::seat_fmu();
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "--fmu",
+            fmu.to_str().unwrap(),
+            "--excitation",
+            "sine",
+            "--stop-time",
+            "0.5",
+            "--out",
+            out_dir.to_str().unwrap(),
+            "--threads",
+            "1",
+        ];
+        args.extend(extra);
+        optimiser(&args)
+    };
+    // k_se = 2e6 is past the FMU's maximum 1e6: fmi2SetReal refuses it.
+    let out = run(&[
+        "--evaluate",
+        "c_se=55.5,k_se=5014.1",
+        "--evaluate",
+        "k_se=2e6,c_se=50",
+    ]);
+    common::ok(&out);
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        stdout.contains("design k_se = 5014.1, c_se = 55.5: objective ")
+            && stdout.contains("design k_se = 2000000, c_se = 50: FAILED: "),
+        "{stdout}"
+    );
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out_dir.join("sine-evaluation.json")).unwrap(),
+    )
+    .unwrap();
+    let designs = json["designs"].as_array().unwrap();
+    assert_eq!(designs.len(), 2);
+    assert_eq!(designs[0]["params"][0]["value"], 5014.1);
+    assert_eq!(designs[0]["params"][1]["value"], 55.5);
+    let terms: f64 = designs[0]["terms"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["value"].as_f64().unwrap())
+        .sum();
+    assert!((terms - designs[0]["objective"].as_f64().unwrap()).abs() < 1e-12);
+    assert_eq!(designs[0]["metrics"][0]["name"], "peak(a1)");
+    assert!(
+        designs[1]["error"].as_str().unwrap().contains("k_se"),
+        "{}",
+        designs[1]
+    );
+    assert_eq!(json["inputs"], serde_json::json!(["x_b=x", "v_b=v"]));
+    // No search ran: no generations, no checkpoint, no report.
+    assert!(!out_dir.join("sine.json").exists());
+    assert!(!out_dir.join("sine-generations.csv").exists());
+    assert!(!out_dir.join("report").exists());
+    // Every design failed: exit code 3.
+    assert_fails(&run(&["--evaluate", "k_se=2e6,c_se=50"]), 3, &["every design failed"]);
+    assert_fails(
+        &run(&["--evaluate", "k_se=5000"]),
+        2,
+        &["--evaluate \"k_se=5000\": no value for c_se"],
+    );
+    assert_fails(
+        &run(&["--evaluate", "k_se=5000,c_se=50", "--report", "r"]),
+        2,
+        &["--report"],
+    );
+}
