@@ -467,6 +467,21 @@ fn paper_study_prints_the_tables_and_writes_json_and_csv() {
         }
         let total: f64 = terms.iter().map(value).sum();
         assert!((total - json["optimum"]["objective"].as_f64().unwrap()).abs() < 1e-12);
+        if name == "sine" {
+            // A fact in closed form: the floor starts moving at v_b(0) = A ω while the seat is
+            // at rest, so the seat's acceleration starts at c_se A ω / m_se, and for the
+            // passive seat that is its peak (docs/optimiser.md). The passive seat's other
+            // numbers are checked against an exact reference in tests/test_optimiser_reference.py.
+            let w = std::f64::consts::PI * 6.38 / 0.8;
+            let a_se0 = 2156.0 * 0.025 * w / 15.0;
+            let passive = &json["passive"]["metrics"][2];
+            assert_eq!(passive["name"], "peak(a_se)");
+            assert!(
+                (value(passive) - a_se0).abs() <= 1e-12 * a_se0,
+                "{} vs {a_se0}",
+                value(passive)
+            );
+        }
         assert!(json["evaluations"].as_u64().unwrap() >= 50);
         assert_eq!(json["failures"], 0);
         let csv = std::fs::read_to_string(out_dir.join(format!("{name}-generations.csv"))).unwrap();
@@ -665,7 +680,11 @@ fn evaluate_scores_designs_without_a_search() {
     assert!(!out_dir.join("sine-generations.csv").exists());
     assert!(!out_dir.join("report").exists());
     // Every design failed: exit code 3.
-    assert_fails(&run(&["--evaluate", "k_se=2e6,c_se=50"]), 3, &["every design failed"]);
+    assert_fails(
+        &run(&["--evaluate", "k_se=2e6,c_se=50"]),
+        3,
+        &["every design failed"],
+    );
     assert_fails(
         &run(&["--evaluate", "k_se=5000"]),
         2,
