@@ -441,7 +441,7 @@ def test_one_evaluation_matches_an_exact_reference(optimiser, fmus, tmp_path, ex
     calls = metric_calls(excitation != "none")
     out = tmp_path / "out"
     result = evaluate(optimiser, fmus[hold], spec, p, objective_of(calls), stop, h, out, extra)
-    assert result["inputs"] == ["x_b=0.003", "v_b=-0.02"] if excitation == "none" else ["x_b=x", "v_b=v"]
+    assert result["inputs"] == (["x_b=0.003", "v_b=-0.02"] if excitation == "none" else ["x_b=x", "v_b=v"])
     y = simulate(p, u, h, hold)
     ref = reference_metrics(calls, y, floor, p, t, h, stop)
     worst = check(result, calls, ref, y)
@@ -487,7 +487,9 @@ def test_road_statistics_are_iso_8608s(optimiser, fmus, tmp_path):
     over 0.011-2.83 cycles/m: the rms velocity and acceleration of the floor, over seeds,
     against their closed forms sqrt(Gd(n0) n0^2 (2 pi V)^2 (N_HI - N_LO)) and
     sqrt(Gd(n0) n0^2 (2 pi V)^4 (N_HI^3 - N_LO^3) / 3); and the realisation's harmonics carry
-    exactly the band's variance."""
+    exactly the band's variance. Over L = 1.2 km of road the sample variance of a Gaussian
+    profile with this band scatters by about 1/sqrt(2.83 L) = 1.7 % (0.9 % in rms), so each
+    seed's rms must be within 3 % and the variance averaged over the seeds within 2.5 %."""
     gd0, speed, n0, lo, hi = 256e-6, 20.0, 0.1, 0.011, 2.83
     sv = math.sqrt(gd0 * n0 ** 2 * (2 * np.pi * speed) ** 2 * (hi - lo))
     sa = math.sqrt(gd0 * n0 ** 2 * (2 * np.pi * speed) ** 4 * (hi ** 3 - lo ** 3) / 3)
@@ -504,7 +506,9 @@ def test_road_statistics_are_iso_8608s(optimiser, fmus, tmp_path):
         assert abs(np.sum(amp ** 2 / 2) - gd0 * n0 ** 2 * (1 / lo - 1 / hi)) < 1e-12 * gd0
     print(f"\nrms velocity / ISO 8608: {rv}; rms acceleration / ISO 8608: {ra}")
     for ratio in rv + ra:
-        assert abs(ratio - 1) < 0.01, (rv, ra)
+        assert abs(ratio - 1) < 0.03, (rv, ra)
+    for ratios in (rv, ra):
+        assert abs(np.mean(np.square(ratios)) - 1) < 0.025, (rv, ra)
 
 
 # ---- the paper's studies, as the optimiser runs them by default ----
