@@ -320,3 +320,154 @@ def test_static_load_against_hand_computation(fmu):
         slave.terminate()
     finally:
         slave.freeInstance()
+
+
+class Logged:
+    """An fmi2CallbackFunctions whose logger records (status, category, message)."""
+
+    def __init__(self):
+        from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+        from fmpy import calloc, free
+        self.records = []
+
+        def logger(env, name, status, category, message):
+            self.records.append((status, category.decode(), message.decode()))
+
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+
+    def categories(self):
+        cats = {c for _, c, _ in self.records}
+        self.records.clear()
+        return cats
+
+
+def slave_of(fmu, name, callbacks=None, p=None):
+    """An instantiated FMPy slave with parameters p set, and the value references."""
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave
+    md = read_model_description(fmu)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(fmu), modelIdentifier="seat",
+                      instanceName=name)
+    slave.instantiate(callbacks=callbacks)
+    if p:
+        slave.setReal([vr[k] for k in P], [p[k] for k in P])
+    return slave, vr, md
+
+
+def test_directional_derivatives_before_and_after_initialisation(fmu):
+    """dy/du through fmi2GetDirectionalDerivative, every parameter at its own random value,
+    against the reference's y = C z + D u: until initialisation is finished the masses sit at
+    rest on x_b (z = [x_b ... x_b, 0 ... 0]), so dy/dx_b is C [1 ... 1, 0 ... 0] + D e_1;
+    after it, only the direct feedthrough D (docs/fmu.md)."""
+    p = random_parameters(RANDOM_SEED + 2)
+    A, B, rhs = state_space(p)
+    slave, vr, md = slave_of(fmu, "dd", p=p)
+    names = [v.name for v in md.modelVariables if v.causality == "output"]
+    base = outputs(p, np.zeros(16), np.zeros(2), rhs)
+    rest = np.concatenate([np.ones(8), np.zeros(8)])
+    want = {"before": [], "after": []}
+    # Each output's scale: the sum of its coefficients' magnitudes (k/m for an acceleration),
+    # against which a sum that cancels to 0 is rounded.
+    scale = {n: 1.0 + sum(abs(outputs(p, e, np.zeros(2), rhs)[n] - base[n]) for e in np.eye(16))
+             + sum(abs(outputs(p, np.zeros(16), e, rhs)[n] - base[n]) for e in np.eye(2))
+             for n in names}
+    for j, e in enumerate(np.eye(2)):
+        d = outputs(p, np.zeros(16), e, rhs)
+        moved = outputs(p, rest * e[0], e, rhs)
+        want["after"].append([d[n] - base[n] for n in names])
+        want["before"].append([moved[n] - base[n] for n in names])
+    try:
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        for phase in ["before", "after"]:
+            if phase == "after":
+                slave.exitInitializationMode()
+            for j, u in enumerate(["x_b", "v_b"]):
+                got = slave.getDirectionalDerivative([vr[n] for n in names], [vr[u]], [1.0])
+                for n, g, w in zip(names, got, want[phase][j]):
+                    assert abs(g - w) <= 1e-13 * scale[n], (phase, u, n, g, w)
+        # Something moves: the test cannot pass on zeros.
+        assert want["before"][0][names.index("x1")] == 1.0 and want["after"][0][names.index("x1")] == 0.0
+        slave.terminate()
+    finally:
+        slave.freeInstance()
+
+
+def test_logging_follows_the_categories_named(fmu):
+    """fmi2SetDebugLogging with one category logs that category only; with logging off
+    nothing is logged but errors, which always are."""
+    from fmpy.fmi1 import FMICallException
+    log = Logged()
+    slave, vr, _ = slave_of(fmu, "log", callbacks=log.callbacks)
+    try:
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        log.records.clear()
+        slave.setDebugLogging(True, ["logStatusWarning"])
+        slave.setReal([vr["k_se"]], [20000.0])
+        slave.getReal([vr["k_se"]])
+        assert "logCalls" not in log.categories()
+        slave.setDebugLogging(True, ["logCalls"])
+        slave.setReal([vr["k_se"]], [21000.0])
+        slave.getReal([vr["k_se"]])
+        assert log.categories() == {"logCalls"}
+        slave.setDebugLogging(False, [])
+        log.records.clear()  # the switch itself may be logged as a call
+        slave.setReal([vr["k_se"]], [22000.0])
+        assert log.categories() == set()
+        with pytest.raises(FMICallException):
+            slave.setReal([vr["k_se"]], [-1.0])  # below its minimum
+        records = list(log.records)
+        # (The text comes as a "%s" argument, which a ctypes callback cannot read; the FMI
+        # layer's own tests check it.)
+        assert [(st, c) for st, c, _ in records] == [(3, "logStatusError")], records
+    finally:
+        slave.freeInstance()
+
+
+def test_a_serialized_state_carries_the_stop_time(fmu):
+    """A state serialized in an instance whose experiment stops at 10 ms, restored in one
+    set up to stop at 1 s: the restored instance continues exactly as the first (every output
+    bit for bit) and refuses a step past 10 ms, as the first does."""
+    from fmpy.fmi1 import FMICallException
+    p = random_parameters(RANDOM_SEED + 3)
+    h = 1e-3
+    first, vr, md = slave_of(fmu, "first", p=p)
+    second, _, _ = slave_of(fmu, "second", p=p)
+    outs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
+    try:
+        for s, stop in ((first, 0.01), (second, 1.0)):
+            s.setupExperiment(startTime=0.0, stopTime=stop)
+            s.enterInitializationMode()
+            s.exitInitializationMode()
+        t = 0.0
+        for k in range(5):
+            xb, vb = sine_floor(t)
+            first.setReal([vr["x_b"], vr["v_b"]], [xb, vb])
+            first.doStep(t, h)
+            t = (k + 1) * h
+        state = first.getFMUstate()
+        blob = first.serializeFMUstate(state)
+        first.freeFMUstate(state)
+        restored = second.deSerializeFMUstate(blob)
+        second.setFMUstate(restored)
+        second.freeFMUstate(restored)
+        for k in range(5, 10):
+            t = k * h
+            xb, vb = sine_floor(t)
+            for s in (first, second):
+                s.setReal([vr["x_b"], vr["v_b"]], [xb, vb])
+                s.doStep(t, h)
+            a, b = first.getReal(outs), second.getReal(outs)
+            assert a == b and any(v != 0.0 for v in a)
+        for s in (first, second):
+            with pytest.raises(FMICallException):
+                s.doStep(10 * h, h)
+    finally:
+        first.freeInstance()
+        second.freeInstance()
