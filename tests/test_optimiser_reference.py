@@ -269,11 +269,12 @@ def metric(kind, y, t, h, frm, to):
 
 @pytest.fixture(scope="session")
 def optimiser():
+    """The optimiser binary: $OPTIMISER, or the debug build, brought up to date here."""
     exe = os.environ.get("OPTIMISER")
     if exe:
         return exe
     subprocess.run(["cargo", "build", "-q", "-p", "optimiser", "--bin", "optimiser"], cwd=ROOT, check=True)
-    return str(ROOT / "target" / "debug" / "optimiser")
+    return str(Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target")) / "debug" / "optimiser")
 
 
 @pytest.fixture(scope="session")

@@ -53,6 +53,9 @@ fn same(cell: &str, v: f64) -> bool {
     (printed - v).abs() <= 0.5 * 10f64.powi(-digits) + 1e-12
 }
 
+/// The report renders the results it was given: its numbers are the JSON's (the same run's,
+/// so this checks the rendering, not the numbers; tests/test_optimiser_reference.py checks the
+/// JSON and the report's tables against an independent exact solution).
 #[test]
 fn report_numbers_are_the_json_results() {
     let dir = tempfile::tempdir().unwrap();
