@@ -15,7 +15,7 @@ from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 from scipy.linalg import expm
 
-from test_fmpy import MASSES, P as SEAT, G, state_space as seat_state_space
+from test_fmpy import MASSES, P as SEAT, G, random_parameters, state_space as seat_state_space
 
 ROOT = Path(__file__).resolve().parent.parent
 FMUS = Path(os.environ.get("FMU_DIR", ROOT / "target" / "fmu"))
@@ -180,6 +180,34 @@ def test_libcosim_converges_linearly_to_the_exact_oracle(built):
     assert 0.9 < order < 1.1, (order, errors)
     assert errors[2] < 0.05, errors
     assert one_way > 10 * errors[2], (one_way, errors)
+
+
+def test_libcosim_converges_to_the_oracle_with_every_parameter_random(built):
+    """The same check with every seat and vehicle parameter at its own random value (seeded),
+    so that a coefficient of one model used in the place of another, or a connection to the
+    wrong variable, shows; Table 1's equal values would hide it."""
+    seed = 20261216
+    ps = random_parameters(seed)
+    rng = np.random.default_rng(seed + 1)
+    pv = dict(m_s=float(rng.uniform(150.0, 400.0)), m_u=float(rng.uniform(25.0, 60.0)),
+              k_s=float(rng.uniform(1.2e4, 3e4)), c_s=float(rng.uniform(800.0, 2500.0)),
+              k_t=float(rng.uniform(1.4e5, 2.6e5)), c_t=float(rng.uniform(20.0, 300.0)))
+    # The vehicle told the seat's weight, as documented, so that both start at rest.
+    pv["F_static"] = -G * sum(ps[m] for m in MASSES)
+    print(f"\nseeds {seed}, {seed + 1}: seat {ps}\nvehicle {pv}")
+    initial = {("seat", k): v for k, v in ps.items()} | {("vehicle", k): v for k, v in pv.items()}
+    A, B0, B1 = coupled(pv, ps)
+    errors = []
+    for h in (2e-3, 1e-3, 5e-4):
+        out, _ = run_libcosim(h, stop=4.0, initial=initial)
+        zr = np.concatenate([[0.0], out[("vehicle", "z_r")]])
+        z = oracle(A, B0, B1, h, zr)[1:]
+        errors.append(max(np.abs(out[key] - z[:, i]).max() / np.abs(z[:, i]).max()
+                          for key, i in WATCH.items()))
+    order = np.polyfit(np.log([2e-3, 1e-3, 5e-4]), np.log(errors), 1)[0]
+    print(f"errors {errors}, fitted order {order:.3f}")
+    assert 0.9 < order < 1.1, (order, errors)
+    assert errors[-1] < 0.05, errors
 
 
 # ---- vehicle.fmu alone, by FMPy ---------------------------------------------------------------
