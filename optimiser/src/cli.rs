@@ -477,6 +477,7 @@ impl Config {
         if threads == 0 {
             return Err(input("--threads 0: expected at least 1"));
         }
+        let archive_limits = args.limits.limits().archive;
         let mut studies: Vec<Study> = vec![];
         for spec in &excitations {
             let excitation = Excitation::parse(spec).map_err(|e| input(e.to_string()))?;
@@ -493,7 +494,11 @@ impl Config {
                     }
                     last
                 }
-                (None, None) => 5.0,
+                // A system's default experiment, else 5 s.
+                (None, None) => crate::fmu::is_ssp(&fmu)
+                    .then(|| crate::fmu::system::default_stop_time(&fmu, &archive_limits))
+                    .flatten()
+                    .unwrap_or(5.0),
             };
             let base = excitation.study_name();
             let n = studies

@@ -87,6 +87,43 @@ pub fn unpack_into<R: Read + io::Seek>(
     platform: &str,
     limits: &ArchiveLimits,
 ) -> Result<Unpacked, FmuError> {
+    unpack_taking(zip, dir, limits, &|parts, is_dir| needed(parts, platform, is_dir))
+}
+
+/// Unpacks the FMU at `path` into the existing folder `dir` (an FMU inside a system's
+/// folder), within `limits`.
+pub fn unpack_at(
+    path: &Path,
+    dir: &Path,
+    platform: &str,
+    limits: &ArchiveLimits,
+) -> Result<Unpacked, FmuError> {
+    let file = File::open(path).map_err(FmuError::Open)?;
+    let mut zip = zip::ZipArchive::new(io::BufReader::new(file))?;
+    fs::create_dir_all(dir).map_err(FmuError::Unpack)?;
+    unpack_into(&mut zip, dir, platform, limits)
+}
+
+/// Unpacks the SSP at `path` into a new temporary folder: its `SystemStructure.ssd` and its
+/// `resources/` (where the FMUs are), under the same caps as an FMU.
+pub fn unpack_ssp(path: &Path, limits: &ArchiveLimits) -> Result<(ScratchDir, Unpacked), FmuError> {
+    let file = File::open(path).map_err(FmuError::Open)?;
+    let mut zip = zip::ZipArchive::new(io::BufReader::new(file))?;
+    let dir = ScratchDir::new(super::SCRATCH_PREFIX).map_err(FmuError::Unpack)?;
+    let done = unpack_taking(&mut zip, dir.path(), limits, &|parts, is_dir| match parts {
+        [name] => !is_dir && *name == "SystemStructure.ssd",
+        [first, ..] => *first == "resources",
+        _ => false,
+    })?;
+    Ok((dir, done))
+}
+
+fn unpack_taking<R: Read + io::Seek>(
+    zip: &mut zip::ZipArchive<R>,
+    dir: &Path,
+    limits: &ArchiveLimits,
+    needed: &dyn Fn(&[&OsStr], bool) -> bool,
+) -> Result<Unpacked, FmuError> {
     if zip.len() > limits.entries {
         return Err(FmuError::TooManyEntries {
             count: zip.len(),
@@ -113,7 +150,7 @@ pub fn unpack_into<R: Read + io::Seek>(
                 _ => None,
             })
             .collect();
-        if parts.is_empty() || !needed(&parts, platform, entry.is_dir()) {
+        if parts.is_empty() || !needed(&parts, entry.is_dir()) {
             continue;
         }
         // Only folders and regular files: a link could point anywhere, a device or a pipe

@@ -17,6 +17,28 @@ struct Raw {
     co_simulation: Option<RawCoSimulation>,
     #[serde(rename = "ModelVariables", default)]
     model_variables: RawVariables,
+    #[serde(rename = "ModelStructure", default)]
+    model_structure: RawStructure,
+}
+
+#[derive(Deserialize, Default)]
+struct RawStructure {
+    #[serde(rename = "Outputs", default)]
+    outputs: RawUnknowns,
+}
+
+#[derive(Deserialize, Default)]
+struct RawUnknowns {
+    #[serde(rename = "Unknown", default)]
+    unknowns: Vec<RawUnknown>,
+}
+
+#[derive(Deserialize)]
+struct RawUnknown {
+    #[serde(rename = "@index")]
+    index: usize,
+    #[serde(rename = "@dependencies", default)]
+    dependencies: Option<String>,
 }
 
 #[derive(Deserialize)]
@@ -91,6 +113,10 @@ pub struct ModelDescription {
     pub can_interpolate_inputs: bool,
     pub can_handle_variable_step: bool,
     pub variables: Vec<Variable>,
+    /// `<ModelStructure><Outputs>`: for each output listed (its index in `variables`), the
+    /// indices of the variables it depends on, `None` when the description gives no
+    /// `dependencies` (then, as FMI 2.0 says, it may depend on all of them).
+    pub output_dependencies: Vec<(usize, Option<Vec<usize>>)>,
 }
 
 /// Whether `id` names a file in its own folder and nothing else: the binary loaded is
@@ -121,6 +147,37 @@ impl ModelDescription {
         let cs = raw.co_simulation.ok_or(FmuError::NotCoSimulation)?;
         if !plain_file_name(&cs.model_identifier) {
             return Err(FmuError::ModelIdentifier(cs.model_identifier));
+        }
+        let n = raw.model_variables.variables.len();
+        let index = |i: usize, what: &str| {
+            if (1..=n).contains(&i) {
+                Ok(i - 1)
+            } else {
+                Err(FmuError::ModelDescription(format!(
+                    "<ModelStructure>: {what} {i} is not the index of a variable (1 to {n})"
+                )))
+            }
+        };
+        let mut output_dependencies = vec![];
+        for u in &raw.model_structure.outputs.unknowns {
+            let output = index(u.index, "the output index")?;
+            let on = match &u.dependencies {
+                None => None,
+                Some(d) => Some(
+                    d.split_whitespace()
+                        .map(|t| {
+                            let i = t.parse::<usize>().map_err(|_| {
+                                FmuError::ModelDescription(format!(
+                                    "<ModelStructure>: dependencies=\"{d}\" of output {}: \"{t}\" is not a variable index",
+                                    u.index
+                                ))
+                            })?;
+                            index(i, "a dependency")
+                        })
+                        .collect::<Result<Vec<_>, _>>()?,
+                ),
+            };
+            output_dependencies.push((output, on));
         }
         let variables = raw
             .model_variables
@@ -154,7 +211,27 @@ impl ModelDescription {
             can_interpolate_inputs: flag(&cs.can_interpolate_inputs),
             can_handle_variable_step: flag(&cs.can_handle_variable_step),
             variables,
+            output_dependencies,
         })
+    }
+
+    /// The inputs (indices in `variables`) that the variable at `output` depends on directly:
+    /// those its `<ModelStructure>` entry lists, all of them when it lists no dependencies or
+    /// the output is not listed (what FMI 2.0 lets a master assume), none for a variable that
+    /// is not an output.
+    pub fn direct_inputs(&self, output: usize) -> Vec<usize> {
+        if self.variables.get(output).map(|v| v.causality) != Some(Causality::Output) {
+            return vec![];
+        }
+        let is_input = |i: &usize| {
+            self.variables
+                .get(*i)
+                .is_some_and(|v| v.causality == Causality::Input)
+        };
+        match self.output_dependencies.iter().find(|(o, _)| *o == output) {
+            Some((_, Some(on))) => on.iter().copied().filter(is_input).collect(),
+            _ => (0..self.variables.len()).filter(is_input).collect(),
+        }
     }
 
     pub fn variable(&self, name: &str) -> Option<&Variable> {

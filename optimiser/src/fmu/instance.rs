@@ -2,7 +2,7 @@
 //! Instances are not `Send`: each worker thread makes its own.
 
 use super::logger::{optimiser_fmu_logger, LogSink};
-use super::Fmu;
+use super::Unit;
 use fmi_sys::fmi2 as sys;
 use std::ffi::CString;
 
@@ -28,8 +28,9 @@ fn status_name(s: sys::fmi2Status) -> &'static str {
     }
 }
 
-pub struct Instance<'a> {
-    fmu: &'a Fmu,
+/// An instance of one FMU (a [`Unit`]); [`super::Instance`] is what the optimiser drives.
+pub struct UnitInstance<'a> {
+    fmu: &'a Unit,
     c: sys::fmi2Component,
     // The FMU holds pointers to these for the instance's life.
     _callbacks: Box<sys::fmi2CallbackFunctions>,
@@ -45,8 +46,8 @@ macro_rules! fmi {
     }};
 }
 
-impl<'a> Instance<'a> {
-    pub fn new(fmu: &'a Fmu, name: &str, echo_log: bool) -> Result<Instance<'a>, CallError> {
+impl<'a> UnitInstance<'a> {
+    pub fn new(fmu: &'a Unit, name: &str, echo_log: bool) -> Result<UnitInstance<'a>, CallError> {
         let log = Box::new(LogSink::new(echo_log));
         let callbacks = Box::new(sys::fmi2CallbackFunctions {
             logger: Some(optimiser_fmu_logger),
@@ -78,7 +79,7 @@ impl<'a> Instance<'a> {
                 message: log.take_problem(),
             });
         }
-        Ok(Instance {
+        Ok(UnitInstance {
             fmu,
             c,
             _callbacks: callbacks,
@@ -193,7 +194,7 @@ impl<'a> Instance<'a> {
     }
 }
 
-impl Drop for Instance<'_> {
+impl Drop for UnitInstance<'_> {
     fn drop(&mut self) {
         // SAFETY: `c` is live and not used after this.
         unsafe { (self.fmu.api().free_instance)(self.c) }

@@ -1,14 +1,19 @@
 //! Loading any FMI 2.0 Co-Simulation FMU: unpacking it safely, reading its model description,
-//! loading its binary through the bindgen bindings of `fmi-sys`, and driving instances.
+//! loading its binary through the bindgen bindings of `fmi-sys`, and driving instances. What
+//! `--fmu` names is an [`Fmu`]: one FMU (a [`Unit`]) or an SSP 1.0 system of them
+//! ([`system`]), which presents itself as one FMU whose variables are `component.variable`
+//! and whose instance steps every component with its own master.
 
 mod archive;
 mod description;
 mod instance;
 mod logger;
+pub mod system;
 
 pub use archive::{ArchiveLimits, Cap};
 pub use description::{Causality, ModelDescription, Variable};
-pub use instance::{CallError, Instance};
+pub use instance::{CallError, UnitInstance};
+pub use system::{System, SystemError};
 
 use crate::scratch::ScratchDir;
 use fmi_sys::fmi2::Fmi2Binding;
@@ -55,6 +60,14 @@ pub enum FmuError {
     Load { path: String, reason: String },
     #[error("its binary does not export {0}, which FMI 2.0 Co-Simulation requires")]
     MissingSymbol(&'static str),
+    #[error("{0}")]
+    System(#[from] SystemError),
+    #[error("component \"{component}\" ({source_file}): {error}")]
+    Component {
+        component: String,
+        source_file: String,
+        error: Box<FmuError>,
+    },
     #[error("it has no {kind} \"{name}\" (the {kind}s of {model} are: {available})")]
     NoSuchVariable {
         kind: &'static str,
@@ -120,6 +133,11 @@ pub fn file_uri(path: &Path) -> String {
     uri
 }
 
+fn platform_or_error() -> Result<&'static str, FmuError> {
+    platform()
+        .ok_or_else(|| FmuError::MissingBinary(format!("a binary for {}", std::env::consts::OS)))
+}
+
 /// `binaries/<platform>` for this machine, as FMI 2.0 names them.
 fn platform() -> Option<&'static str> {
     match (std::env::consts::OS, std::env::consts::ARCH) {
@@ -132,15 +150,32 @@ fn platform() -> Option<&'static str> {
     }
 }
 
-/// A loaded FMU: unpacked in a temporary folder (removed on drop), its description, its
-/// library. Shared by all worker threads (`Sync`); instances are made on each worker.
-pub struct Fmu {
+/// A loaded FMU: unpacked in a temporary folder (removed on drop) or in a system's, its
+/// description, its library. Shared by all worker threads (`Sync`); instances are made on
+/// each worker.
+pub struct Unit {
     pub path: PathBuf,
     pub description: ModelDescription,
     api: Api,
     // Keeps the library loaded while `api`'s pointers are in use; dropped before `dir`.
     _lib: Fmi2Binding,
-    dir: ScratchDir,
+    dir: Folder,
+}
+
+/// Where an FMU is unpacked: its own temporary folder, or one inside a system's (removed
+/// with it).
+enum Folder {
+    Own(ScratchDir),
+    Within(PathBuf),
+}
+
+impl Folder {
+    fn path(&self) -> &Path {
+        match self {
+            Folder::Own(d) => d.path(),
+            Folder::Within(p) => p,
+        }
+    }
 }
 
 use fmi_sys::fmi2 as sys;
@@ -232,20 +267,26 @@ impl Api {
     }
 }
 
-impl Fmu {
-    /// Opens the FMU at `path` within the default [`ArchiveLimits`].
-    pub fn open(path: &Path) -> Result<Fmu, FmuError> {
-        Fmu::open_with(path, &ArchiveLimits::default())
-    }
-
+impl Unit {
     /// Opens the FMU at `path`: unpacks what a run needs within `limits` into a temporary
     /// folder `optimiser-fmu-…` (removed on drop), reads its description and loads its
     /// binary, once the model identifier naming it has been found to be a plain file name.
-    pub fn open_with(path: &Path, limits: &ArchiveLimits) -> Result<Fmu, FmuError> {
-        let platform = platform().ok_or_else(|| {
-            FmuError::MissingBinary(format!("a binary for {}", std::env::consts::OS))
-        })?;
+    pub fn open_with(path: &Path, limits: &ArchiveLimits) -> Result<Unit, FmuError> {
+        let platform = platform_or_error()?;
         let dir = archive::unpack(path, platform, limits)?;
+        Unit::load(path, Folder::Own(dir))
+    }
+
+    /// Opens the FMU at `path` unpacked into `dir`, a new folder inside a system's, within
+    /// `limits`; also returns the bytes it unpacked.
+    fn open_within(path: &Path, dir: PathBuf, limits: &ArchiveLimits) -> Result<(Unit, u64), FmuError> {
+        let platform = platform_or_error()?;
+        let done = archive::unpack_at(path, &dir, platform, limits)?;
+        Ok((Unit::load(path, Folder::Within(dir))?, done.bytes))
+    }
+
+    fn load(path: &Path, dir: Folder) -> Result<Unit, FmuError> {
+        let platform = platform_or_error()?;
         let md_path = dir.path().join("modelDescription.xml");
         let xml = std::fs::read_to_string(&md_path).map_err(|_| FmuError::NoModelDescription)?;
         let description = ModelDescription::parse(&xml)?;
@@ -265,7 +306,7 @@ impl Fmu {
             reason: e.to_string(),
         })?;
         let api = Api::new(&lib, description.can_interpolate_inputs)?;
-        Ok(Fmu {
+        Ok(Unit {
             path: path.to_path_buf(),
             description,
             api,
@@ -281,6 +322,142 @@ impl Fmu {
     /// The unpacked FMU's folder (its `resources/` is handed to instances).
     pub fn dir(&self) -> &Path {
         self.dir.path()
+    }
+}
+
+/// What `--fmu` names: one FMU, or an SSP system of FMUs (a file ending `.ssp`) that looks
+/// like one to the rest of the optimiser: its variables are `component.variable`, an
+/// instance holds one instance of every component and steps them with the system's master.
+pub struct Fmu {
+    pub path: PathBuf,
+    pub description: ModelDescription,
+    kind: Kind,
+}
+
+enum Kind {
+    Unit(Unit),
+    System(System),
+}
+
+/// Whether `path` names an SSP (by its extension, as SSP 1.0 gives it).
+pub fn is_ssp(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("ssp"))
+}
+
+impl Fmu {
+    /// Opens the FMU or SSP at `path` within the default [`ArchiveLimits`].
+    pub fn open(path: &Path) -> Result<Fmu, FmuError> {
+        Fmu::open_with(path, &ArchiveLimits::default())
+    }
+
+    /// Opens the FMU at `path` ([`Unit::open_with`]), or the SSP system when it ends `.ssp`
+    /// ([`System::open_with`]: the archive and every FMU in it within `limits` together).
+    pub fn open_with(path: &Path, limits: &ArchiveLimits) -> Result<Fmu, FmuError> {
+        if is_ssp(path) {
+            let system = System::open_with(path, limits)?;
+            Ok(Fmu {
+                path: path.to_path_buf(),
+                description: system.description.clone(),
+                kind: Kind::System(system),
+            })
+        } else {
+            let unit = Unit::open_with(path, limits)?;
+            Ok(Fmu {
+                path: path.to_path_buf(),
+                description: unit.description.clone(),
+                kind: Kind::Unit(unit),
+            })
+        }
+    }
+
+    /// The unpacked folder (a system's holds its FMUs' folders).
+    pub fn dir(&self) -> &Path {
+        match &self.kind {
+            Kind::Unit(u) => u.dir(),
+            Kind::System(s) => s.dir(),
+        }
+    }
+
+    /// The system, when this is one.
+    pub fn system(&self) -> Option<&System> {
+        match &self.kind {
+            Kind::System(s) => Some(s),
+            Kind::Unit(_) => None,
+        }
+    }
+}
+
+/// An instance of an [`Fmu`]: of the one FMU, or of every component of a system, with the
+/// calls of one FMU.
+pub struct Instance<'a>(Inner<'a>);
+
+enum Inner<'a> {
+    Unit(UnitInstance<'a>),
+    System(system::SystemInstance<'a>),
+}
+
+macro_rules! both {
+    ($self:ident, $i:ident => $e:expr) => {
+        match &mut $self.0 {
+            Inner::Unit($i) => $e,
+            Inner::System($i) => $e,
+        }
+    };
+}
+
+impl<'a> Instance<'a> {
+    pub fn new(fmu: &'a Fmu, name: &str, echo_log: bool) -> Result<Instance<'a>, CallError> {
+        Ok(Instance(match &fmu.kind {
+            Kind::Unit(u) => Inner::Unit(UnitInstance::new(u, name, echo_log)?),
+            Kind::System(s) => Inner::System(system::SystemInstance::new(s, name, echo_log)?),
+        }))
+    }
+
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), CallError> {
+        both!(self, i => i.setup_experiment(start, stop))
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> Result<(), CallError> {
+        both!(self, i => i.enter_initialization_mode())
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> Result<(), CallError> {
+        both!(self, i => i.exit_initialization_mode())
+    }
+
+    pub fn terminate(&mut self) -> Result<(), CallError> {
+        both!(self, i => i.terminate())
+    }
+
+    pub fn reset(&mut self) -> Result<(), CallError> {
+        both!(self, i => i.reset())
+    }
+
+    #[inline]
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), CallError> {
+        both!(self, i => i.set_real(vrs, values))
+    }
+
+    #[inline]
+    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), CallError> {
+        both!(self, i => i.get_real(vrs, values))
+    }
+
+    /// Derivatives of inputs (for a system, given to the components that can interpolate).
+    #[inline]
+    pub fn set_input_derivatives(
+        &mut self,
+        vrs: &[u32],
+        orders: &[i32],
+        values: &[f64],
+    ) -> Result<(), CallError> {
+        both!(self, i => i.set_input_derivatives(vrs, orders, values))
+    }
+
+    #[inline]
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), CallError> {
+        both!(self, i => i.do_step(t, h))
     }
 }
 
