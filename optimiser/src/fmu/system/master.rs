@@ -8,7 +8,8 @@
 //! 2. `n` times: every component is given the connected values last read (none the first
 //!    time), then its connected outputs are read; so an initial value crosses up to `n`
 //!    components before the start;
-//! 3. every component: `fmi2ExitInitializationMode`, then its connected outputs are read;
+//! 3. every component is given the values read last, `fmi2ExitInitializationMode`, then its
+//!    connected outputs are read;
 //! 4. each step from `t` to `t + h`: every component is given the connected values read at
 //!    `t`, steps, and its connected outputs are read at `t + h`.
 //!
@@ -169,6 +170,7 @@ impl<'a> SystemInstance<'a> {
     }
 
     pub fn exit_initialization_mode(&mut self) -> Result<(), CallError> {
+        self.give()?;
         self.each(|u| u.exit_initialization_mode())?;
         self.read()
     }
