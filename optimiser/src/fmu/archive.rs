@@ -87,7 +87,9 @@ pub fn unpack_into<R: Read + io::Seek>(
     platform: &str,
     limits: &ArchiveLimits,
 ) -> Result<Unpacked, FmuError> {
-    unpack_taking(zip, dir, limits, &|parts, is_dir| needed(parts, platform, is_dir))
+    unpack_taking(zip, dir, limits, &|parts, is_dir| {
+        needed(parts, platform, is_dir)
+    })
 }
 
 /// Unpacks the FMU at `path` into the existing folder `dir` (an FMU inside a system's

@@ -279,7 +279,11 @@ impl Unit {
 
     /// Opens the FMU at `path` unpacked into `dir`, a new folder inside a system's, within
     /// `limits`; also returns the bytes it unpacked.
-    fn open_within(path: &Path, dir: PathBuf, limits: &ArchiveLimits) -> Result<(Unit, u64), FmuError> {
+    fn open_within(
+        path: &Path,
+        dir: PathBuf,
+        limits: &ArchiveLimits,
+    ) -> Result<(Unit, u64), FmuError> {
         let platform = platform_or_error()?;
         let done = archive::unpack_at(path, &dir, platform, limits)?;
         Ok((Unit::load(path, Folder::Within(dir))?, done.bytes))

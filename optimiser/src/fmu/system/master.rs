@@ -59,7 +59,9 @@ fn unknown(call: &'static str, vr: u32) -> CallError {
     CallError {
         call,
         status: "refused",
-        message: Some(format!("value reference {vr} is not a variable of the system")),
+        message: Some(format!(
+            "value reference {vr} is not a variable of the system"
+        )),
     }
 }
 
@@ -77,10 +79,18 @@ impl<'a> SystemInstance<'a> {
             .collect::<Result<Vec<_>, _>>()?;
         let ports = (0..system.components.len())
             .map(|c| {
-                let out: Vec<(usize, &Link)> =
-                    system.links.iter().enumerate().filter(|(_, l)| l.from.0 == c).collect();
-                let inp: Vec<(usize, &Link)> =
-                    system.links.iter().enumerate().filter(|(_, l)| l.to.0 == c).collect();
+                let out: Vec<(usize, &Link)> = system
+                    .links
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, l)| l.from.0 == c)
+                    .collect();
+                let inp: Vec<(usize, &Link)> = system
+                    .links
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, l)| l.to.0 == c)
+                    .collect();
                 Ports {
                     out_vrs: out.iter().map(|(_, l)| l.from.1).collect(),
                     out_links: out.iter().map(|(i, _)| *i).collect(),
@@ -127,7 +137,12 @@ impl<'a> SystemInstance<'a> {
         if !self.exchanged {
             return Ok(());
         }
-        for ((u, p), c) in self.units.iter_mut().zip(&mut self.ports).zip(&self.system.components) {
+        for ((u, p), c) in self
+            .units
+            .iter_mut()
+            .zip(&mut self.ports)
+            .zip(&self.system.components)
+        {
             if p.in_vrs.is_empty() {
                 continue;
             }
@@ -142,7 +157,12 @@ impl<'a> SystemInstance<'a> {
 
     /// Every component's connected outputs read into the values carried.
     fn read(&mut self) -> Result<(), CallError> {
-        for ((u, p), c) in self.units.iter_mut().zip(&mut self.ports).zip(&self.system.components) {
+        for ((u, p), c) in self
+            .units
+            .iter_mut()
+            .zip(&mut self.ports)
+            .zip(&self.system.components)
+        {
             if p.out_vrs.is_empty() {
                 continue;
             }

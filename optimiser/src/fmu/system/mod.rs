@@ -126,7 +126,9 @@ impl System {
                 .into());
             }
             if components.iter().any(|d| d.name == c.name) {
-                return Err(SystemError::Ssd(format!("two components are named \"{}\"", c.name)).into());
+                return Err(
+                    SystemError::Ssd(format!("two components are named \"{}\"", c.name)).into(),
+                );
             }
             let wrap = |e: FmuError| FmuError::Component {
                 component: c.name.clone(),
@@ -146,9 +148,12 @@ impl System {
                 total: limits.total.saturating_sub(used),
                 ..*limits
             };
-            let (unit, bytes) =
-                Unit::open_within(&file, dir.path().join("components").join(i.to_string()), &left)
-                    .map_err(wrap)?;
+            let (unit, bytes) = Unit::open_within(
+                &file,
+                dir.path().join("components").join(i.to_string()),
+                &left,
+            )
+            .map_err(wrap)?;
             used += bytes;
             let mut values = c.bindings.clone();
             for (prefix, ssv) in &c.binding_files {
@@ -161,9 +166,10 @@ impl System {
                              resources/ of the archive"
                         ))
                     })?;
-                values.extend(ssd::parse_ssv(&text, prefix, &whose).map_err(|e| {
-                    SystemError::Ssd(format!("{ssv}: {e}"))
-                })?);
+                values.extend(
+                    ssd::parse_ssv(&text, prefix, &whose)
+                        .map_err(|e| SystemError::Ssd(format!("{ssv}: {e}")))?,
+                );
             }
             let bindings = values
                 .into_iter()
@@ -175,9 +181,20 @@ impl System {
                         problem: p,
                     };
                     match unit.description.variable(&name) {
-                        Some(v) if v.is_real && v.causality == Causality::Parameter => Ok((v.vr, value)),
-                        Some(_) => Err(problem(format!("{name} is not a Real parameter of {}", unit.description.model_name))),
-                        None => Err(problem(unit.description.parameter(&name).err().map(|e| e.to_string()).unwrap_or_default())),
+                        Some(v) if v.is_real && v.causality == Causality::Parameter => {
+                            Ok((v.vr, value))
+                        }
+                        Some(_) => Err(problem(format!(
+                            "{name} is not a Real parameter of {}",
+                            unit.description.model_name
+                        ))),
+                        None => Err(problem(
+                            unit.description
+                                .parameter(&name)
+                                .err()
+                                .map(|e| e.to_string())
+                                .unwrap_or_default(),
+                        )),
                     }
                 })
                 .collect::<Result<Vec<_>, _>>()?;
@@ -211,7 +228,10 @@ impl System {
 
 /// Each connection to value references: from a Real output (or calculated parameter) to a
 /// Real input, each input fed once.
-fn resolve(connections: &[ssd::Connection], components: &[Component]) -> Result<Vec<Link>, SystemError> {
+fn resolve(
+    connections: &[ssd::Connection],
+    components: &[Component],
+) -> Result<Vec<Link>, SystemError> {
     let mut links: Vec<Link> = vec![];
     for c in connections {
         let problem = |p: String| SystemError::Connection {
@@ -237,7 +257,12 @@ fn resolve(connections: &[ssd::Connection], components: &[Component]) -> Result<
                 md.output(connector)
             }
             .map_err(|e| problem(format!("component \"{element}\" ({}): {e}", comp.source)))?;
-            if !want_input && !matches!(v.causality, Causality::Output | Causality::CalculatedParameter) {
+            if !want_input
+                && !matches!(
+                    v.causality,
+                    Causality::Output | Causality::CalculatedParameter
+                )
+            {
                 return Err(problem(format!(
                     "{element}.{connector} is a {:?} variable of {}, not an output: a connection \
                      starts at an output",
@@ -266,9 +291,12 @@ fn feedthrough_loop(components: &[Component], links: &[Link]) -> Option<String> 
     // Nodes: every connected variable, (component, variable index). Edges: each connection,
     // and from a connected input to each connected output of the same FMU depending on it.
     let index = |c: usize, vr: u32, input: bool| {
-        components[c].unit.description.variables.iter().position(|v| {
-            v.vr == vr && v.is_real && (v.causality == Causality::Input) == input
-        })
+        components[c]
+            .unit
+            .description
+            .variables
+            .iter()
+            .position(|v| v.vr == vr && v.is_real && (v.causality == Causality::Input) == input)
     };
     let mut nodes: Vec<(usize, usize)> = vec![];
     let mut node = |n: (usize, usize)| match nodes.iter().position(|m| *m == n) {
@@ -282,7 +310,10 @@ fn feedthrough_loop(components: &[Component], links: &[Link]) -> Option<String> 
     let mut outs = vec![];
     let mut ins = vec![];
     for l in links {
-        let (Some(o), Some(i)) = (index(l.from.0, l.from.1, false), index(l.to.0, l.to.1, true)) else {
+        let (Some(o), Some(i)) = (
+            index(l.from.0, l.from.1, false),
+            index(l.to.0, l.to.1, true),
+        ) else {
             continue;
         };
         let (a, b) = (node((l.from.0, o)), node((l.to.0, i)));
@@ -292,7 +323,10 @@ fn feedthrough_loop(components: &[Component], links: &[Link]) -> Option<String> 
     }
     for &(c, i, b) in &ins {
         for &(d, o, a) in &outs {
-            if c == d && components[c].unit.description.direct_inputs(o).contains(&i) && !edges.contains(&(b, a)) {
+            if c == d
+                && components[c].unit.description.direct_inputs(o).contains(&i)
+                && !edges.contains(&(b, a))
+            {
                 edges.push((b, a));
             }
         }
@@ -301,7 +335,12 @@ fn feedthrough_loop(components: &[Component], links: &[Link]) -> Option<String> 
     let n = nodes.len();
     let mut state = vec![0u8; n]; // 0 new, 1 on the path, 2 done
     let mut path = vec![];
-    fn visit(v: usize, edges: &[(usize, usize)], state: &mut [u8], path: &mut Vec<usize>) -> Option<Vec<usize>> {
+    fn visit(
+        v: usize,
+        edges: &[(usize, usize)],
+        state: &mut [u8],
+        path: &mut Vec<usize>,
+    ) -> Option<Vec<usize>> {
         state[v] = 1;
         path.push(v);
         for &(a, b) in edges.iter().filter(|(a, _)| *a == v) {
@@ -329,7 +368,10 @@ fn feedthrough_loop(components: &[Component], links: &[Link]) -> Option<String> 
                     .iter()
                     .map(|&k| {
                         let (c, i) = nodes[k];
-                        format!("{}.{}", components[c].name, components[c].unit.description.variables[i].name)
+                        format!(
+                            "{}.{}",
+                            components[c].name, components[c].unit.description.variables[i].name
+                        )
                     })
                     .collect();
                 return Some(names.join(" → "));
@@ -340,7 +382,11 @@ fn feedthrough_loop(components: &[Component], links: &[Link]) -> Option<String> 
 }
 
 /// The system as one model description, and what each of its value references stands for.
-fn flatten(name: &str, components: &[Component], links: &[Link]) -> (ModelDescription, Vec<(usize, u32)>) {
+fn flatten(
+    name: &str,
+    components: &[Component],
+    links: &[Link],
+) -> (ModelDescription, Vec<(usize, u32)>) {
     let mut variables = vec![];
     let mut refs = vec![];
     for (c, comp) in components.iter().enumerate() {

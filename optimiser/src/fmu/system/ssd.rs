@@ -62,7 +62,11 @@ fn is(n: &Node, ns: &str, name: &str) -> bool {
     n.is_element() && n.tag_name().name() == name && n.tag_name().namespace() == Some(ns)
 }
 
-fn children<'a, 'i>(n: Node<'a, 'i>, ns: &'a str, name: &'a str) -> impl Iterator<Item = Node<'a, 'i>> {
+fn children<'a, 'i>(
+    n: Node<'a, 'i>,
+    ns: &'a str,
+    name: &'a str,
+) -> impl Iterator<Item = Node<'a, 'i>> {
     n.children().filter(move |c| is(c, ns, name))
 }
 
@@ -103,7 +107,8 @@ pub fn parse(text: &str) -> Result<Ssd, SystemError> {
         v => {
             return Err(SystemError::Version(format!(
                 "version={}: expected \"1.0\" (this optimiser reads SSP 1.0 system structures)",
-                v.map(|v| format!("\"{v}\"")).unwrap_or_else(|| "(none)".into())
+                v.map(|v| format!("\"{v}\""))
+                    .unwrap_or_else(|| "(none)".into())
             )))
         }
     }
@@ -119,7 +124,10 @@ pub fn parse(text: &str) -> Result<Ssd, SystemError> {
         .or(root.attribute("name"))
         .unwrap_or("system")
         .to_string();
-    if children(system, SSD_NS, "ParameterBindings").next().is_some() {
+    if children(system, SSD_NS, "ParameterBindings")
+        .next()
+        .is_some()
+    {
         return Err(SystemError::Unsupported(format!(
             "system \"{name}\" binds parameters to its own connectors: bind them to a component \
              (<ssd:ParameterBindings> inside its <ssd:Component>)"
@@ -137,7 +145,9 @@ pub fn parse(text: &str) -> Result<Ssd, SystemError> {
         )));
     }
     let mut components = vec![];
-    for el in children(system, SSD_NS, "Elements").flat_map(|e| e.children().filter(|c| c.is_element())) {
+    for el in
+        children(system, SSD_NS, "Elements").flat_map(|e| e.children().filter(|c| c.is_element()))
+    {
         if !is(&el, SSD_NS, "Component") {
             return Err(SystemError::Unsupported(format!(
                 "<{}> \"{}\" in system \"{name}\": only FMU components (<ssd:Component>) are \
@@ -152,7 +162,8 @@ pub fn parse(text: &str) -> Result<Ssd, SystemError> {
         return Err(bad(format!("system \"{name}\" has no components")));
     }
     let mut connections = vec![];
-    for c in children(system, SSD_NS, "Connections").flat_map(|c| children(c, SSD_NS, "Connection")) {
+    for c in children(system, SSD_NS, "Connections").flat_map(|c| children(c, SSD_NS, "Connection"))
+    {
         let (Some(start), Some(end)) = (c.attribute("startElement"), c.attribute("endElement"))
         else {
             return Err(SystemError::Unsupported(format!(
@@ -223,7 +234,9 @@ fn component(el: &Node) -> Result<Component, SystemError> {
     let source = attr(el, "source", &format!("component \"{name}\""))?.to_string();
     let mut bindings = vec![];
     let mut binding_files = vec![];
-    for b in children(*el, SSD_NS, "ParameterBindings").flat_map(|b| children(b, SSD_NS, "ParameterBinding")) {
+    for b in children(*el, SSD_NS, "ParameterBindings")
+        .flat_map(|b| children(b, SSD_NS, "ParameterBinding"))
+    {
         let prefix = b.attribute("prefix").unwrap_or("").to_string();
         if let Some(file) = b.attribute("source") {
             binding_files.push((prefix, file.to_string()));
@@ -240,7 +253,11 @@ fn component(el: &Node) -> Result<Component, SystemError> {
                 "the parameter values of component \"{name}\" have no <ssv:ParameterSet>"
             )));
         };
-        bindings.extend(parameter_set(set, &prefix, &format!("component \"{name}\""))?);
+        bindings.extend(parameter_set(
+            set,
+            &prefix,
+            &format!("component \"{name}\""),
+        )?);
     }
     Ok(Component {
         name,
@@ -265,7 +282,10 @@ fn parameter_set(set: Node, prefix: &str, whose: &str) -> Result<Vec<(String, f6
                 v.tag_name().name()
             )));
         }
-        let value = number(attr(&v, "value", &format!("of parameter \"{full}\""))?, &format!("parameter \"{full}\" value"))?;
+        let value = number(
+            attr(&v, "value", &format!("of parameter \"{full}\""))?,
+            &format!("parameter \"{full}\" value"),
+        )?;
         out.push((name.to_string(), value));
     }
     Ok(out)
@@ -321,8 +341,14 @@ mod tests {
         assert_eq!(s.name, "sys");
         assert_eq!(s.stop_time, Some(7.5));
         assert_eq!(s.components.len(), 2);
-        assert_eq!(s.components[0].bindings, vec![("k".into(), 12.5), ("m".into(), -300.0)]);
-        assert_eq!(s.components[0].binding_files, vec![("".into(), "resources/b.ssv".into())]);
+        assert_eq!(
+            s.components[0].bindings,
+            vec![("k".into(), 12.5), ("m".into(), -300.0)]
+        );
+        assert_eq!(
+            s.components[0].binding_files,
+            vec![("".into(), "resources/b.ssv".into())]
+        );
         assert_eq!(s.connections[0].to_string(), "a.y → b.u");
     }
 
@@ -330,7 +356,10 @@ mod tests {
     fn what_it_cannot_run_is_refused_by_name() {
         let one = r#"<ssd:System name="sys"><ssd:Elements><ssd:Component name="a" source="a.fmu"/></ssd:Elements>"#;
         let cases = [
-            (ssd(&format!("{one}</ssd:System>"), "2.0"), "version=\"2.0\": expected \"1.0\""),
+            (
+                ssd(&format!("{one}</ssd:System>"), "2.0"),
+                "version=\"2.0\": expected \"1.0\"",
+            ),
             (
                 ssd(
                     r#"<ssd:System name="sys"><ssd:Elements><ssd:System name="inner"/></ssd:Elements></ssd:System>"#,
@@ -340,14 +369,18 @@ mod tests {
             ),
             (
                 ssd(
-                    &format!(r#"{one}<ssd:Connections><ssd:Connection startConnector="x" endElement="a" endConnector="u"/></ssd:Connections></ssd:System>"#),
+                    &format!(
+                        r#"{one}<ssd:Connections><ssd:Connection startConnector="x" endElement="a" endConnector="u"/></ssd:Connections></ssd:System>"#
+                    ),
                     "1.0",
                 ),
                 "has no startElement",
             ),
             (
                 ssd(
-                    &format!(r#"{one}<ssd:Connections><ssd:Connection startElement="a" startConnector="y" endElement="a" endConnector="u"><ssc:LinearTransformation factor="2"/></ssd:Connection></ssd:Connections></ssd:System>"#),
+                    &format!(
+                        r#"{one}<ssd:Connections><ssd:Connection startElement="a" startConnector="y" endElement="a" endConnector="u"><ssc:LinearTransformation factor="2"/></ssd:Connection></ssd:Connections></ssd:System>"#
+                    ),
                     "1.0",
                 ),
                 "a.y → a.u has a <LinearTransformation>",
