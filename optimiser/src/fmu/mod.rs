@@ -339,8 +339,8 @@ pub struct Fmu {
 }
 
 enum Kind {
-    Unit(Unit),
-    System(System),
+    Unit(Box<Unit>),
+    System(Box<System>),
 }
 
 /// Whether `path` names an SSP (by its extension, as SSP 1.0 gives it).
@@ -363,14 +363,14 @@ impl Fmu {
             Ok(Fmu {
                 path: path.to_path_buf(),
                 description: system.description.clone(),
-                kind: Kind::System(system),
+                kind: Kind::System(Box::new(system)),
             })
         } else {
             let unit = Unit::open_with(path, limits)?;
             Ok(Fmu {
                 path: path.to_path_buf(),
                 description: unit.description.clone(),
-                kind: Kind::Unit(unit),
+                kind: Kind::Unit(Box::new(unit)),
             })
         }
     }
