@@ -3,7 +3,9 @@
 //! paper's objective and with the ISO 2631-1 `rms(wk(a1))` (one weighting filter per step);
 //! batches of 50 distinct candidates on 1 and 2 threads and on 1 and 2 worker processes (the
 //! default, fault isolation; evaluations per second = 50 / time); the whole paper study (sine
-//! and step, 50 × 100) as `optimiser --fmu seat.fmu --in-process` runs it.
+//! and step, 50 × 100) as `optimiser --fmu seat.fmu --in-process` runs it; one evaluation
+//! of the system vehicle-seat.ssp (the SSD's 10 s at 1 ms, the vehicle's own road, both
+//! components stepped by the optimiser's master, `rms(wk(seat.a1))`).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use optimiser::cli::{Args, Config};
@@ -86,6 +88,31 @@ fn bench(c: &mut Criterion) {
             b.iter(|| black_box(pool.evaluate(&batch)))
         });
     }
+    group.finish();
+
+    let ssp = seat_fmu().with_file_name("vehicle-seat.ssp");
+    let config = Config::from_args(Args {
+        fmu: Some(ssp),
+        params: vec!["seat.k_se=4000..80000".into(), "seat.c_se=40..3000".into()],
+        excitation: vec!["none".into()],
+        objective: vec!["rms(wk(seat.a1))".into()],
+        ..Default::default()
+    })
+    .unwrap();
+    let system = Arc::new(Fmu::open(&config.fmu).unwrap());
+    let problem = optimiser::run::problem(&system, &config.studies[0], false).unwrap();
+    let mut inst = Instance::new(&system, "bench", false).unwrap();
+    let mut group = c.benchmark_group("system");
+    group.sample_size(20);
+    group.bench_function(
+        "one evaluation: vehicle-seat.ssp, 10 s at 1 ms, reset + simulate + rms(wk(seat.a1))",
+        |b| {
+            b.iter(|| {
+                inst.reset().unwrap();
+                black_box(problem.simulate(&mut inst, &[19600.0, 2156.0]).unwrap())
+            })
+        },
+    );
     group.finish();
 
     let mut group = c.benchmark_group("paper study");

@@ -15,7 +15,7 @@ use crate::paper;
 use crate::report;
 use crate::results::Analysis;
 use crate::run::{self, run_study_with, InputError, StudyError};
-use crate::study::{paper_params, whole_steps, Binding, ParamRange, Setting, Study};
+use crate::study::{paper_params, whole_steps, Binding, ParamRange, Reference, Setting, Study};
 use crate::worker::{self, Engine, Launch};
 use clap::Parser;
 use serde::Deserialize;
@@ -103,6 +103,12 @@ pub struct Args {
     /// (each constraint's excess over its limit divided by |VALUE|, or by 1 when VALUE is 0).
     #[arg(long = "constraint", value_name = "\"EXPR <= VALUE\"")]
     pub constraints: Vec<String>,
+    /// A design scored beside the passive one and the optimum (console, JSON, report): a
+    /// value for every --param, in any order, e.g. "seat.k_se=5000,seat.c_se=269.3", say a
+    /// design found by another study. [default: the paper's GA optimum for the paper's
+    /// studies, none otherwise]
+    #[arg(long, value_name = "NAME=VALUE,...")]
+    pub reference: Option<String>,
     /// NSGA-II: distribution index of simulated binary crossover. [default: 15]
     #[arg(long, value_name = "ETA")]
     pub crossover_eta: Option<f64>,
@@ -298,6 +304,55 @@ pub struct Config {
     pub sim_timeout: Option<Duration>,
     /// Simulations in worker processes (else on threads of this process).
     pub isolated: bool,
+}
+
+/// `--reference NAME=VALUE,...`: a value for each optimised parameter, put in their order.
+fn given_reference(spec: &str, params: &[ParamRange]) -> Result<Reference, String> {
+    let bad = |what: String| {
+        format!(
+            "--reference \"{spec}\": {what}; expected NAME=VALUE for every --param ({}), \
+             separated by commas",
+            params
+                .iter()
+                .map(|p| p.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    };
+    let mut values: Vec<Option<f64>> = vec![None; params.len()];
+    for part in spec.split(',') {
+        let (name, value) = part
+            .split_once('=')
+            .ok_or_else(|| bad(format!("\"{}\" has no '='", part.trim())))?;
+        let name = name.trim();
+        let i = params
+            .iter()
+            .position(|p| p.name == name)
+            .ok_or_else(|| bad(format!("{name} is not an optimised parameter")))?;
+        let v = value
+            .trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| {
+                bad(format!(
+                    "{name}: \"{}\" is not a finite number",
+                    value.trim()
+                ))
+            })?;
+        if values[i].replace(v).is_some() {
+            return Err(bad(format!("{name} is given twice")));
+        }
+    }
+    let params = values
+        .into_iter()
+        .zip(params)
+        .map(|(v, p)| v.ok_or_else(|| bad(format!("no value for {}", p.name))))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Reference {
+        label: "the given reference design".into(),
+        params,
+    })
 }
 
 fn input(msg: impl Into<String>) -> InputError {
@@ -535,7 +590,10 @@ impl Config {
                 seed,
                 reference: None,
             };
-            study.reference = paper::reference(&study);
+            study.reference = match &args.reference {
+                Some(r) => Some(given_reference(r, &params).map_err(input)?),
+                None => paper::reference(&study),
+            };
             study.check_window().map_err(input)?;
             study.check_inputs().map_err(input)?;
             studies.push(study);

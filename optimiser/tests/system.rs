@@ -213,6 +213,21 @@ fn parameter_values_bound_in_the_ssd_are_those_of_set() {
         ra.0["passive"], rc.0["passive"],
         "the bindings change the system"
     );
+
+    // A value bound to an optimised parameter is the passive design's.
+    let ssd = entries().0.replace(
+        "source=\"resources/seat.fmu\">",
+        "source=\"resources/seat.fmu\">\n<ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues>\
+         <ssv:ParameterSet xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"1.0\" name=\"p\">\
+         <ssv:Parameters><ssv:Parameter name=\"c_se\"><ssv:Real value=\"777.5\"/></ssv:Parameter></ssv:Parameters>\
+         </ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>",
+    );
+    let c_se = write_ssp(dir.path(), "c_se.ssp", Some(&ssd), &entries().1);
+    let e = dir.path().join("e");
+    ok(&run(&c_se, &e, &["--in-process"]));
+    let passive = &results(&e).0["passive"]["params"];
+    assert_eq!(passive[0]["value"], 19600.0);
+    assert_eq!(passive[1]["value"], 777.5);
 }
 
 /// Starts the run and kills it with SIGKILL once the checkpoint has passed `after`.

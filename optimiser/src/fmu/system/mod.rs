@@ -400,7 +400,14 @@ fn flatten(
                 causality: if fed { Causality::Local } else { v.causality },
                 variability: v.variability.clone(),
                 is_real: v.is_real,
-                start: v.start,
+                // A value the SSD binds is the system's start value (the passive design's).
+                start: comp
+                    .bindings
+                    .iter()
+                    .rev()
+                    .find(|(vr, _)| *vr == v.vr && v.causality == Causality::Parameter)
+                    .map(|(_, x)| *x)
+                    .or(v.start),
                 unit: v.unit.clone(),
                 description: v.description.clone(),
             });
