@@ -156,6 +156,23 @@ fn the_same_study_on_1_and_2_threads_and_worker_processes_gives_the_same_result(
     );
     assert_eq!(seen[0], seen[1], "1 and 2 threads");
     assert_eq!(seen[0], seen[2], "threads and worker processes");
+
+    // The optimum given back as --reference (names in another order) scores as the optimum.
+    let p = &json["optimum"]["params"];
+    let given = format!(
+        "seat.c_se={},seat.k_se={}",
+        p[1]["value"].as_f64().unwrap(),
+        p[0]["value"].as_f64().unwrap()
+    );
+    let out = dir.path().join("ref");
+    ok(&run(&ssp(), &out, &["--in-process", "--reference", &given]));
+    let (again, _) = results(&out);
+    assert_eq!(again["reference"]["params"], json["optimum"]["params"]);
+    assert_eq!(
+        again["reference"]["objective"],
+        json["optimum"]["objective"]
+    );
+    assert_eq!(again["reference"]["metrics"], json["optimum"]["metrics"]);
 }
 
 #[test]
@@ -446,6 +463,14 @@ fn bad_systems_and_names_are_refused_naming_what_is_wrong() {
     refused(&with(&["--param", "seat.nope=1..2"]), &["seat.nope"]);
     refused(&with(&["--param", "k_se=1..2"]), &["\"k_se\"", "seat.k_se"]);
     refused(&with(&["--objective", "rms(seat.zz)"]), &["seat.zz"]);
+    refused(
+        &with(&["--reference", "seat.k_se=5000"]),
+        &["--reference \"seat.k_se=5000\"", "no value for seat.c_se"],
+    );
+    refused(
+        &with(&["--reference", "seat.k_se=5000,seat.c_se=1,seat.m1=2"]),
+        &["seat.m1 is not an optimised parameter"],
+    );
     refused(
         &with(&["--set", "vehicle.x_floor=1"]),
         &["vehicle.x_floor", "Real parameter"],
