@@ -458,10 +458,18 @@ fn bad_systems_and_names_are_refused_naming_what_is_wrong() {
     // Names.
     refused(
         &with(&["--param", "nope.k_se=1..2"]),
-        &["--param nope.k_se", "seat.k_se", "vehicle.k_s"],
+        &[
+            "--param nope.k_se",
+            "seat.k_se",
+            "vehicle.k_s",
+            "no component \"nope\", the components are vehicle, seat",
+        ],
     );
     refused(&with(&["--param", "seat.nope=1..2"]), &["seat.nope"]);
-    refused(&with(&["--param", "k_se=1..2"]), &["\"k_se\"", "seat.k_se"]);
+    refused(
+        &with(&["--param", "k_se=1..2"]),
+        &["\"k_se\"", "named component.variable, e.g. seat.k_se"],
+    );
     refused(&with(&["--objective", "rms(seat.zz)"]), &["seat.zz"]);
     refused(
         &with(&["--reference", "seat.k_se=5000"]),

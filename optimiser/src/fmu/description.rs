@@ -117,6 +117,9 @@ pub struct ModelDescription {
     /// indices of the variables it depends on, `None` when the description gives no
     /// `dependencies` (then, as FMI 2.0 says, it may depend on all of them).
     pub output_dependencies: Vec<(usize, Option<Vec<usize>>)>,
+    /// For a system, its components' names (its variables are `component.variable`); empty
+    /// for one FMU.
+    pub components: Vec<String>,
 }
 
 /// Whether `id` names a file in its own folder and nothing else: the binary loaded is
@@ -212,6 +215,7 @@ impl ModelDescription {
             can_handle_variable_step: flag(&cs.can_handle_variable_step),
             variables,
             output_dependencies,
+            components: vec![],
         })
     }
 
@@ -252,16 +256,46 @@ impl ModelDescription {
         }
     }
 
+    /// The error for a name that is not a `kind`; for a system, with what is wrong with a
+    /// `component.variable` name: an unknown component, or a plain name.
+    fn no_such(&self, kind: &'static str, name: &str, causality: Causality) -> FmuError {
+        let mut available = self.names(causality);
+        if !self.components.is_empty() {
+            match name.split_once('.') {
+                Some((c, _)) if !self.components.iter().any(|k| k == c) => {
+                    available += &format!(
+                        "; there is no component \"{c}\", the components are {}",
+                        self.components.join(", ")
+                    )
+                }
+                None => {
+                    let like: Vec<&str> = self
+                        .variables
+                        .iter()
+                        .filter(|v| v.name.split_once('.').is_some_and(|(_, n)| n == name))
+                        .map(|v| v.name.as_str())
+                        .collect();
+                    available += "; a system's variables are named component.variable";
+                    if !like.is_empty() {
+                        available += &format!(", e.g. {}", like.join(" or "));
+                    }
+                }
+                _ => {}
+            }
+        }
+        FmuError::NoSuchVariable {
+            kind,
+            name: name.into(),
+            model: self.model_name.clone(),
+            available,
+        }
+    }
+
     /// A Real parameter that can be set before initialisation.
     pub fn parameter(&self, name: &str) -> Result<&Variable, FmuError> {
         match self.variable(name) {
             Some(v) if v.is_real && v.causality == Causality::Parameter => Ok(v),
-            _ => Err(FmuError::NoSuchVariable {
-                kind: "Real parameter",
-                name: name.into(),
-                model: self.model_name.clone(),
-                available: self.names(Causality::Parameter),
-            }),
+            _ => Err(self.no_such("Real parameter", name, Causality::Parameter)),
         }
     }
 
@@ -269,12 +303,7 @@ impl ModelDescription {
     pub fn output(&self, name: &str) -> Result<&Variable, FmuError> {
         match self.variable(name) {
             Some(v) if v.is_real && v.causality != Causality::Input => Ok(v),
-            _ => Err(FmuError::NoSuchVariable {
-                kind: "Real output",
-                name: name.into(),
-                model: self.model_name.clone(),
-                available: self.names(Causality::Output),
-            }),
+            _ => Err(self.no_such("Real output", name, Causality::Output)),
         }
     }
 
@@ -282,12 +311,7 @@ impl ModelDescription {
     pub fn input(&self, name: &str) -> Result<&Variable, FmuError> {
         match self.variable(name) {
             Some(v) if v.is_real && v.causality == Causality::Input => Ok(v),
-            _ => Err(FmuError::NoSuchVariable {
-                kind: "Real input",
-                name: name.into(),
-                model: self.model_name.clone(),
-                available: self.names(Causality::Input),
-            }),
+            _ => Err(self.no_such("Real input", name, Causality::Input)),
         }
     }
 }

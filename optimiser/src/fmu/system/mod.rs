@@ -429,6 +429,7 @@ fn flatten(
         can_handle_variable_step: all(|d| d.can_handle_variable_step),
         variables,
         output_dependencies: vec![],
+        components: components.iter().map(|c| c.name.clone()).collect(),
     };
     (description, refs)
 }
