@@ -318,7 +318,45 @@ impl ModelDescription {
 
 #[cfg(test)]
 mod tests {
-    use super::plain_file_name;
+    use super::{plain_file_name, ModelDescription};
+
+    #[test]
+    fn direct_feedthrough_is_read_from_the_model_structure() {
+        let var = |name: &str, causality: &str| {
+            format!("<ScalarVariable name=\"{name}\" valueReference=\"0\" causality=\"{causality}\"><Real/></ScalarVariable>")
+        };
+        let xml = format!(
+            "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"m\" guid=\"g\">\
+             <CoSimulation modelIdentifier=\"m\"/><ModelVariables>{}{}{}{}{}</ModelVariables>\
+             <ModelStructure><Outputs><Unknown index=\"3\" dependencies=\"2\"/>\
+             <Unknown index=\"4\" dependencies=\"\"/><Unknown index=\"5\"/></Outputs></ModelStructure>\
+             </fmiModelDescription>",
+            var("u", "input"),
+            var("w", "input"),
+            var("y", "output"),
+            var("z", "output"),
+            var("q", "output"),
+        );
+        let md = ModelDescription::parse(&xml).unwrap();
+        assert_eq!(md.direct_inputs(2), vec![1], "y on w only");
+        assert_eq!(md.direct_inputs(3), Vec::<usize>::new(), "z on no input");
+        assert_eq!(
+            md.direct_inputs(4),
+            vec![0, 1],
+            "q lists none: on every input"
+        );
+        assert_eq!(
+            md.direct_inputs(0),
+            Vec::<usize>::new(),
+            "an input is no output"
+        );
+        let bad = xml.replace("dependencies=\"2\"", "dependencies=\"9\"");
+        let e = ModelDescription::parse(&bad).unwrap_err().to_string();
+        assert!(
+            e.contains("a dependency 9 is not the index of a variable (1 to 5)"),
+            "{e}"
+        );
+    }
 
     #[test]
     fn only_a_plain_file_name_is_a_model_identifier() {
