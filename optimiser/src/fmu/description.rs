@@ -17,6 +17,28 @@ struct Raw {
     co_simulation: Option<RawCoSimulation>,
     #[serde(rename = "ModelVariables", default)]
     model_variables: RawVariables,
+    #[serde(rename = "ModelStructure", default)]
+    model_structure: RawStructure,
+}
+
+#[derive(Deserialize, Default)]
+struct RawStructure {
+    #[serde(rename = "Outputs", default)]
+    outputs: RawUnknowns,
+}
+
+#[derive(Deserialize, Default)]
+struct RawUnknowns {
+    #[serde(rename = "Unknown", default)]
+    unknowns: Vec<RawUnknown>,
+}
+
+#[derive(Deserialize)]
+struct RawUnknown {
+    #[serde(rename = "@index")]
+    index: usize,
+    #[serde(rename = "@dependencies", default)]
+    dependencies: Option<String>,
 }
 
 #[derive(Deserialize)]
@@ -91,6 +113,13 @@ pub struct ModelDescription {
     pub can_interpolate_inputs: bool,
     pub can_handle_variable_step: bool,
     pub variables: Vec<Variable>,
+    /// `<ModelStructure><Outputs>`: for each output listed (its index in `variables`), the
+    /// indices of the variables it depends on, `None` when the description gives no
+    /// `dependencies` (then, as FMI 2.0 says, it may depend on all of them).
+    pub output_dependencies: Vec<(usize, Option<Vec<usize>>)>,
+    /// For a system, its components' names (its variables are `component.variable`); empty
+    /// for one FMU.
+    pub components: Vec<String>,
 }
 
 /// Whether `id` names a file in its own folder and nothing else: the binary loaded is
@@ -121,6 +150,37 @@ impl ModelDescription {
         let cs = raw.co_simulation.ok_or(FmuError::NotCoSimulation)?;
         if !plain_file_name(&cs.model_identifier) {
             return Err(FmuError::ModelIdentifier(cs.model_identifier));
+        }
+        let n = raw.model_variables.variables.len();
+        let index = |i: usize, what: &str| {
+            if (1..=n).contains(&i) {
+                Ok(i - 1)
+            } else {
+                Err(FmuError::ModelDescription(format!(
+                    "<ModelStructure>: {what} {i} is not the index of a variable (1 to {n})"
+                )))
+            }
+        };
+        let mut output_dependencies = vec![];
+        for u in &raw.model_structure.outputs.unknowns {
+            let output = index(u.index, "the output index")?;
+            let on = match &u.dependencies {
+                None => None,
+                Some(d) => Some(
+                    d.split_whitespace()
+                        .map(|t| {
+                            let i = t.parse::<usize>().map_err(|_| {
+                                FmuError::ModelDescription(format!(
+                                    "<ModelStructure>: dependencies=\"{d}\" of output {}: \"{t}\" is not a variable index",
+                                    u.index
+                                ))
+                            })?;
+                            index(i, "a dependency")
+                        })
+                        .collect::<Result<Vec<_>, _>>()?,
+                ),
+            };
+            output_dependencies.push((output, on));
         }
         let variables = raw
             .model_variables
@@ -154,7 +214,28 @@ impl ModelDescription {
             can_interpolate_inputs: flag(&cs.can_interpolate_inputs),
             can_handle_variable_step: flag(&cs.can_handle_variable_step),
             variables,
+            output_dependencies,
+            components: vec![],
         })
+    }
+
+    /// The inputs (indices in `variables`) that the variable at `output` depends on directly:
+    /// those its `<ModelStructure>` entry lists, all of them when it lists no dependencies or
+    /// the output is not listed (what FMI 2.0 lets a master assume), none for a variable that
+    /// is not an output.
+    pub fn direct_inputs(&self, output: usize) -> Vec<usize> {
+        if self.variables.get(output).map(|v| v.causality) != Some(Causality::Output) {
+            return vec![];
+        }
+        let is_input = |i: &usize| {
+            self.variables
+                .get(*i)
+                .is_some_and(|v| v.causality == Causality::Input)
+        };
+        match self.output_dependencies.iter().find(|(o, _)| *o == output) {
+            Some((_, Some(on))) => on.iter().copied().filter(is_input).collect(),
+            _ => (0..self.variables.len()).filter(is_input).collect(),
+        }
     }
 
     pub fn variable(&self, name: &str) -> Option<&Variable> {
@@ -175,16 +256,46 @@ impl ModelDescription {
         }
     }
 
+    /// The error for a name that is not a `kind`; for a system, with what is wrong with a
+    /// `component.variable` name: an unknown component, or a plain name.
+    fn no_such(&self, kind: &'static str, name: &str, causality: Causality) -> FmuError {
+        let mut available = self.names(causality);
+        if !self.components.is_empty() {
+            match name.split_once('.') {
+                Some((c, _)) if !self.components.iter().any(|k| k == c) => {
+                    available += &format!(
+                        "; there is no component \"{c}\", the components are {}",
+                        self.components.join(", ")
+                    )
+                }
+                None => {
+                    let like: Vec<&str> = self
+                        .variables
+                        .iter()
+                        .filter(|v| v.name.split_once('.').is_some_and(|(_, n)| n == name))
+                        .map(|v| v.name.as_str())
+                        .collect();
+                    available += "; a system's variables are named component.variable";
+                    if !like.is_empty() {
+                        available += &format!(", e.g. {}", like.join(" or "));
+                    }
+                }
+                _ => {}
+            }
+        }
+        FmuError::NoSuchVariable {
+            kind,
+            name: name.into(),
+            model: self.model_name.clone(),
+            available,
+        }
+    }
+
     /// A Real parameter that can be set before initialisation.
     pub fn parameter(&self, name: &str) -> Result<&Variable, FmuError> {
         match self.variable(name) {
             Some(v) if v.is_real && v.causality == Causality::Parameter => Ok(v),
-            _ => Err(FmuError::NoSuchVariable {
-                kind: "Real parameter",
-                name: name.into(),
-                model: self.model_name.clone(),
-                available: self.names(Causality::Parameter),
-            }),
+            _ => Err(self.no_such("Real parameter", name, Causality::Parameter)),
         }
     }
 
@@ -192,12 +303,7 @@ impl ModelDescription {
     pub fn output(&self, name: &str) -> Result<&Variable, FmuError> {
         match self.variable(name) {
             Some(v) if v.is_real && v.causality != Causality::Input => Ok(v),
-            _ => Err(FmuError::NoSuchVariable {
-                kind: "Real output",
-                name: name.into(),
-                model: self.model_name.clone(),
-                available: self.names(Causality::Output),
-            }),
+            _ => Err(self.no_such("Real output", name, Causality::Output)),
         }
     }
 
@@ -205,19 +311,52 @@ impl ModelDescription {
     pub fn input(&self, name: &str) -> Result<&Variable, FmuError> {
         match self.variable(name) {
             Some(v) if v.is_real && v.causality == Causality::Input => Ok(v),
-            _ => Err(FmuError::NoSuchVariable {
-                kind: "Real input",
-                name: name.into(),
-                model: self.model_name.clone(),
-                available: self.names(Causality::Input),
-            }),
+            _ => Err(self.no_such("Real input", name, Causality::Input)),
         }
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::plain_file_name;
+    use super::{plain_file_name, ModelDescription};
+
+    #[test]
+    fn direct_feedthrough_is_read_from_the_model_structure() {
+        let var = |name: &str, causality: &str| {
+            format!("<ScalarVariable name=\"{name}\" valueReference=\"0\" causality=\"{causality}\"><Real/></ScalarVariable>")
+        };
+        let xml = format!(
+            "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"m\" guid=\"g\">\
+             <CoSimulation modelIdentifier=\"m\"/><ModelVariables>{}{}{}{}{}</ModelVariables>\
+             <ModelStructure><Outputs><Unknown index=\"3\" dependencies=\"2\"/>\
+             <Unknown index=\"4\" dependencies=\"\"/><Unknown index=\"5\"/></Outputs></ModelStructure>\
+             </fmiModelDescription>",
+            var("u", "input"),
+            var("w", "input"),
+            var("y", "output"),
+            var("z", "output"),
+            var("q", "output"),
+        );
+        let md = ModelDescription::parse(&xml).unwrap();
+        assert_eq!(md.direct_inputs(2), vec![1], "y on w only");
+        assert_eq!(md.direct_inputs(3), Vec::<usize>::new(), "z on no input");
+        assert_eq!(
+            md.direct_inputs(4),
+            vec![0, 1],
+            "q lists none: on every input"
+        );
+        assert_eq!(
+            md.direct_inputs(0),
+            Vec::<usize>::new(),
+            "an input is no output"
+        );
+        let bad = xml.replace("dependencies=\"2\"", "dependencies=\"9\"");
+        let e = ModelDescription::parse(&bad).unwrap_err().to_string();
+        assert!(
+            e.contains("a dependency 9 is not the index of a variable (1 to 5)"),
+            "{e}"
+        );
+    }
 
     #[test]
     fn only_a_plain_file_name_is_a_model_identifier() {
