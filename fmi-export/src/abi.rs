@@ -59,28 +59,27 @@ fn refuse_sequence<M: Model>(inst: &Instance<M>, func: &str, mask: Mask) -> fmi2
 
 #[cold]
 #[inline(never)]
-fn report<M: Model>(
+fn report<M: Model>(inst: &mut Instance<M>, func: &str, f: Failure) -> fmi2Status {
+    let status = f.status();
+    inst.log.log(
+        status,
+        Category::for_status(status),
+        &format!("{func}: {}", f.message()),
+    );
+    status
+}
+
+#[cold]
+#[inline(never)]
+fn report_panic<M: Model>(
     inst: &mut Instance<M>,
     func: &str,
-    r: std::thread::Result<Outcome>,
+    p: Box<dyn std::any::Any + Send>,
 ) -> fmi2Status {
-    match r {
-        Ok(Ok(())) => OK,
-        Ok(Err(Failure { status, message })) => {
-            inst.log.log(
-                status,
-                Category::for_status(status),
-                &format!("{func}: {message}"),
-            );
-            status
-        }
-        Err(p) => {
-            inst.phase = Phase::Fatal;
-            let msg = format!("{func}: internal error: {}", panic_text(p.as_ref()));
-            inst.log.log(FATAL, Category::Error, &msg);
-            FATAL
-        }
-    }
+    inst.phase = Phase::Fatal;
+    let msg = format!("{func}: internal error: {}", panic_text(p.as_ref()));
+    inst.log.log(FATAL, Category::Error, &msg);
+    FATAL
 }
 
 /// Runs `body` on the instance behind `c` if the calling sequence allows `func` now.
@@ -107,7 +106,8 @@ unsafe fn call<M: Model>(
     }
     match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
         Ok(Ok(())) => OK,
-        r => report(inst, func, r),
+        Ok(Err(f)) => report(inst, func, f),
+        Err(p) => report_panic(inst, func, p),
     }
 }
 
@@ -244,7 +244,7 @@ pub unsafe fn instantiate<M: Model>(
         match Instance::<M>::new(log, loggingOn != 0) {
             Ok(inst) => Box::into_raw(Box::new(inst)) as fmi2Component,
             Err(e) => {
-                inst_log_error(&e.message);
+                inst_log_error(e.message());
                 null_mut()
             }
         }

@@ -144,10 +144,10 @@ impl SetRule {
         rules
     }
 
-    /// Whether `value` may be set in the stage whose bit is `stage`, without branches.
+    /// Whether `value` may be set in the stage whose bit is `stage`.
     #[inline(always)]
     pub fn accepts(&self, stage: u8, value: f64) -> bool {
-        (self.stages & stage != 0) & (value >= self.lo) & (value <= self.hi)
+        self.stages & stage != 0 && value >= self.lo && value <= self.hi
     }
 }
 

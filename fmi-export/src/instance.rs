@@ -11,9 +11,13 @@ use crate::states::{self, Clock, Registry, Snapshot, TIME_TOL};
 use crate::Num;
 use fmi_sys::fmi2 as sys;
 
-/// Why a call did not succeed: the status to return and the message to log.
+/// Why a call did not succeed: the status to return and the message to log. Boxed, so that
+/// an [`Outcome`] is one pointer and the hot path's `Ok` costs a register, not a copy.
 #[derive(Debug)]
-pub struct Failure {
+pub struct Failure(Box<Refusal>);
+
+#[derive(Debug)]
+pub struct Refusal {
     pub status: sys::fmi2Status,
     pub message: String,
 }
@@ -21,18 +25,26 @@ pub struct Failure {
 impl Failure {
     #[cold]
     pub fn error(message: impl Into<String>) -> Self {
-        Failure {
+        Failure(Box::new(Refusal {
             status: sys::fmi2Status_fmi2Error,
             message: message.into(),
-        }
+        }))
     }
 
     #[cold]
     pub fn discard(message: impl Into<String>) -> Self {
-        Failure {
+        Failure(Box::new(Refusal {
             status: sys::fmi2Status_fmi2Discard,
             message: message.into(),
-        }
+        }))
+    }
+
+    pub fn status(&self) -> sys::fmi2Status {
+        self.0.status
+    }
+
+    pub fn message(&self) -> &str {
+        &self.0.message
     }
 }
 
@@ -102,6 +114,7 @@ fn finite(name: &str, value: f64) -> Outcome {
 }
 
 /// The model's message as an fmi2Error.
+#[cold]
 fn model_error(e: String) -> Failure {
     Failure::error(e)
 }
@@ -192,14 +205,16 @@ impl<M: Model> Instance<M> {
             Stage::Simulation => crate::SetRule::SIMULATION,
         };
         let rules = M::DESCRIPTION.set_rules;
-        let mut ok = vrs.len() == values.len();
-        for (&vr, &value) in vrs.iter().zip(values) {
-            ok &= rules
-                .get(vr as usize)
-                .is_some_and(|r| r.accepts(bit, value));
-        }
-        if !ok {
+        // A refusal leaves at once for the full path (the branches are never taken while a
+        // master sets acceptable values, so they cost less than folding the verdicts).
+        if vrs.len() != values.len() {
             return self.set_real_checked(vrs, values, stage);
+        }
+        for (&vr, &value) in vrs.iter().zip(values) {
+            match rules.get(vr as usize) {
+                Some(r) if r.accepts(bit, value) => {}
+                _ => return self.set_real_checked(vrs, values, stage),
+            }
         }
         self.model.set_real(vrs, values, stage).map_err(model_error)
     }
@@ -235,14 +250,25 @@ impl<M: Model> Instance<M> {
         self.model.set_real(vrs, values, stage).map_err(model_error)
     }
 
-    /// Gets the values; one that is not finite (a state grown past `f64`) is an error.
+    /// Gets the values in one pass: each value reference checked, its value got from the
+    /// model, and its finiteness folded in without a branch (`|v| <= f64::MAX` is false for
+    /// NaN and ±inf); one that is not finite (a state grown past `f64`) is an error.
     #[inline]
     pub fn get_real(&self, vrs: &[u32], values: &mut [f64]) -> Outcome {
-        known::<M>(vrs)?;
-        self.model
-            .get_real(vrs, values, self.stage())
-            .map_err(model_error)?;
-        self.all_finite(vrs, values)
+        let (n, stage) = (M::DESCRIPTION.variables.len(), self.stage());
+        let mut finite = true;
+        for (&vr, out) in vrs.iter().zip(values.iter_mut()) {
+            if vr as usize >= n {
+                return Err(unknown::<M>(vr));
+            }
+            let v = self.model.get_real(vr, stage).map_err(model_error)?;
+            finite &= v.abs() <= f64::MAX;
+            *out = v;
+        }
+        if finite {
+            return Ok(());
+        }
+        Err(self.not_finite(vrs, values))
     }
 
     /// Every value finite, or an error naming the first that is not (off the hot path). The

@@ -41,7 +41,7 @@
 //!     fn set_real(&mut self, vrs: &[u32], values: &[f64], stage: Stage) -> Outcome {
 //!         /* match vr { description::vr::M_BODY => ..., } */
 //!     }
-//!     fn get_real(&self, vrs: &[u32], values: &mut [f64], stage: Stage) -> Outcome { /* */ }
+//!     fn get_real(&self, vr: u32, stage: Stage) -> Outcome<f64> { /* match vr { ... } */ }
 //!     fn do_step(&mut self, h: f64) -> Outcome { /* */ }
 //!     fn save_state(&self, out: &mut [f64]) { /* */ }
 //!     fn load_state(&mut self, state: &[f64]) -> Outcome { /* */ }

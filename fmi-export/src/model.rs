@@ -24,11 +24,13 @@ pub enum Stage {
 /// - `set_real`: every value reference is known and settable now (an input, a tunable
 ///   parameter, or a fixed one before `fmi2ExitInitializationMode`), every value is finite
 ///   and within the variable's `[min, max]`;
-/// - `get_real`, `get_output_derivatives`, `set_input_derivatives`: every value reference is
-///   known, and the orders are within what the description declares;
+/// - `get_real`: the value reference is known (one call per value, as Reference-FMUs'
+///   `getFloat64` is asked for each: the layer's one pass checks, gets and checks the value);
+/// - `get_output_derivatives`, `set_input_derivatives`: every value reference is known, and
+///   the orders are within what the description declares;
 /// - `do_step`: `h` is finite, `> 0` and at most [`Model::MAX_STEP`].
 ///
-/// After `get_real` the layer checks every value is finite. A model must never panic (the
+/// The layer checks every value `get_real` gives is finite. A model must never panic (the
 /// layer catches it, but the instance is then lost: fmi2Fatal).
 pub trait Model: Clone + Send + Sized + 'static {
     /// Generated from the model's `modelDescription.xml` by `build` (feature `build`).
@@ -45,8 +47,8 @@ pub trait Model: Clone + Send + Sized + 'static {
     /// Sets every value or none (the layer's checks are listed above; the model adds its own).
     fn set_real(&mut self, vrs: &[u32], values: &[f64], stage: Stage) -> Outcome;
 
-    /// Fills `values[i]` with the value of `vrs[i]`.
-    fn get_real(&self, vrs: &[u32], values: &mut [f64], stage: Stage) -> Outcome;
+    /// The value of variable `vr`.
+    fn get_real(&self, vr: u32, stage: Stage) -> Outcome<f64>;
 
     /// `fmi2EnterInitializationMode`.
     fn enter_initialization_mode(&mut self) -> Outcome {

@@ -175,9 +175,10 @@ fn stage(phase: Phase) -> Stage {
 pub fn serialize<M: Model>(s: &Snapshot<M>) -> Result<Vec<u8>, String> {
     let size = serialized_size::<M>();
     let guid = M::DESCRIPTION.guid.as_bytes();
-    let vrs: Vec<u32> = M::DESCRIPTION.parameters().map(|v| v.vr).collect();
-    let mut params = vec![0.0; vrs.len()];
-    s.model.get_real(&vrs, &mut params, stage(s.clock.phase))?;
+    let params = M::DESCRIPTION
+        .parameters()
+        .map(|v| s.model.get_real(v.vr, stage(s.clock.phase)))
+        .collect::<Result<Vec<f64>, String>>()?;
     let mut state = vec![0.0; M::STATE_LEN];
     s.model.save_state(&mut state);
 

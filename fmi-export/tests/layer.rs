@@ -131,11 +131,8 @@ impl Model for Lag {
         }
         Ok(())
     }
-    fn get_real(&self, vrs: &[u32], values: &mut [f64], _: Stage) -> Outcome {
-        for (&vr, v) in vrs.iter().zip(values) {
-            *v = [self.tau, self.u, self.y, 1.0 / self.tau][vr as usize];
-        }
-        Ok(())
+    fn get_real(&self, vr: u32, _: Stage) -> Outcome<f64> {
+        Ok([self.tau, self.u, self.y, 1.0 / self.tau][vr as usize])
     }
     fn do_step(&mut self, h: f64) -> Outcome {
         self.y = self.u + (self.y - self.u) * (-h / self.tau).exp();

@@ -5,7 +5,7 @@
 #![forbid(unsafe_code)]
 
 use crate::description::{self, start_params, Kind, START_INPUTS};
-use crate::model::{Output, Seat, StepError, NINPUT, NSTATE};
+use crate::model::{Output, Seat, StepError, NDOF, NINPUT, NSTATE};
 use fmi_export::{Model, Outcome, Stage};
 
 /// The largest communication step (s) the FMU takes, 100 times the usual 1 ms. With the
@@ -54,6 +54,17 @@ fn not(vr: u32, kind: &str, what: &str) -> String {
     format!("{name} (vr {vr}) is not {kind}: {what}")
 }
 
+/// The input `vr` is (0 `x_b`, 1 `v_b`), as [`Kind::Input`] says, by two compares for the
+/// hot path rather than a table look-up.
+#[inline(always)]
+fn input_index(vr: u32) -> Option<usize> {
+    match vr {
+        description::vr::X_B => Some(0),
+        description::vr::V_B => Some(1),
+        _ => None,
+    }
+}
+
 /// State layout for FMU states: `z` (16), `u = [x_b, v_b]`, `du = [ẋ_b, v̇_b]`.
 const STATE_LEN: usize = NSTATE + 2 * NINPUT;
 
@@ -82,6 +93,22 @@ impl SeatModel {
     }
 }
 
+impl SeatModel {
+    /// The value of the variable `k` describes. Out of line, so that the layer's loop over
+    /// the value references stays a few registers wide, with nothing hoisted and spilled.
+    #[inline(never)]
+    fn value(&self, k: &Kind) -> f64 {
+        match *k {
+            // The outputs a master reads at every step first, without a jump table.
+            Kind::Output(Output::A(i)) if i < NDOF => self.seat.acceleration(i),
+            Kind::Output(o) => self.seat.output(o),
+            Kind::Input(j) => self.seat.inputs()[j],
+            Kind::Param { get, .. } => get(self.seat.params()),
+            Kind::Calculated(f) => f(self.seat.params()),
+        }
+    }
+}
+
 impl Model for SeatModel {
     const DESCRIPTION: &'static fmi_export::Description = description::DESCRIPTION;
     const STATE_LEN: usize = STATE_LEN;
@@ -106,9 +133,9 @@ impl Model for SeatModel {
         let (u, du) = (*self.seat.inputs(), *self.seat.input_derivatives());
         let mut only_inputs = true;
         for (&vr, &value) in vrs.iter().zip(values) {
-            match description::KINDS.get(vr as usize) {
-                Some(&Kind::Input(j)) => self.seat.set_input(j, value),
-                _ => only_inputs = false,
+            match input_index(vr) {
+                Some(j) => self.seat.set_input(j, value),
+                None => only_inputs = false,
             }
         }
         if !only_inputs {
@@ -123,16 +150,11 @@ impl Model for SeatModel {
     }
 
     #[inline(always)]
-    fn get_real(&self, vrs: &[u32], values: &mut [f64], _stage: Stage) -> Outcome {
-        for (&vr, value) in vrs.iter().zip(values) {
-            *value = match kind(vr)? {
-                Kind::Param { get, .. } => get(self.seat.params()),
-                Kind::Calculated(f) => f(self.seat.params()),
-                Kind::Input(j) => self.seat.inputs()[j],
-                Kind::Output(o) => self.seat.output(o),
-            };
+    fn get_real(&self, vr: u32, _stage: Stage) -> Outcome<f64> {
+        match description::KINDS.get(vr as usize) {
+            Some(k) => Ok(self.value(k)),
+            None => Err(unknown(vr)),
         }
-        Ok(())
     }
 
     fn enter_initialization_mode(&mut self) -> Outcome {
@@ -248,3 +270,21 @@ fn step_error(seat: &Seat, e: StepError) -> String {
 }
 
 fmi_export::export_fmu!(SeatModel);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The hot path's two compares name the inputs the generated table names.
+    #[test]
+    fn input_index_agrees_with_the_kinds() {
+        for (vr, k) in description::KINDS.iter().enumerate() {
+            let want = match k {
+                Kind::Input(j) => Some(*j),
+                _ => None,
+            };
+            assert_eq!(input_index(vr as u32), want, "vr {vr}");
+        }
+        assert_eq!(input_index(description::KINDS.len() as u32), None);
+    }
+}

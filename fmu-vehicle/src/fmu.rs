@@ -109,30 +109,26 @@ impl Model for VehicleModel {
         Ok(())
     }
 
-    fn get_real(&self, vrs: &[u32], values: &mut [f64], _stage: Stage) -> Outcome {
+    fn get_real(&self, r: u32, _stage: Stage) -> Outcome<f64> {
         let c = &self.car;
-        for (&r, value) in vrs.iter().zip(values) {
-            *value = match r {
-                vr::X_FLOOR => c.x_floor(),
-                vr::V_FLOOR => c.v_floor(),
-                vr::A_FLOOR => c.a_floor(),
-                vr::X_U => c.x_u(),
-                vr::V_U => c.v_u(),
-                vr::Z_R => c.z_r(),
-                vr::D_TYRE => c.d_tyre(),
-                vr::F_TYRE_STATIC => c.params().f_tyre_static(),
-                vr::SAG_S => c.params().sag_s(),
-                r => match input_index(r) {
-                    Some(j) => c.inputs()[j],
-                    None => {
-                        let mut p = *c.params();
-                        *param_slot(&mut p, r)
-                            .ok_or_else(|| format!("unknown value reference {r}"))?
-                    }
-                },
-            };
-        }
-        Ok(())
+        Ok(match r {
+            vr::X_FLOOR => c.x_floor(),
+            vr::V_FLOOR => c.v_floor(),
+            vr::A_FLOOR => c.a_floor(),
+            vr::X_U => c.x_u(),
+            vr::V_U => c.v_u(),
+            vr::Z_R => c.z_r(),
+            vr::D_TYRE => c.d_tyre(),
+            vr::F_TYRE_STATIC => c.params().f_tyre_static(),
+            vr::SAG_S => c.params().sag_s(),
+            r => match input_index(r) {
+                Some(j) => c.inputs()[j],
+                None => {
+                    let mut p = *c.params();
+                    *param_slot(&mut p, r).ok_or_else(|| format!("unknown value reference {r}"))?
+                }
+            },
+        })
     }
 
     fn enter_initialization_mode(&mut self) -> Outcome {

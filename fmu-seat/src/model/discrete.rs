@@ -18,9 +18,10 @@ const NHOLD: usize = NSTATE + NINPUT;
 /// Independent partial sums of the step's product (columns `j ≡ g mod LANES` go to sum `g`):
 /// enough that the floating-point add latency is hidden behind the multiplies.
 const LANES: usize = 4;
-/// Rows handled together: one AVX-512 register, two AVX2 or four SSE2 registers, so the
-/// [`LANES`] partial sums of a block stay in registers on every target.
-const BLOCK: usize = 8;
+/// Partial sums computed in one pass over the columns, for all rows at once: 16 rows are
+/// two AVX-512 or four AVX2 registers, so a pass holds 4 or 8 sums in registers, and each
+/// `wⱼ` is broadcast once, for the one pass whose sums take column `j`.
+const PASS: usize = 2;
 
 /// The step map could not be computed for this `h` and these parameters.
 #[derive(Clone, Debug, PartialEq)]
@@ -140,41 +141,43 @@ fn kernel<const N: usize>(
     u: &[f64; NINPUT],
     du: &[f64; NINPUT],
 ) -> [f64; NSTATE] {
-    const { assert!(N >= LANES && N <= NAUG && NSTATE.is_multiple_of(BLOCK)) };
+    const { assert!(N >= LANES && N <= NAUG && LANES == 2 * PASS) };
     let mut w = [0.0; NAUG];
     w[..NSTATE].copy_from_slice(z);
     w[NSTATE..NHOLD].copy_from_slice(u);
     w[NHOLD..].copy_from_slice(du);
-    let mut y = [0.0; NSTATE];
-    // Columns go in groups of LANES, so that within a group the partial sum's index is a
-    // constant: the sums stay in registers even where the compiler does not unroll.
-    for b in 0..NSTATE / BLOCK {
-        let rows = b * BLOCK..(b + 1) * BLOCK;
-        let mut s = [[0.0; BLOCK]; LANES];
-        for (g, sg) in s.iter_mut().enumerate() {
-            for (x, c) in sg.iter_mut().zip(&cols[g][rows.clone()]) {
-                *x = c * w[g];
-            }
+    let (a, b) = (pass::<N>(cols, &w, 0), pass::<N>(cols, &w, PASS));
+    std::array::from_fn(|r| a[r] + b[r])
+}
+
+/// `s_g0 + s_(g0+1)` of [`kernel`] for every row.
+#[inline(always)]
+fn pass<const N: usize>(cols: &[[f64; NSTATE]; NAUG], w: &[f64; NAUG], g0: usize) -> [f64; NSTATE] {
+    let mut s = [[0.0; NSTATE]; PASS];
+    for (h, sh) in s.iter_mut().enumerate() {
+        let g = g0 + h;
+        for (x, c) in sh.iter_mut().zip(&cols[g]) {
+            *x = c * w[g];
         }
-        for q in 1..N / LANES {
-            for (g, sg) in s.iter_mut().enumerate() {
-                let j = q * LANES + g;
-                for (x, c) in sg.iter_mut().zip(&cols[j][rows.clone()]) {
-                    *x += c * w[j];
-                }
-            }
-        }
-        for (g, sg) in s.iter_mut().enumerate().take(N % LANES) {
-            let j = N / LANES * LANES + g;
-            for (x, c) in sg.iter_mut().zip(&cols[j][rows.clone()]) {
+    }
+    for q in 1..N / LANES {
+        for (h, sh) in s.iter_mut().enumerate() {
+            let j = q * LANES + g0 + h;
+            for (x, c) in sh.iter_mut().zip(&cols[j]) {
                 *x += c * w[j];
             }
         }
-        for (k, yk) in y[rows].iter_mut().enumerate() {
-            *yk = (s[0][k] + s[1][k]) + (s[2][k] + s[3][k]);
+    }
+    for (h, sh) in s.iter_mut().enumerate() {
+        let g = g0 + h;
+        if g < N % LANES {
+            let j = N / LANES * LANES + g;
+            for (x, c) in sh.iter_mut().zip(&cols[j]) {
+                *x += c * w[j];
+            }
         }
     }
-    y
+    std::array::from_fn(|r| s[0][r] + s[1][r])
 }
 
 /// Whether every entry is finite, without branches (`|y| ≤ f64::MAX` is false for NaN).

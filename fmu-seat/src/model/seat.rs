@@ -33,31 +33,28 @@ impl AccRows {
         rows
     }
 
-    /// `c·z + d·u`, `c·z` by [`dot16`].
+    /// `c·z + d·u`, by [`acceleration`].
     #[inline]
     fn acceleration(&self, i: usize, z: &StateVec, u: &InputVec) -> Option<f64> {
         let (c, d) = (self.c.get(i)?, self.d.get(i)?);
         let z: &[f64; NSTATE] = z.as_slice().try_into().ok()?;
-        Some(dot16(c, z) + d[0] * u[0] + d[1] * u[1])
+        let u: &[f64; NINPUT] = u.as_slice().try_into().ok()?;
+        Some(acceleration(c, d, z, u))
     }
 }
 
-/// `c·z` folding halves: `tₖ = cₖzₖ + cₖ₊₈zₖ₊₈`, then `tₖ + tₖ₊₄`, then `+ tₖ₊₂`, then the
-/// last two: the order every vector width computes naturally, so all targets agree in
-/// every bit, with a dependency chain of four adds.
-#[multiversion::multiversion(targets("x86_64+avx512f", "x86_64+avx2"))]
-fn dot16(c: &[f64; NSTATE], z: &[f64; NSTATE]) -> f64 {
-    let mut t = [0.0; 8];
-    for k in 0..8 {
-        t[k] = c[k] * z[k] + c[k + 8] * z[k + 8];
-    }
-    for k in 0..4 {
-        t[k] += t[k + 4];
-    }
-    for k in 0..2 {
-        t[k] += t[k + 2];
-    }
-    t[0] + t[1]
+/// `c·z + d·u`, `c·z` folding halves: `tₖ = cₖzₖ + cₖ₊₈zₖ₊₈`, then `tₖ + tₖ₊₄`, then `+ tₖ₊₂`,
+/// then the last two, then `+ d₀u₀`, then `+ d₁u₁`: the order every vector width computes
+/// naturally, so all targets agree in every bit, with a dependency chain of four adds.
+/// Inlined as baseline x86-64 (SSE2) code: dispatched to AVX2 or AVX-512 at run time it
+/// takes as many instructions, and the call costs the caller's registers.
+#[inline(always)]
+fn acceleration(c: &[f64; NSTATE], d: &[f64; NINPUT], z: &[f64; NSTATE], u: &[f64; NINPUT]) -> f64 {
+    let lo: [f64; 4] = std::array::from_fn(|k| c[k] * z[k] + c[k + 8] * z[k + 8]);
+    let hi: [f64; 4] = std::array::from_fn(|k| c[k + 4] * z[k + 4] + c[k + 12] * z[k + 12]);
+    let t: [f64; 4] = std::array::from_fn(|k| lo[k] + hi[k]);
+    let t = [t[0] + t[2], t[1] + t[3]];
+    t[0] + t[1] + d[0] * u[0] + d[1] * u[1]
 }
 
 /// Why a step was not taken; the state is left as it was.
@@ -207,14 +204,26 @@ impl Seat {
         Ok(self.cache.len() - 1)
     }
 
-    #[inline]
+    /// Acceleration `i` (m/s², 0 the seat, `i` segment `xi`), from its stored row.
+    #[inline(always)]
+    pub fn acceleration(&self, i: usize) -> f64 {
+        self.output(Output::A(i))
+    }
+
+    /// The output's value: accelerations from their stored rows, the others inline.
+    #[inline(always)]
     pub fn output(&self, o: Output) -> f64 {
-        if let Output::A(i) = o {
-            if let Some(a) = self.acc.acceleration(i, &self.z, &self.u) {
-                return a;
-            }
+        let (z, u) = (&self.z, &self.u);
+        match o {
+            Output::A(i) => match self.acc.acceleration(i, z, u) {
+                Some(a) => a,
+                None => self.system.output(o, z, u),
+            },
+            Output::X(i) if i < NDOF => z[i],
+            Output::V(i) if i < NDOF => z[NDOF + i],
+            Output::Ssws => z[0] - u[0],
+            _ => self.system.output(o, z, u),
         }
-        self.system.output(o, &self.z, &self.u)
     }
 
     /// `order`-th time derivative of an output at the current time.
@@ -341,10 +350,9 @@ mod tests {
         assert_eq!(seat.state(), &z);
     }
 
-    /// The run-time-chosen `dot16` (AVX-512 or AVX2 on most machines) gives the bits of
-    /// its documented order computed one scalar at a time.
+    /// `acceleration` gives the bits of its documented order computed one scalar at a time.
     #[test]
-    fn dot16_follows_its_documented_order() {
+    fn acceleration_follows_its_documented_order() {
         let mut seed = 0x9e37_79b9_7f4a_7c15u64;
         let mut next = move || {
             seed ^= seed << 13;
@@ -355,9 +363,11 @@ mod tests {
         for _ in 0..500 {
             let c: [f64; NSTATE] = std::array::from_fn(|_| next());
             let z: [f64; NSTATE] = std::array::from_fn(|_| next());
+            let (d, u) = ([next(), next()], [next(), next()]);
             let t: [f64; 8] = std::array::from_fn(|k| c[k] * z[k] + c[k + 8] * z[k + 8]);
             let want = ((t[0] + t[4]) + (t[2] + t[6])) + ((t[1] + t[5]) + (t[3] + t[7]));
-            assert_eq!(dot16(&c, &z).to_bits(), want.to_bits());
+            let want = want + d[0] * u[0] + d[1] * u[1];
+            assert_eq!(acceleration(&c, &d, &z, &u).to_bits(), want.to_bits());
         }
     }
 }
