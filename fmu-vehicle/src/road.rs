@@ -1,21 +1,7 @@
-//! The vehicle's own random road after ISO 8608, as a sum of harmonics with random phases.
-//! Pure: nothing here knows about FMI.
-//!
-//! **The spectrum.** One-sided displacement PSD in spatial frequency `n` (cycles/m):
-//! `Gd(n) = Gd(n0)·(n/n0)^-2`, `n0 = 0.1` cycles/m, over the band [`N_LO`]..[`N_HI`] =
-//! 0.011..2.83 cycles/m and zero outside it; the profile's variance is `∫ Gd dn` over the band.
-//! The classes A–H have the geometric means of [`CLASSES`] as `Gd(n0)` (m³).
-//!
-//! **The method.** The band is cut into [`BINS`] bins of equal width in `log n` (64 to an
+//! The vehicle's own random road after ISO 8608 ([`iso8608`], which holds the spectrum, the
+//! classes and the method), with [`BINS`] harmonics in bins of equal width in `log n` (64 to an
 //! octave: the same relative resolution at every wavelength, with few harmonics, because the
-//! FMU evaluates the road at every step). Bin `[b_i, b_i+1]` gets one harmonic
-//! `A_i cos(2π n_i s + φ_i)`, `s` the distance (m), with `n_i` uniform inside the bin (so the
-//! profile never repeats), `φ_i` uniform in `[0, 2π)`, and
-//! `A_i = sqrt(2 ∫ Gd dn over the bin) = sqrt(2 Gd(n0) n0² (1/b_i − 1/b_i+1))`, so its mean
-//! power `A_i²/2` is the bin's share of the variance exactly. The height at `s = 0` is
-//! subtracted so the road starts at 0. Driven at speed `V`, `s = V t` (temporal frequency
-//! `f = V n`). The random numbers are ChaCha8 from the seed, each uniform from 53 raw bits, in
-//! bin order (frequency, then phase): a seed is the same road on any machine, for any step.
+//! FMU evaluates the road at every step). Pure: nothing here knows about FMI.
 //!
 //! **Evaluation.** The FMU needs the height at every communication point. Rather than a cosine
 //! per harmonic a step, it turns each harmonic's phasor by the step's angle ([`Road::advance`],
@@ -23,40 +9,11 @@
 //! the heights then agree with [`Road::height`] to 1e-10 of the road's rms (tested; most of that
 //! is the rounding of the direct evaluation's own argument `ω t + φ`).
 
-use rand::{Rng as _, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+pub use iso8608::{band_power, CLASSES, N0, N_HI, N_LO};
 use std::f64::consts::PI;
 
-/// Reference spatial frequency (cycles/m).
-pub const N0: f64 = 0.1;
-/// The band of the profile (cycles/m).
-pub const N_LO: f64 = 0.011;
-pub const N_HI: f64 = 2.83;
 /// Harmonics: 64 per octave over the 8.0 octaves of the band.
 pub const BINS: usize = 512;
-
-/// ISO 8608 classes and the geometric mean of their `Gd(n0)` (m³); the FMU's `road_class`
-/// 1..8 is A..H.
-pub const CLASSES: [(char, f64); 8] = [
-    ('A', 16e-6),
-    ('B', 64e-6),
-    ('C', 256e-6),
-    ('D', 1024e-6),
-    ('E', 4096e-6),
-    ('F', 16384e-6),
-    ('G', 65536e-6),
-    ('H', 262144e-6),
-];
-
-/// `∫ Gd dn` from `a` to `b` (cycles/m), m², for waviness 2.
-pub fn band_power(gd0: f64, a: f64, b: f64) -> f64 {
-    gd0 * N0 * N0 * (1.0 / a - 1.0 / b)
-}
-
-/// Uniform in `[0, 1)` from 53 raw bits.
-fn unit(rng: &mut ChaCha8Rng) -> f64 {
-    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-}
 
 /// One seeded road driven at a constant speed.
 #[derive(Clone, Debug, PartialEq)]
@@ -82,39 +39,17 @@ impl Road {
         if !(gd0.is_finite() && gd0 > 0.0 && speed.is_finite() && speed > 0.0) {
             return None;
         }
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let ratio = (N_HI / N_LO).powf(1.0 / BINS as f64);
-        let mut road = Road {
+        let harmonics = iso8608::harmonics(gd0, seed, iso8608::log_bins(BINS));
+        Some(Road {
             gd0,
             speed,
             seed,
-            amp: Vec::with_capacity(BINS),
-            omega: Vec::with_capacity(BINS),
-            phase: Vec::with_capacity(BINS),
-            n: Vec::with_capacity(BINS),
-            z0: 0.0,
-        };
-        for i in 0..BINS {
-            let lo = N_LO * ratio.powi(i as i32);
-            let hi = if i + 1 == BINS {
-                N_HI
-            } else {
-                N_LO * ratio.powi(i as i32 + 1)
-            };
-            let n = lo + (hi - lo) * unit(&mut rng);
-            let phase = 2.0 * PI * unit(&mut rng);
-            road.amp.push((2.0 * band_power(gd0, lo, hi)).sqrt());
-            road.omega.push(2.0 * PI * n * speed);
-            road.phase.push(phase);
-            road.n.push(n);
-        }
-        road.z0 = road
-            .amp
-            .iter()
-            .zip(&road.phase)
-            .map(|(a, p)| a * p.cos())
-            .sum();
-        Some(road)
+            amp: harmonics.iter().map(|h| h.amp).collect(),
+            omega: harmonics.iter().map(|h| 2.0 * PI * h.n * speed).collect(),
+            phase: harmonics.iter().map(|h| h.phase).collect(),
+            n: harmonics.iter().map(|h| h.n).collect(),
+            z0: iso8608::offset(&harmonics),
+        })
     }
 
     /// Height (m) at time `t` (s) from the start, distance `V t`.
@@ -244,23 +179,17 @@ impl Road {
 mod tests {
     use super::*;
 
+    /// The harmonics' power and bins are `iso8608`'s tests; here, that the road holds them,
+    /// one per logarithmic bin, and starts at 0.
     #[test]
-    fn the_harmonics_carry_the_band_power_exactly_and_lie_in_their_bins() {
+    fn the_road_holds_iso8608s_harmonics_in_log_bins() {
         let r = Road::new(256e-6, 20.0, 3).unwrap();
-        let power: f64 = r.harmonics().map(|(_, a, _)| a * a / 2.0).sum();
-        let exact = 256e-6 * 0.01 * (1.0 / 0.011 - 1.0 / 2.83);
-        assert!((power - exact).abs() < 1e-12 * exact, "{power} {exact}");
-        assert!((r.variance() - exact).abs() < 1e-15);
-        let ratio = (N_HI / N_LO).powf(1.0 / BINS as f64);
-        for (i, (n, _, p)) in r.harmonics().enumerate() {
-            let lo = N_LO * ratio.powi(i as i32);
-            assert!(
-                n >= lo * (1.0 - 1e-12) && n <= lo * ratio * (1.0 + 1e-12),
-                "bin {i}: {n}"
-            );
-            assert!((0.0..2.0 * PI).contains(&p));
-        }
+        let want = iso8608::harmonics(256e-6, 3, iso8608::log_bins(BINS));
         assert_eq!(r.harmonics().count(), BINS);
+        for ((n, a, p), h) in r.harmonics().zip(&want) {
+            assert_eq!((n, a, p), (h.n, h.amp, h.phase));
+        }
+        assert!((r.variance() - band_power(256e-6, N_LO, N_HI)).abs() < 1e-18);
         assert!(r.height(0.0).abs() < 1e-15);
     }
 

@@ -1,73 +1,15 @@
-//! Random road profiles after ISO 8608, as a sum of harmonics with random phases.
-//!
-//! **The spectrum.** The displacement PSD is one-sided, in spatial frequency `n` (cycles/m):
-//! `Gd(n) = Gd(n0)·(n/n0)^-w`, `n0 = 0.1` cycles/m, waviness `w = 2`, over the band
-//! `N_LO..N_HI` = 0.011..2.83 cycles/m and zero outside it. One-sided means the profile's
-//! variance is `∫ Gd(n) dn` over positive `n` only (a two-sided PSD would be half as large and
-//! spread over ±n). ISO 8608's classes A–H have the geometric means of [`CLASSES`] as `Gd(n0)`,
-//! in m³ (m² per cycle/m).
-//!
-//! **The method.** The band is cut into bins of width [`DN`] = 0.001 cycles/m. Bin `i`,
-//! `[b_i, b_i+1]`, gets one cosine `A_i cos(2π n_i s + φ_i)`, `s` the distance (m), with
-//! - the frequency `n_i` drawn uniformly inside the bin (so the profile does not repeat every
-//!   `1/DN` = 1 km, as it would on a fixed grid),
-//! - the phase `φ_i` drawn uniformly in `[0, 2π)`,
-//! - the amplitude `A_i = sqrt(2 ∫ Gd dn over the bin) = sqrt(2 Gd(n0) n0² (1/b_i − 1/b_i+1))`,
-//!   so that its mean power `A_i²/2` is exactly the bin's share of the variance.
-//!
-//! The constant `z(0)` is subtracted so the road starts at height 0 (a constant leaves the PSD at
-//! `n > 0` unchanged). Driven at speed `V` (m/s), `s = V t` and the temporal frequency is
-//! `f = V n`; the velocity and acceleration are the harmonics' exact time derivatives.
-//! The random numbers are ChaCha8 from the seed, each uniform draw made here from 53 raw bits,
-//! in bin order (frequency, then phase), so a seed gives the same road on any machine and for
-//! any window or step.
+//! The `road:` floor: a random road profile after ISO 8608 ([`iso8608`], which holds the
+//! spectrum, the classes and the method), with one harmonic in every bin of width [`DN`] =
+//! 0.001 cycles/m (2819 over the band, so the profile does not repeat every `1/DN` = 1 km as it
+//! would on a fixed grid), evaluated directly ([`Road::at`]) or by turning phasors
+//! ([`Road::sample`]); the velocity and acceleration are the harmonics' exact time derivatives.
 
-use rand::{Rng as _, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+use iso8608::{band_power, Harmonic};
+pub use iso8608::{class_gd, CLASSES, N0, N_HI, N_LO, W};
 use std::f64::consts::PI;
 
-/// Reference spatial frequency (cycles/m).
-pub const N0: f64 = 0.1;
-/// The band of the profile (cycles/m).
-pub const N_LO: f64 = 0.011;
-pub const N_HI: f64 = 2.83;
-/// Waviness: the PSD falls as `n^-W`.
-pub const W: f64 = 2.0;
 /// Width of the bins, one harmonic each (cycles/m).
 pub const DN: f64 = 0.001;
-
-/// ISO 8608 road classes and the geometric mean of their `Gd(n0)` (m³).
-pub const CLASSES: [(char, f64); 8] = [
-    ('A', 16e-6),
-    ('B', 64e-6),
-    ('C', 256e-6),
-    ('D', 1024e-6),
-    ('E', 4096e-6),
-    ('F', 16384e-6),
-    ('G', 65536e-6),
-    ('H', 262144e-6),
-];
-
-/// `Gd(n0)` (m³) of an ISO 8608 class, `A`..`H` (either case).
-pub fn class_gd(class: char) -> Option<f64> {
-    let c = class.to_ascii_uppercase();
-    CLASSES.iter().find(|(k, _)| *k == c).map(|(_, g)| *g)
-}
-
-/// `∫ Gd dn` from `a` to `b` (cycles/m, `0 < a ≤ b`), m², for `w = 2`.
-fn band_power(gd0: f64, a: f64, b: f64) -> f64 {
-    gd0 * N0 * N0 * (1.0 / a - 1.0 / b)
-}
-
-#[derive(Clone, Debug, PartialEq)]
-struct Harmonic {
-    /// Spatial frequency (cycles/m).
-    n: f64,
-    /// Amplitude (m).
-    amp: f64,
-    /// Phase (rad).
-    phase: f64,
-}
 
 /// One seeded road profile, driven at a constant speed.
 #[derive(Clone, PartialEq)]
@@ -104,11 +46,6 @@ pub enum RoadError {
     Speed(f64),
 }
 
-/// Uniform in `[0, 1)` from 53 raw bits.
-fn unit(rng: &mut ChaCha8Rng) -> f64 {
-    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-}
-
 impl Road {
     /// A road of `Gd(n0) = gd0` (m³) at `speed` (m/s), drawn from `seed`.
     pub fn new(gd0: f64, class: Option<char>, speed: f64, seed: u64) -> Result<Road, RoadError> {
@@ -118,22 +55,8 @@ impl Road {
         if !(speed.is_finite() && speed > 0.0) {
             return Err(RoadError::Speed(speed));
         }
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let bins = ((N_HI - N_LO) / DN).ceil() as usize;
-        let harmonics: Vec<Harmonic> = (0..bins)
-            .map(|i| {
-                let lo = N_LO + i as f64 * DN;
-                let hi = (lo + DN).min(N_HI);
-                let n = lo + (hi - lo) * unit(&mut rng);
-                let phase = 2.0 * PI * unit(&mut rng);
-                Harmonic {
-                    n,
-                    amp: (2.0 * band_power(gd0, lo, hi)).sqrt(),
-                    phase,
-                }
-            })
-            .collect();
-        let z0 = harmonics.iter().map(|h| h.amp * h.phase.cos()).sum();
+        let harmonics = iso8608::harmonics(gd0, seed, iso8608::linear_bins(DN));
+        let z0 = iso8608::offset(&harmonics);
         Ok(Road {
             gd0,
             class: class.map(|c| c.to_ascii_uppercase()),
@@ -146,11 +69,7 @@ impl Road {
 
     /// The target one-sided PSD `Gd(n)` (m³) at `n` cycles/m: zero outside the band.
     pub fn psd(&self, n: f64) -> f64 {
-        if (N_LO..=N_HI).contains(&n) {
-            self.gd0 * (n / N0).powf(-W)
-        } else {
-            0.0
-        }
+        iso8608::psd(self.gd0, n)
     }
 
     /// The profile's variance, `∫ Gd dn` over the band (m²).
@@ -232,20 +151,17 @@ impl Road {
 mod tests {
     use super::*;
 
+    /// The harmonics' power and bins are `iso8608`'s tests; here, that the floor has one in
+    /// every bin of width `DN`.
     #[test]
-    fn the_harmonics_carry_the_band_power_exactly() {
+    fn one_harmonic_per_bin_of_width_dn() {
         let r = Road::new(256e-6, Some('C'), 20.0, 3).unwrap();
-        let power: f64 = r.harmonics.iter().map(|h| h.amp * h.amp / 2.0).sum();
-        // ∫ Gd dn in closed form, for w = 2: Gd(n0) n0² (1/n_lo − 1/n_hi).
-        let exact = 256e-6 * 0.01 * (1.0 / 0.011 - 1.0 / 2.83);
-        assert!((power - exact).abs() < 1e-12 * exact, "{power} {exact}");
-        assert!((r.variance() - exact).abs() < 1e-15);
-        for (i, h) in r.harmonics.iter().enumerate() {
-            let lo = N_LO + i as f64 * DN;
-            assert!(h.n >= lo && h.n <= (lo + DN).min(N_HI), "bin {i}: {}", h.n);
-            assert!((0.0..2.0 * PI).contains(&h.phase));
-        }
         assert_eq!(r.harmonics.len(), 2819);
+        assert_eq!(
+            r.harmonics,
+            iso8608::harmonics(256e-6, 3, iso8608::linear_bins(DN))
+        );
+        assert!((r.variance() - band_power(256e-6, N_LO, N_HI)).abs() < 1e-18);
     }
 
     #[test]
