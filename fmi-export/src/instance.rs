@@ -17,9 +17,9 @@ use fmi_sys::fmi2 as sys;
 pub struct Failure(Box<Refusal>);
 
 #[derive(Debug)]
-pub struct Refusal {
-    pub status: sys::fmi2Status,
-    pub message: String,
+struct Refusal {
+    status: sys::fmi2Status,
+    message: String,
 }
 
 impl Failure {
