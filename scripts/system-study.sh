@@ -11,6 +11,7 @@
 #   4. the one-way study again with the coupled optimum scored beside (cheap, same result);
 #   then the table OUT/summary.md. Extra arguments go to both studies (e.g. --threads 1).
 # Usage: scripts/system-study.sh [OUT] [optimiser flags...]   (OUT default results/system)
+# SAG_LIMIT=0.05 (m) adds the static-deflection limit peak(sag) <= SAG_LIMIT to both studies.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -24,6 +25,10 @@ common=(--objective "rms(wk(a1))" --constraint "peak(ssws) <= 0.02" --seed 1 --n
 system=(--param seat.k_se=5000..300000 --param seat.c_se=50..3000
         --objective "rms(wk(seat.a1))" --constraint "peak(seat.ssws) <= 0.02" --seed 1 --no-report --no-progress)
 seat=(--param k_se=5000..300000 --param c_se=50..3000 "${common[@]}")
+if [ -n "${SAG_LIMIT:-}" ]; then
+  seat+=(--constraint "peak(sag) <= $SAG_LIMIT")
+  system+=(--constraint "peak(seat.sag) <= $SAG_LIMIT")
+fi
 mkdir -p "$out"
 
 # 1. The floor under the passive seat (a short GA; only the passive design's histories are used).
