@@ -420,4 +420,23 @@ mod tests {
         let a = SMatrix::<f64, 3, 3>::identity() * -1000.0;
         assert_eq!(expm(&a).unwrap(), SMatrix::<f64, 3, 3>::zeros());
     }
+
+    /// A nilpotent matrix has every `dₖ = 0`, so the lowest Padé degree takes it unscaled;
+    /// with an entry near `f64::MAX` its Padé numerator overflows although `e^A = I + A` is
+    /// finite. That is an error, never an `Ok` holding infinities or NaN.
+    #[test]
+    fn an_overflow_inside_the_pade_solve_is_an_error() {
+        for big in [1e300, 1e306, 1e307, f64::MAX] {
+            let a = Matrix2::new(0.0, big, 0.0, 0.0);
+            match expm(&a) {
+                Ok(e) => assert!(e.iter().all(|x| x.is_finite()), "{big}: {e}"),
+                Err(err) => assert!(matches!(err, ExpmError::Overflow { .. }), "{big}: {err:?}"),
+            }
+        }
+        // Below the overflow, the result is exact: I + A.
+        let a = Matrix2::new(0.0, 1e300, 0.0, 0.0);
+        assert_eq!(expm(&a).unwrap(), Matrix2::new(1.0, 1e300, 0.0, 1.0));
+        let a = Matrix2::new(0.0, f64::MAX, 0.0, 0.0);
+        assert!(matches!(expm(&a), Err(ExpmError::Overflow { .. })));
+    }
 }
