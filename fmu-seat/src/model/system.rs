@@ -159,3 +159,105 @@ impl System {
         c.dot(&w) + d.dot(&u_n(order))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// splitmix64 in `[lo, hi)`: distinct, reproducible values without a dependency.
+    struct Rng(u64);
+    impl Rng {
+        fn in_range(&mut self, lo: f64, hi: f64) -> f64 {
+            self.0 = self.0.wrapping_add(0x9e3779b97f4a7c15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
+            z ^= z >> 31;
+            lo + (hi - lo) * ((z >> 11) as f64 / (1u64 << 53) as f64)
+        }
+    }
+
+    /// Every parameter its own value (seed 12), so no two links look alike.
+    fn distinct(rng: &mut Rng) -> Params {
+        let mut m = || rng.in_range(2.0, 40.0);
+        let (m_se, m1, m2, m3, m4, m5, m6, m7) = (m(), m(), m(), m(), m(), m(), m(), m());
+        let mut k = || rng.in_range(1e4, 3e5);
+        let (k_se, k1, k2, k3, k4, k5, k6, k7, k8) = (k(), k(), k(), k(), k(), k(), k(), k(), k());
+        let mut c = || rng.in_range(50.0, 3000.0);
+        let (c_se, c1, c2, c3, c4, c5, c6, c7, c8) = (c(), c(), c(), c(), c(), c(), c(), c(), c());
+        Params {
+            m_se,
+            m1,
+            m2,
+            m3,
+            m4,
+            m5,
+            m6,
+            m7,
+            k_se,
+            k1,
+            k2,
+            k3,
+            k4,
+            k5,
+            k6,
+            k7,
+            k8,
+            c_se,
+            c1,
+            c2,
+            c3,
+            c4,
+            c5,
+            c6,
+            c7,
+            c8,
+        }
+    }
+
+    fn every_output() -> Vec<Output> {
+        let mut all: Vec<Output> = (0..NDOF)
+            .flat_map(|i| [Output::X(i), Output::V(i), Output::A(i)])
+            .collect();
+        all.extend([Output::Ssws, Output::Fb, Output::Ftotal]);
+        all
+    }
+
+    /// With the inputs ramping (`u + du·t`), each output's first and second time derivatives
+    /// are, by the chain rule on the linear output map, the output of the state's
+    /// derivatives: `y' = y(ż, du) − y(0, 0)`, `y'' = y(z̈, 0) − y(0, 0)` with `ż = A z + B u`,
+    /// `z̈ = A ż + B du` (the `− y(0, 0)` removes `F_total`'s constant weight). `output` reads
+    /// `[A B]`'s rows, `output_derivative` the output rows, so a sign or a term lost in
+    /// either shows.
+    #[test]
+    fn output_derivatives_with_ramping_inputs_follow_the_chain_rule() {
+        let mut rng = Rng(12);
+        for _ in 0..3 {
+            let p = distinct(&mut rng);
+            let sys = System::new(&p);
+            let z = StateVec::from_fn(|i, _| rng.in_range(-0.05, 0.05) * (1.0 + i as f64));
+            let u = InputVec::new(rng.in_range(-0.03, 0.03), rng.in_range(-0.5, 0.5));
+            let du = InputVec::new(rng.in_range(-0.5, 0.5), rng.in_range(-20.0, 20.0));
+            let zd = sys.a * z + sys.b * u;
+            let zdd = sys.a * zd + sys.b * du;
+            let zero = (StateVec::zeros(), InputVec::zeros());
+            for o in every_output() {
+                let base = sys.output(o, &zero.0, &zero.1);
+                let d1 = sys.output(o, &zd, &du) - base;
+                let d2 = sys.output(o, &zdd, &zero.1) - base;
+                for (order, want) in [(1, d1), (2, d2)] {
+                    let got = sys.output_derivative(o, order, &z, &u, &du);
+                    let scale = want.abs().max(1e-300);
+                    assert!(
+                        (got - want).abs() <= 1e-12 * scale,
+                        "{o:?}, order {order}: {got} against {want}"
+                    );
+                }
+            }
+            // F_b written out: k_se (ẋ_se − ẋ_b) + c_se (ẍ_se − ẍ_b), ẍ_b = du[1].
+            let fb = p.k_se * (zd[0] - du[0]) + p.c_se * (zd[NDOF] - du[1]);
+            let got = sys.output_derivative(Output::Fb, 1, &z, &u, &du);
+            assert!((got - fb).abs() <= 1e-12 * fb.abs(), "{got} against {fb}");
+        }
+    }
+}

@@ -391,7 +391,10 @@ fn every_weightings_largest_step_is_where_the_error_reaches_the_tolerance() {
     for w in Weighting::ALL {
         let limit = w.largest_step();
         let (at, _) = max_error_db(w, limit).unwrap();
-        assert!((at - TOLERANCE_DB).abs() < 1e-6, "{w} at {limit} s: {at} dB");
+        assert!(
+            (at - TOLERANCE_DB).abs() < 1e-6,
+            "{w} at {limit} s: {at} dB"
+        );
         // A step a little longer is refused.
         assert!(super::check_step(w, limit * 1.001).is_err(), "{w}");
     }
