@@ -43,6 +43,12 @@ export CARGO_INCREMENTAL=${CARGO_INCREMENTAL:-0}
 export CARGO_TARGET_DIR=$root/target/mutants/build
 out=$root/target/mutants
 
+# The seat's tests through the C API, on the library this build made (never a prebuilt FMU, so
+# that they see the mutant): the fast ones; fmi_state (a minute) only for the FMI layer.
+capi=(--test=fmi_values --test=fmi_state_checks --test=fmi_lifecycle --test=fmi_hardening
+    --test=fmi_static_load --test=fuzz_sequences)
+unset SEAT_FMU
+
 # Per module: files to mutate, packages whose tests run, cargo test arguments, test timeout (s).
 # Only tests that need no prebuilt FMU: a mutant must reach the code under test.
 spec() {
@@ -50,13 +56,14 @@ spec() {
     model)
         files=(fmu-seat/src/model/'*.rs')
         tests=fmu-seat
-        targs=(--lib --test=model --test=fmi_in_process)
-        timeout=120 ;;
+        targs=(--lib --test=model --test=fmi_in_process "${capi[@]}")
+        timeout=240 ;;
     fmi)
         files=('fmi-export/src/*.rs' fmu-seat/src/fmu.rs)
         tests=fmi-export,fmu-seat
-        targs=(--lib --test=layer --test=unsafe_convention --test=fmi_in_process)
-        timeout=120 ;;
+        targs=(--lib --test=layer --test=unsafe_convention --test=fmi_in_process "${capi[@]}"
+            --test=fmi_state)
+        timeout=300 ;;
     ga)
         files=('optimiser/src/ga/*.rs')
         tests=optimiser
@@ -78,7 +85,14 @@ spec() {
     esac
 }
 
-count() { [ -f "$1" ] && grep -c . "$1" || echo 0; }
+# Appends the last run's outcome of each mutant to the module's history.tsv (name, outcome).
+record() {
+    local d=$out/$1/mutants.out o
+    for o in caught missed timeout unviable; do
+        [ -f "$d/$o.txt" ] && sed "s/\$/\t$o/" "$d/$o.txt" >>"$out/$1/history.tsv"
+    done
+    return 0
+}
 
 IFS=, read -ra mods <<<"$modules"
 for m in "${mods[@]}"; do spec "$m"; done # check the names before any long run
@@ -99,23 +113,33 @@ for m in "${mods[@]}"; do
         --timeout "$timeout" --build-timeout 900 --profile mutants \
         -o "$out/$m" "${pass[@]}" || rc=$?
     case $rc in 0 | 2 | 3) ;; *) status=$rc ;; esac
-    echo "$(( $(date +%s) - start ))" >"$out/$m/seconds"
+    tested=$(cat "$out/$m/mutants.out/"{caught,missed,timeout,unviable}.txt 2>/dev/null | grep -c . || true)
+    echo "$(( $(date +%s) - start )) $tested" >"$out/$m/seconds"
+    record "$m"
 done
 
-# The table, from every module's last outcome files.
+# The table: per module, the latest outcome of every mutant any run tested (so an --iterate
+# run, which skips what was caught, adds to the run before it).
 {
-    echo "| module | caught | missed | timeout | unviable | score | seconds |"
+    echo "| module | caught | missed | timeout | unviable | score | s per mutant (last run) |"
     echo "|---|---:|---:|---:|---:|---:|---:|"
     for m in model fmi ga metrics excitation; do
-        d=$out/$m/mutants.out
-        [ -d "$d" ] || continue
-        c=$(count "$d/caught.txt"); s=$(count "$d/missed.txt")
-        t=$(count "$d/timeout.txt"); u=$(count "$d/unviable.txt")
-        score=$(awk -v c="$c" -v s="$s" 'BEGIN { if (c + s) printf "%.1f %%", 100 * c / (c + s); else print "-" }')
-        echo "| $m | $c | $s | $t | $u | $score | $(cat "$out/$m/seconds" 2>/dev/null || echo -) |"
+        [ -f "$out/$m/history.tsv" ] || continue
+        read -r secs tested <"$out/$m/seconds" || true
+        awk -F'\t' -v m="$m" -v secs="${secs:-0}" -v n="${tested:-0}" '
+            { last[$1] = $2 }
+            END {
+                for (k in last) count[last[k]]++
+                c = count["caught"] + 0; s = count["missed"] + 0
+                printf "| %s | %d | %d | %d | %d | %s | %s |\n", m, c, s, count["timeout"] + 0,
+                    count["unviable"] + 0, (c + s) ? sprintf("%.1f %%", 100 * c / (c + s)) : "-",
+                    n ? sprintf("%.0f", secs / n) : "-"
+            }' "$out/$m/history.tsv"
     done
 } | tee "$out/scores.md"
 for m in "${mods[@]}"; do
-    [ -s "$out/$m/mutants.out/missed.txt" ] && { echo "missed in $m:"; cat "$out/$m/mutants.out/missed.txt"; }
+    [ -f "$out/$m/history.tsv" ] || continue
+    awk -F'\t' '{ last[$1] = $2 } END { for (k in last) if (last[k] == "missed") print "missed: " k }' \
+        "$out/$m/history.tsv" | sort
 done
 exit $status
