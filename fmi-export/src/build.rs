@@ -317,3 +317,25 @@ pub fn generate(xml: impl AsRef<Path>, out: &str) -> Result<ModelDescription, St
         .map_err(|e| format!("cannot write {}: {e}", dest.display()))?;
     Ok(md)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::const_name;
+
+    #[test]
+    fn constant_names_are_rust_identifiers() {
+        for (name, want) in [
+            ("a_se", "A_SE"),
+            ("der(x.y)", "DER_X_Y_"),
+            ("F_total", "F_TOTAL"),
+            // An identifier cannot start with a digit, nor be empty.
+            ("2nd", "_2ND"),
+            ("9", "_9"),
+            ("", "_"),
+            ("x2", "X2"),
+            ("é", "_"),
+        ] {
+            assert_eq!(const_name(name), want, "{name:?}");
+        }
+    }
+}
