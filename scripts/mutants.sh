@@ -8,7 +8,7 @@
 #   scripts/mutants.sh                    # every mutant (hours: see README, "Mutation testing")
 #   scripts/mutants.sh --shard 0/10       # a deterministic sample: every 10th mutant per module
 #   scripts/mutants.sh --in-diff main     # only mutants in lines changed against main
-#   scripts/mutants.sh --iterate ...      # re-run only what the last run did not catch
+#   scripts/mutants.sh --missed           # re-run only what the history has as missed or timeout
 #   scripts/mutants.sh --module ga,metrics --shard 3/10 -j 2
 #
 # Modules: model, fmi, ga, metrics, excitation (default: all). Other options are passed on to
@@ -20,6 +20,7 @@ cd "$root"
 
 modules=model,fmi,ga,metrics,excitation
 jobs=1
+missed=0
 pass=()
 while [ $# -gt 0 ]; do
     case "$1" in
@@ -31,8 +32,9 @@ while [ $# -gt 0 ]; do
         mkdir -p "$root/target/mutants"
         git diff "$2" -- '*.rs' >"$diff"
         pass+=(--in-diff "$diff"); shift 2 ;;
+    --missed) missed=1; shift ;;
     -j | --jobs) jobs=$2; shift 2 ;;
-    -h | --help) sed -n 2,16p "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h | --help) sed -n 2,18p "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) pass+=("$1"); shift ;;
     esac
 done
@@ -104,6 +106,16 @@ for m in "${mods[@]}"; do
     # The test targets go to both the build and the test command (-C), so a mutant builds
     # only the tests that run.
     for a in "${targs[@]}"; do fargs+=(-C "$a"); done
+    if [ "$missed" = 1 ]; then
+        # Only what the module's history last saw missed or timed out, each by its exact name.
+        mapfile -t again < <(awk -F'\t' '{ last[$1] = $2 }
+            END { for (k in last) if (last[k] == "missed" || last[k] == "timeout") print k }' \
+            "$out/$m/history.tsv" 2>/dev/null | sort)
+        if [ ${#again[@]} = 0 ]; then echo "== $m: nothing missed"; continue; fi
+        for k in "${again[@]}"; do
+            fargs+=(--re "^$(printf '%s' "$k" | sed 's/[][\.*+?(){}|^$]/\\&/g')\$")
+        done
+    fi
     echo "== $m"
     mkdir -p "$out/$m"
     start=$(date +%s)
