@@ -582,3 +582,54 @@ fn states_registry_and_serialisation_of_the_lag() {
     // No other test here takes states: every one is gone with its instance.
     assert_eq!(live_states(), live);
 }
+
+#[test]
+fn the_experiments_start_and_stop_times_bound_the_steps() {
+    let i = Inst::new("lag-times");
+    let setup = |start: f64, defined: i32, stop: f64| unsafe {
+        abi::setup_experiment::<Lag>(i.c, start, defined, stop)
+    };
+    // A stop before the start, or not finite, is refused; the instance keeps its clock.
+    assert_eq!(setup(1.0, 1, 0.5), ERROR);
+    assert!(
+        i.last_log()
+            .contains("stopTime = 0.5 s: expected a finite time >= startTime = 1 s"),
+        "{}",
+        i.last_log()
+    );
+    assert_eq!(setup(1.0, 1, f64::INFINITY), ERROR);
+    // Undefined, the stop time is not read at all.
+    assert_eq!(setup(1.0, 0, 0.5), OK);
+    // A stop equal to the start is an empty experiment, and legal.
+    assert_eq!(setup(1.0, 1, 1.0), OK);
+    assert_eq!(setup(1.0, 1, 1.25), OK);
+    unsafe {
+        assert_eq!(abi::enter_initialization_mode::<Lag>(i.c), OK);
+        assert_eq!(abi::exit_initialization_mode::<Lag>(i.c), OK);
+    }
+    // The clock starts at startTime: a step from 0 is refused, from 1 taken.
+    assert_eq!(i.step(0.0, 0.125), ERROR);
+    assert!(
+        i.last_log()
+            .contains("currentCommunicationPoint = 0 s, but the FMU is at t = 1 s"),
+        "{}",
+        i.last_log()
+    );
+    // From y = 0, u = 1 after initialisation.
+    assert_eq!(i.set(1, 1.0), OK);
+    assert_eq!(i.step(1.0, 0.125), OK);
+    // Up to the stop time exactly, and not past it.
+    assert_eq!(i.step(1.125, 0.125), OK);
+    assert_eq!(i.step(1.25, 0.125), ERROR);
+    assert!(
+        i.last_log()
+            .contains("step from t = 1.25 s by 0.125 s would pass stopTime = 1.25 s"),
+        "{}",
+        i.last_log()
+    );
+    // Two exact steps of the lag (τ = 0.5 s), and none for the refused ones.
+    let (status, y) = i.get(2);
+    assert_eq!(status, OK);
+    let want = 1.0 - (-0.25f64 / 0.5).exp();
+    assert!((y - want).abs() < 1e-15, "{y} against {want}");
+}
