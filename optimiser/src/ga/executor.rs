@@ -148,7 +148,7 @@ fn finish(ga: &Ga, termination: Termination, evaluations: usize, records: Vec<Re
 
 #[cfg(test)]
 mod tests {
-    use super::super::{Bounds, Ga, Settings};
+    use super::super::{Bounds, Ga, GaState, Settings};
     use super::*;
 
     fn sphere(batch: &[Vec<f64>]) -> Vec<f64> {
@@ -227,5 +227,51 @@ mod tests {
         .unwrap();
         let again = minimise_from(ga, progress, |_| panic!("nothing to evaluate"), |_, _| {});
         assert_eq!(again.best, whole.best);
+    }
+
+    #[test]
+    fn a_state_that_does_not_fit_the_settings_and_bounds_is_refused() {
+        let mut ga = new_ga();
+        for _ in 0..2 {
+            let batch = ga.ask();
+            ga.tell(sphere(&batch));
+        }
+        let good = ga.state();
+        let restore = |state: GaState| {
+            Ga::restore(
+                new_ga().settings().clone(),
+                new_ga().bounds().clone(),
+                state,
+            )
+        };
+        assert!(restore(good.clone()).is_ok());
+        let mut bad: Vec<(&str, GaState)> = vec![];
+        let mut s = good.clone();
+        s.scores.pop();
+        bad.push(("a score short", s));
+        let mut s = good.clone();
+        s.violations.pop();
+        bad.push(("a violation short", s));
+        let mut s = good.clone();
+        s.history_violations.pop();
+        bad.push(("a history violation short", s));
+        let mut s = good.clone();
+        s.population[3].pop();
+        bad.push(("a candidate of 2 variables", s));
+        let mut s = good.clone();
+        s.population.pop();
+        s.scores.pop();
+        s.violations.pop();
+        bad.push(("a candidate short", s));
+        let mut s = good.clone();
+        s.history.clear();
+        s.history_violations.clear();
+        bad.push(("a population before any generation", s));
+        for (what, state) in bad {
+            let err = restore(state)
+                .err()
+                .unwrap_or_else(|| panic!("{what}: accepted"));
+            assert_eq!(err.name, "state", "{what}: {err}");
+        }
     }
 }
