@@ -749,4 +749,57 @@ mod tests {
         let msg = Excitation::from_csv(&p).unwrap_err().to_string();
         assert!(msg.contains("it is empty"), "{msg}");
     }
+
+    #[test]
+    fn every_setting_of_the_shapes_is_read() {
+        // sine: x = A sin(πV/D t) with A = 0.03 m, D = 0.5 m, V = 9 m/s.
+        let s = Excitation::parse("sine:a=0.03,d=0.5,v=9").unwrap();
+        let w = PI * 9.0 / 0.5;
+        let (x, v, _) = s.at(0.01).unwrap();
+        assert!((x - 0.03 * (w * 0.01).sin()).abs() < 1e-15, "{x}");
+        assert!((v - 0.03 * w * (w * 0.01).cos()).abs() < 1e-13, "{v}");
+        // hump: one half sine of 0.01 m over D/V = 0.4/5 = 0.08 s, its top at 0.04 s.
+        let h = Excitation::parse("hump:a=0.01,d=0.4,v=5").unwrap();
+        assert!((h.at(0.04).unwrap().0 - 0.01).abs() < 1e-15);
+        assert!(h.at(0.079).unwrap().0 > 0.0);
+        assert_eq!(h.at(0.081).unwrap(), (0.0, 0.0, 0.0));
+        // step: 0.03 m, raised over 0.01 s: half way at 5 ms, whole after.
+        let st = Excitation::parse("step:height=0.03,rise=0.01").unwrap();
+        assert!((st.at(0.005).unwrap().0 - 0.015).abs() < 1e-15);
+        assert_eq!(st.at(0.02).unwrap(), (0.03, 0.0, 0.0));
+        assert_eq!(
+            Excitation::parse("step:height=0.03")
+                .unwrap()
+                .at(1.0)
+                .unwrap(),
+            (0.03, 0.0, 0.0)
+        );
+        // Each setting belongs to its shapes.
+        for (spec, words) in [
+            ("step:a=1", "step has no setting \"a\""),
+            ("hump:height=1", "hump has no setting \"height\""),
+            ("sine:d=0", "d = 0: expected a finite value > 0"),
+            (
+                "road:class=C,speed=0",
+                "speed = \"0\": expected a finite number > 0",
+            ),
+            ("road:gd=0", "gd = \"0\": expected a finite number > 0"),
+        ] {
+            let e = Excitation::parse(spec).unwrap_err().to_string();
+            assert!(e.contains(words), "{spec}: {e}");
+        }
+    }
+
+    #[test]
+    fn a_csv_needs_two_rows_and_two_are_enough() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("two.csv");
+        std::fs::write(&p, "time,x_b\n0,0\n0.5,0.1\n").unwrap();
+        let e = Excitation::from_csv(&p).unwrap();
+        // One interval: v = 0.2 m/s by the one-sided difference at both ends, a = 0.
+        assert_eq!(e.at(0.25).unwrap(), (0.05, 0.2, 0.0));
+        std::fs::write(&p, "time,x_b\n0,0\n").unwrap();
+        let msg = Excitation::from_csv(&p).unwrap_err().to_string();
+        assert!(msg.contains("expected at least two rows"), "{msg}");
+    }
 }
