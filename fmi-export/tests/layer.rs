@@ -633,3 +633,26 @@ fn the_experiments_start_and_stop_times_bound_the_steps() {
     let want = 1.0 - (-0.25f64 / 0.5).exp();
     assert!((y - want).abs() < 1e-15, "{y} against {want}");
 }
+
+#[test]
+fn a_non_finite_value_is_named_among_several_read_at_once() {
+    let i = Inst::new("lag-overflow");
+    unsafe {
+        assert_eq!(abi::setup_experiment::<Lag>(i.c, 0.0, 0, 0.0), OK);
+        assert_eq!(abi::enter_initialization_mode::<Lag>(i.c), OK);
+    }
+    // y starts at u = -1e308; then u = +1e308, and one step overflows y − u to −inf.
+    assert_eq!(i.set(1, -1e308), OK);
+    unsafe { assert_eq!(abi::exit_initialization_mode::<Lag>(i.c), OK) };
+    assert_eq!(i.set(1, 1e308), OK);
+    assert_eq!(i.step(0.0, 0.125), OK);
+    let vrs = [0, 1, 2];
+    let mut v = [0.0; 3];
+    let status = unsafe { abi::get_real::<Lag>(i.c, vrs.as_ptr(), 3, v.as_mut_ptr()) };
+    assert_eq!(status, ERROR);
+    let log = i.last_log();
+    assert!(
+        log.contains("y = -inf at t = 0.125 s: the value is not finite"),
+        "{log}"
+    );
+}
