@@ -587,4 +587,108 @@ mod tests {
         assert_eq!(run(3), run(3));
         assert_ne!(run(3), run(4));
     }
+
+    /// The Kolmogorov–Smirnov distance of `samples` from the CDF `f`.
+    fn ks(mut samples: Vec<f64>, f: impl Fn(f64) -> f64) -> f64 {
+        samples.sort_by(f64::total_cmp);
+        let n = samples.len() as f64;
+        samples
+            .iter()
+            .enumerate()
+            .map(|(i, &x)| (f(x) - i as f64 / n).max((i + 1) as f64 / n - f(x)))
+            .fold(0.0, f64::max)
+    }
+
+    /// Bounded SBX, gene by gene, against its distribution written out from Deb's
+    /// definition: the spread `β = |c − ȳ| / ((y2 − y1)/2)` of each child from the parents'
+    /// mean has density `(η+1)/2 β^η` below 1 and `(η+1)/2 β^−(η+2)` above, truncated where
+    /// the child reaches its bound (`β ≤ β_max = 1 + 2 (y1 − lo)/(y2 − y1)` below,
+    /// `1 + 2 (hi − y2)/(y2 − y1)` above), so `P(β ≤ b) = b^(η+1)/α` for `b ≤ 1` and
+    /// `(2 − b^−(η+1))/α` above, `α = 2 − β_max^−(η+1)`. Parents near the lower bound make
+    /// the truncation large there; half the genes cross, the others stay.
+    #[test]
+    fn sbx_children_follow_the_bounded_spread_distribution() {
+        let bounds = Bounds::new(vec![-1.0], vec![3.0]).unwrap();
+        let (y1, y2, eta) = (-0.8, -0.2, 2.0);
+        let (mean, half) = ((y1 + y2) / 2.0, (y2 - y1) / 2.0);
+        let cdf = |beta_max: f64| {
+            let alpha = 2.0 - beta_max.powf(-(eta + 1.0));
+            move |b: f64| {
+                if b <= 1.0 {
+                    b.powf(eta + 1.0) / alpha
+                } else {
+                    (2.0 - b.powf(-(eta + 1.0))) / alpha
+                }
+            }
+        };
+        let lower_max = 1.0 + 2.0 * (y1 - bounds.lo[0]) / (y2 - y1);
+        let upper_max = 1.0 + 2.0 * (bounds.hi[0] - y2) / (y2 - y1);
+        let mut rng = Rng::seeded(31);
+        let (mut lower, mut upper, mut stayed) = (vec![], vec![], 0);
+        let n = 20000;
+        for i in 0..n {
+            // Either order of the parents.
+            let (mut a, mut b) = if i % 2 == 0 {
+                (vec![y1], vec![y2])
+            } else {
+                (vec![y2], vec![y1])
+            };
+            sbx(&mut a, &mut b, eta, &bounds, &mut rng);
+            let (c1, c2) = (a[0].min(b[0]), a[0].max(b[0]));
+            if (c1, c2) == (y1, y2) {
+                stayed += 1;
+                continue;
+            }
+            lower.push((mean - c1) / half);
+            upper.push((c2 - mean) / half);
+        }
+        let stayed = stayed as f64 / n as f64;
+        assert!((stayed - 0.5).abs() < 0.02, "{stayed} of the genes stayed");
+        // 1.95/√n is the KS distance exceeded with probability 0.001.
+        let limit = 1.95 / (lower.len() as f64).sqrt();
+        let (dl, du) = (ks(lower, cdf(lower_max)), ks(upper, cdf(upper_max)));
+        assert!(dl < limit && du < limit, "KS {dl}, {du} against {limit}");
+    }
+
+    /// Bounded polynomial mutation against its distribution from the definition: the step
+    /// `δ` (in units of `hi − lo`) from `y`, with `δ1 = (y − lo)/(hi − lo)`,
+    /// `δ2 = (hi − y)/(hi − lo)`, `q1 = (1 − δ1)^(η+1)`, `q2 = (1 − δ2)^(η+1)`, has
+    /// `P(δ ≤ d) = ((1 + d)^(η+1) − q1) / (2 (1 − q1))` on `[−δ1, 0]` and
+    /// `((2 − q2) − (1 − d)^(η+1)) / (2 (1 − q2))` on `[0, δ2]`.
+    #[test]
+    fn polynomial_mutation_follows_its_bounded_distribution() {
+        let bounds = Bounds::new(vec![-2.0], vec![3.0]).unwrap();
+        let (y, eta) = (-1.5, 3.0);
+        let range = bounds.hi[0] - bounds.lo[0];
+        let (d1, d2) = ((y - bounds.lo[0]) / range, (bounds.hi[0] - y) / range);
+        let (q1, q2) = ((1.0 - d1).powf(eta + 1.0), (1.0 - d2).powf(eta + 1.0));
+        let cdf = |d: f64| {
+            if d <= 0.0 {
+                ((1.0 + d).powf(eta + 1.0) - q1) / (2.0 * (1.0 - q1))
+            } else {
+                ((2.0 - q2) - (1.0 - d).powf(eta + 1.0)) / (2.0 * (1.0 - q2))
+            }
+        };
+        let mut rng = Rng::seeded(47);
+        let n = 20000;
+        let steps: Vec<f64> = (0..n)
+            .map(|_| {
+                let mut x = vec![y];
+                polynomial(&mut x, eta, 1.0, &bounds, &mut rng);
+                (x[0] - y) / range
+            })
+            .collect();
+        let d = ks(steps, cdf);
+        assert!(d < 1.95 / (n as f64).sqrt(), "KS {d}");
+        // With p = 0.3, 30 % of the genes move.
+        let moved = (0..n)
+            .filter(|_| {
+                let mut x = vec![y];
+                polynomial(&mut x, eta, 0.3, &bounds, &mut rng);
+                x[0] != y
+            })
+            .count() as f64
+            / n as f64;
+        assert!((moved - 0.3).abs() < 0.015, "{moved}");
+    }
 }
