@@ -10,6 +10,7 @@
 #   scripts/mutants.sh --in-diff main     # only mutants in lines changed against main
 #   scripts/mutants.sh --missed           # re-run only what the history has as missed or timeout
 #   scripts/mutants.sh --module ga,metrics --shard 3/10 -j 2
+#   scripts/mutants.sh --scores           # only the table of what the runs so far found
 #
 # Modules: model, fmi, ga, metrics, excitation (default: all). Other options are passed on to
 # cargo mutants (e.g. --re 'nsga2'). The builds happen in a copy of the tree, into their own
@@ -33,8 +34,9 @@ while [ $# -gt 0 ]; do
         git diff "$2" -- '*.rs' >"$diff"
         pass+=(--in-diff "$diff"); shift 2 ;;
     --missed) missed=1; shift ;;
+    --scores) modules=; shift ;; # only the table of what earlier runs found
     -j | --jobs) jobs=$2; shift 2 ;;
-    -h | --help) sed -n 2,18p "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h | --help) sed -n 2,19p "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) pass+=("$1"); shift ;;
     esac
 done
@@ -96,10 +98,11 @@ record() {
     return 0
 }
 
-IFS=, read -ra mods <<<"$modules"
-for m in "${mods[@]}"; do spec "$m"; done # check the names before any long run
+mods=()
+[ -n "$modules" ] && IFS=, read -ra mods <<<"$modules"
+for m in ${mods[@]+"${mods[@]}"}; do spec "$m"; done # check the names before any long run
 status=0
-for m in "${mods[@]}"; do
+for m in ${mods[@]+"${mods[@]}"}; do
     spec "$m"
     fargs=()
     for f in "${files[@]}"; do fargs+=(-f "$f"); done
@@ -137,7 +140,8 @@ done
     echo "|---|---:|---:|---:|---:|---:|---:|"
     for m in model fmi ga metrics excitation; do
         [ -f "$out/$m/history.tsv" ] || continue
-        read -r secs tested <"$out/$m/seconds" || true
+        secs=0 tested=0
+        [ -f "$out/$m/seconds" ] && read -r secs tested <"$out/$m/seconds"
         awk -F'\t' -v m="$m" -v secs="${secs:-0}" -v n="${tested:-0}" '
             { last[$1] = $2 }
             END {
@@ -149,7 +153,7 @@ done
             }' "$out/$m/history.tsv"
     done
 } | tee "$out/scores.md"
-for m in "${mods[@]}"; do
+for m in ${mods[@]+"${mods[@]}"}; do
     [ -f "$out/$m/history.tsv" ] || continue
     awk -F'\t' '{ last[$1] = $2 } END { for (k in last) if (last[k] == "missed") print "missed: " k }' \
         "$out/$m/history.tsv" | sort
