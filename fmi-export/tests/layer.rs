@@ -656,3 +656,36 @@ fn a_non_finite_value_is_named_among_several_read_at_once() {
         "{log}"
     );
 }
+
+#[test]
+fn a_discard_is_logged_only_when_its_category_is_on() {
+    let i = Inst::new("lag-discard");
+    i.init();
+    let discard = |what: &str| {
+        let s = unsafe {
+            abi::get_integer_status::<Lag>(i.c, sys::fmi2StatusKind_fmi2LastSuccessfulTime)
+        };
+        assert_eq!(s, sys::fmi2Status_fmi2Discard, "{what}");
+    };
+    let logging = |on: i32, categories: &[&str]| {
+        let names: Vec<CString> = categories
+            .iter()
+            .map(|c| CString::new(*c).unwrap())
+            .collect();
+        let ptrs: Vec<sys::fmi2String> = names.iter().map(|c| c.as_ptr()).collect();
+        let s = unsafe { abi::set_debug_logging::<Lag>(i.c, on, ptrs.len(), ptrs.as_ptr()) };
+        assert_eq!(s, OK);
+    };
+    let said = || i.last_log().contains("FMI 2.0 defines no Integer status");
+    // Logging off (as instantiated): a discard, unlike an error, is not logged.
+    discard("logging off");
+    assert!(!said(), "{}", i.last_log());
+    // Another category on: still not.
+    logging(1, &["logStatusWarning"]);
+    discard("warnings on");
+    assert!(!said(), "{}", i.last_log());
+    // Its own category on: logged.
+    logging(1, &["logStatusDiscard"]);
+    discard("discards on");
+    assert!(said(), "{}", i.last_log());
+}
