@@ -689,3 +689,34 @@ fn a_discard_is_logged_only_when_its_category_is_on() {
     discard("discards on");
     assert!(said(), "{}", i.last_log());
 }
+
+#[test]
+fn a_serialized_state_carries_the_stop_time() {
+    let i = Inst::new("lag-stop-state");
+    unsafe {
+        assert_eq!(abi::setup_experiment::<Lag>(i.c, 0.0, 1, 0.5), OK);
+        assert_eq!(abi::enter_initialization_mode::<Lag>(i.c), OK);
+        assert_eq!(abi::exit_initialization_mode::<Lag>(i.c), OK);
+    }
+    assert_eq!(i.set(1, 1.0), OK);
+    assert_eq!(i.step(0.0, 0.25), OK);
+    let bytes = i.serialize(i.get_state());
+    // Into a second instance with no stop time, one step short of its stop.
+    let j = Inst::new("lag-stop-state-2");
+    j.init();
+    let (status, mut s) = j.deserialize(&bytes);
+    assert_eq!(status, OK, "{}", j.last_log());
+    assert_eq!(unsafe { abi::set_fmu_state::<Lag>(j.c, s) }, OK);
+    assert_eq!(unsafe { abi::free_fmu_state::<Lag>(j.c, &mut s) }, OK);
+    let (status, y) = j.get(2);
+    assert_eq!(status, OK);
+    assert!((y - (1.0 - (-0.5f64).exp())).abs() < 1e-15, "{y}");
+    // The stop time came with it: up to 0.5 s, not past.
+    assert_eq!(j.step(0.25, 0.25), OK);
+    assert_eq!(j.step(0.5, 0.25), ERROR);
+    assert!(
+        j.last_log().contains("would pass stopTime = 0.5 s"),
+        "{}",
+        j.last_log()
+    );
+}
