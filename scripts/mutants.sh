@@ -49,8 +49,10 @@ out=$root/target/mutants
 mkdir -p "$out"
 # Two runs that build the same crate in one target directory overwrite each other's test
 # binaries, so one run at a time.
-exec 9>"$out/.lock"
-flock -n 9 || { echo "mutants.sh: another run holds $out/.lock; wait for it to finish" >&2; exit 1; }
+if [ -n "$modules" ]; then
+    exec 9>"$out/.lock"
+    flock -n 9 || { echo "mutants.sh: another run holds $out/.lock; wait for it to finish" >&2; exit 1; }
+fi
 
 # The seat's tests through the C API, on the library this build made (never a prebuilt FMU, so
 # that they see the mutant): the fast ones; fmi_state (a minute) only for the FMI layer.
