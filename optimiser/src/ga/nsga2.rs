@@ -691,4 +691,45 @@ mod tests {
             / n as f64;
         assert!((moved - 0.3).abs() < 0.015, "{moved}");
     }
+
+    /// Survival keeps exactly `population` of parents and children, and never drops one that
+    /// dominates one it keeps (it would be in an earlier front, admitted whole).
+    #[test]
+    fn survival_keeps_the_population_size_and_no_dropped_member_dominates_a_kept_one() {
+        let dominates = |a: &[f64], b: &[f64]| {
+            a.iter().zip(b).all(|(x, y)| x <= y) && a.iter().zip(b).any(|(x, y)| x < y)
+        };
+        let f = |x: &[f64]| vec![x[0], (1.0 + x[1]) * (1.0 - x[0].sqrt()) + x[1]];
+        let b = Bounds::new(vec![0.0; 2], vec![1.0; 2]).unwrap();
+        let mut ga = Nsga2::new(12, 8, Operators::default(), b, 21).unwrap();
+        for generation in 0..8 {
+            let parents: Vec<(Vec<f64>, Vec<f64>)> = ga
+                .members()
+                .iter()
+                .map(|m| (m.x.clone(), m.objectives.clone()))
+                .collect();
+            let batch = ga.ask();
+            let objectives: Vec<Vec<f64>> = batch.iter().map(|x| f(x)).collect();
+            let n = batch.len();
+            ga.tell(objectives.clone(), vec![0.0; n]);
+            let kept: Vec<(Vec<f64>, Vec<f64>)> = ga
+                .members()
+                .iter()
+                .map(|m| (m.x.clone(), m.objectives.clone()))
+                .collect();
+            assert_eq!(kept.len(), 12, "generation {generation}");
+            let all: Vec<(Vec<f64>, Vec<f64>)> = parents
+                .into_iter()
+                .chain(batch.into_iter().zip(objectives))
+                .collect();
+            for (x, o) in all.iter().filter(|m| !kept.contains(m)) {
+                for (kx, ko) in &kept {
+                    assert!(
+                        !dominates(o, ko),
+                        "generation {generation}: dropped {x:?} {o:?} dominates kept {kx:?} {ko:?}"
+                    );
+                }
+            }
+        }
+    }
 }
