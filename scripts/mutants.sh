@@ -5,7 +5,7 @@
 # runs only the fast tests that concern the module, and writes the score per module,
 # caught / (caught + missed), to target/mutants/scores.md.
 #
-#   scripts/mutants.sh                    # every mutant (hours: see README, "Mutation testing")
+#   scripts/mutants.sh                    # every mutant (days of one core: docs/mutants.md)
 #   scripts/mutants.sh --shard 0/10       # a deterministic sample: every 10th mutant per module
 #   scripts/mutants.sh --in-diff main     # only mutants in lines changed against main
 #   scripts/mutants.sh --missed           # re-run only what the history has as missed or timeout
