@@ -36,7 +36,7 @@ while [ $# -gt 0 ]; do
     --missed) missed=1; shift ;;
     --scores) modules=; shift ;; # only the table of what earlier runs found
     -j | --jobs) jobs=$2; shift 2 ;;
-    -h | --help) sed -n 2,19p "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h | --help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; exit 0 ;;
     *) pass+=("$1"); shift ;;
     esac
 done
