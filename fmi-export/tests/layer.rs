@@ -579,3 +579,141 @@ fn states_registry_and_serialisation_of_the_lag() {
     // No other test here takes states: every one is gone with its instance.
     assert_eq!(live_states(), live);
 }
+
+#[test]
+fn the_experiments_start_and_stop_times_bound_the_steps() {
+    let i = Inst::new("lag-times");
+    let setup = |start: f64, defined: i32, stop: f64| unsafe {
+        abi::setup_experiment::<Lag>(i.c, start, defined, stop)
+    };
+    // A stop before the start, or not finite, is refused; the instance keeps its clock.
+    assert_eq!(setup(1.0, 1, 0.5), ERROR);
+    assert!(
+        i.last_log()
+            .contains("stopTime = 0.5 s: expected a finite time >= startTime = 1 s"),
+        "{}",
+        i.last_log()
+    );
+    assert_eq!(setup(1.0, 1, f64::INFINITY), ERROR);
+    // Undefined, the stop time is not read at all.
+    assert_eq!(setup(1.0, 0, 0.5), OK);
+    // A stop equal to the start is an empty experiment, and legal.
+    assert_eq!(setup(1.0, 1, 1.0), OK);
+    assert_eq!(setup(1.0, 1, 1.25), OK);
+    unsafe {
+        assert_eq!(abi::enter_initialization_mode::<Lag>(i.c), OK);
+        assert_eq!(abi::exit_initialization_mode::<Lag>(i.c), OK);
+    }
+    // The clock starts at startTime: a step from 0 is refused, from 1 taken.
+    assert_eq!(i.step(0.0, 0.125), ERROR);
+    assert!(
+        i.last_log()
+            .contains("currentCommunicationPoint = 0 s, but the FMU is at t = 1 s"),
+        "{}",
+        i.last_log()
+    );
+    // From y = 0, u = 1 after initialisation.
+    assert_eq!(i.set(1, 1.0), OK);
+    assert_eq!(i.step(1.0, 0.125), OK);
+    // Up to the stop time exactly, and not past it.
+    assert_eq!(i.step(1.125, 0.125), OK);
+    assert_eq!(i.step(1.25, 0.125), ERROR);
+    assert!(
+        i.last_log()
+            .contains("step from t = 1.25 s by 0.125 s would pass stopTime = 1.25 s"),
+        "{}",
+        i.last_log()
+    );
+    // Two exact steps of the lag (τ = 0.5 s), and none for the refused ones.
+    let (status, y) = i.get(2);
+    assert_eq!(status, OK);
+    let want = 1.0 - (-0.25f64 / 0.5).exp();
+    assert!((y - want).abs() < 1e-15, "{y} against {want}");
+}
+
+#[test]
+fn a_non_finite_value_is_named_among_several_read_at_once() {
+    let i = Inst::new("lag-overflow");
+    unsafe {
+        assert_eq!(abi::setup_experiment::<Lag>(i.c, 0.0, 0, 0.0), OK);
+        assert_eq!(abi::enter_initialization_mode::<Lag>(i.c), OK);
+    }
+    // y starts at u = -1e308; then u = +1e308, and one step overflows y − u to −inf.
+    assert_eq!(i.set(1, -1e308), OK);
+    unsafe { assert_eq!(abi::exit_initialization_mode::<Lag>(i.c), OK) };
+    assert_eq!(i.set(1, 1e308), OK);
+    assert_eq!(i.step(0.0, 0.125), OK);
+    let vrs = [0, 1, 2];
+    let mut v = [0.0; 3];
+    let status = unsafe { abi::get_real::<Lag>(i.c, vrs.as_ptr(), 3, v.as_mut_ptr()) };
+    assert_eq!(status, ERROR);
+    let log = i.last_log();
+    assert!(
+        log.contains("y = -inf at t = 0.125 s: the value is not finite"),
+        "{log}"
+    );
+}
+
+#[test]
+fn a_discard_is_logged_only_when_its_category_is_on() {
+    let i = Inst::new("lag-discard");
+    i.init();
+    let discard = |what: &str| {
+        let s = unsafe {
+            abi::get_integer_status::<Lag>(i.c, sys::fmi2StatusKind_fmi2LastSuccessfulTime)
+        };
+        assert_eq!(s, sys::fmi2Status_fmi2Discard, "{what}");
+    };
+    let logging = |on: i32, categories: &[&str]| {
+        let names: Vec<CString> = categories
+            .iter()
+            .map(|c| CString::new(*c).unwrap())
+            .collect();
+        let ptrs: Vec<sys::fmi2String> = names.iter().map(|c| c.as_ptr()).collect();
+        let s = unsafe { abi::set_debug_logging::<Lag>(i.c, on, ptrs.len(), ptrs.as_ptr()) };
+        assert_eq!(s, OK);
+    };
+    let said = || i.last_log().contains("FMI 2.0 defines no Integer status");
+    // Logging off (as instantiated): a discard, unlike an error, is not logged.
+    discard("logging off");
+    assert!(!said(), "{}", i.last_log());
+    // Another category on: still not.
+    logging(1, &["logStatusWarning"]);
+    discard("warnings on");
+    assert!(!said(), "{}", i.last_log());
+    // Its own category on: logged.
+    logging(1, &["logStatusDiscard"]);
+    discard("discards on");
+    assert!(said(), "{}", i.last_log());
+}
+
+#[test]
+fn a_serialized_state_carries_the_stop_time() {
+    let i = Inst::new("lag-stop-state");
+    unsafe {
+        assert_eq!(abi::setup_experiment::<Lag>(i.c, 0.0, 1, 0.5), OK);
+        assert_eq!(abi::enter_initialization_mode::<Lag>(i.c), OK);
+        assert_eq!(abi::exit_initialization_mode::<Lag>(i.c), OK);
+    }
+    assert_eq!(i.set(1, 1.0), OK);
+    assert_eq!(i.step(0.0, 0.25), OK);
+    let bytes = i.serialize(i.get_state());
+    // Into a second instance with no stop time, one step short of its stop.
+    let j = Inst::new("lag-stop-state-2");
+    j.init();
+    let (status, mut s) = j.deserialize(&bytes);
+    assert_eq!(status, OK, "{}", j.last_log());
+    assert_eq!(unsafe { abi::set_fmu_state::<Lag>(j.c, s) }, OK);
+    assert_eq!(unsafe { abi::free_fmu_state::<Lag>(j.c, &mut s) }, OK);
+    let (status, y) = j.get(2);
+    assert_eq!(status, OK);
+    assert!((y - (1.0 - (-0.5f64).exp())).abs() < 1e-15, "{y}");
+    // The stop time came with it: up to 0.5 s, not past.
+    assert_eq!(j.step(0.25, 0.25), OK);
+    assert_eq!(j.step(0.5, 0.25), ERROR);
+    assert!(
+        j.last_log().contains("would pass stopTime = 0.5 s"),
+        "{}",
+        j.last_log()
+    );
+}
