@@ -1,23 +1,15 @@
-//! Shared by the optimiser's end-to-end tests: the built seat.fmu.
+//! Shared by the optimiser's end-to-end tests: seat.fmu, variants of it, C test FMUs.
 #![allow(dead_code)]
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-pub fn seat_fmu() -> PathBuf {
-    let path = std::env::var_os("SEAT_FMU")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/fmu/seat.fmu")
-        });
-    assert!(
-        path.exists(),
-        "{} does not exist: build it with scripts/build-fmu.sh (or set SEAT_FMU)",
-        path.display()
-    );
-    path
-}
+// `SEAT_FMU`, or seat.fmu assembled from the seat library cargo built for this run (a
+// dev-dependency for that reason), shared by source with the seat's own tests.
+#[path = "../../fmu-seat/tests/common/fmu_file.rs"]
+mod fmu_file;
+pub use fmu_file::fmu_path as seat_fmu;
 
 /// A copy of seat.fmu with its entries changed: `edit(name, bytes)` returns the new bytes or
 /// None to drop the entry; `extra` entries are added.
