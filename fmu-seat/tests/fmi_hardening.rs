@@ -173,14 +173,14 @@ fn reset_recovers_after_every_error() {
         ("wrong time", |i| i.step(3.0, 1e-3)),
         ("illegal sequence", |i| i.enter_init()),
         ("overflow", |i| {
-            i.set(&["x_b", "v_b"], &[1e308, -1e308]);
+            assert_eq!(i.set(&["x_b", "v_b"], &[1e308, -1e308]), OK);
             (0..10)
                 .map(|k| i.step(k as f64 * 1e-3, 1e-3))
                 .find(|s| *s != OK)
                 .unwrap_or(OK)
         }),
         ("non-finite output", |i| {
-            i.set(&["x_b"], &[-1e308]);
+            assert_eq!(i.set(&["x_b"], &[-1e308]), OK);
             let s = i.step(0.0, 1e-3);
             if s == OK {
                 i.get(&["a_se"]).0

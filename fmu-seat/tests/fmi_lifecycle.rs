@@ -2,8 +2,11 @@
 //! state machine, instantiation refusals and reset.
 
 mod common;
+#[path = "common/paper.rs"]
+mod paper;
 use common::*;
 use fmi::fmi2::binding as sys;
+use fmi::traits::FmiImport;
 
 #[test]
 fn full_simulation_of_the_passive_seat_on_the_sine_floor() {
@@ -18,7 +21,26 @@ fn full_simulation_of_the_passive_seat_on_the_sine_floor() {
     let peak = |j: usize| rows.iter().map(|r| r[j].abs()).fold(0.0, f64::max);
     println!("passive seat, sine floor, 0-5 s: peak |a1| = {:.4} m/s2 (paper 8.7921), peak |a_se| = {:.4}, peak |ssws| = {:.5} m, peak |x1| = {:.5} m",
         peak(0), peak(1), peak(2), peak(3));
-    assert!((peak(0) - 8.7921).abs() / 8.7921 < 0.02);
+    // The peaks are those of the exact solution of the paper's equations, to rounding.
+    let mut oracle = paper::Oracle::new(paper::table1());
+    let mut exact = vec![0.0f64; 4];
+    for k in 0..5000 {
+        let (x, v) = sine(k as f64 * 1e-3);
+        oracle.set_inputs(x, v);
+        oracle.step(1e-3);
+        for (j, name) in ["a1", "a_se", "ssws", "x1"].iter().enumerate() {
+            exact[j] = exact[j].max(oracle.output(name).abs());
+        }
+    }
+    for (j, e) in exact.iter().enumerate() {
+        assert!(
+            (peak(j) - e).abs() <= 1e-10 * e,
+            "peak {j}: {} vs exactly {e}",
+            peak(j)
+        );
+    }
+    // The paper's Table 6 gives 8.7921 m/s²; ours (8.7107) is within 1 % of it (docs/optimiser.md).
+    assert!((peak(0) - 8.7921).abs() / 8.7921 < 0.01);
     // The same through the in-process model: the FMI shell adds nothing to the numbers.
     let mut seat = seat::model::Seat::new(seat::description::start_params()).unwrap();
     for (k, row) in rows.iter().enumerate() {
@@ -104,8 +126,8 @@ fn illegal_call_sequences_are_refused_and_logged() {
         (
             "InitializationMode",
             |i| {
-                i.setup(0.0, None);
-                i.enter_init();
+                assert_eq!(i.setup(0.0, None), OK);
+                assert_eq!(i.enter_init(), OK);
             },
             &[
                 "fmi2SetupExperiment",
@@ -133,7 +155,7 @@ fn illegal_call_sequences_are_refused_and_logged() {
             "Terminated",
             |i| {
                 i.init();
-                i.terminate();
+                assert_eq!(i.terminate(), OK);
             },
             &[
                 "fmi2SetupExperiment",
@@ -274,38 +296,86 @@ fn version_and_platform() {
     assert_eq!(cstr(unsafe { fmu.lib.fmi2GetTypesPlatform() }), "default");
 }
 
+/// Every variable's value.
+fn everything(inst: &Inst) -> Vec<f64> {
+    let n = inst
+        .fmu
+        .import
+        .model_description()
+        .model_variables
+        .variables
+        .len() as u32;
+    let vrs: Vec<u32> = (0..n).collect();
+    let (s, v) = inst.get_vr(&vrs);
+    assert_eq!(s, OK);
+    v
+}
+
+/// Every variable's value in initialisation mode, entered from Instantiated.
+fn everything_in_init_mode(inst: &Inst) -> Vec<f64> {
+    assert_eq!(inst.setup(0.0, None), OK);
+    assert_eq!(inst.enter_init(), OK);
+    everything(inst)
+}
+
 #[test]
 fn reset_returns_to_the_freshly_instantiated_state() {
     let fmu = Fmu::load();
+    let fresh = Inst::new(&fmu, "reset-fresh");
+    let start = everything_in_init_mode(&fresh);
     let inst = Inst::new(&fmu, "reset");
-    assert_eq!(inst.set(&["k1", "k_se"], &[1000.0, 5000.0]), OK);
+    // Every parameter and input away from its start value, and input derivatives set.
+    let p = paper::random_params(11);
+    let (names, values): (Vec<&str>, Vec<f64>) = paper::named(&p).into_iter().unzip();
+    assert_eq!(inst.set(&names, &values), OK);
+    assert_eq!(inst.set(&["x_b", "v_b"], &[0.01, 0.2]), OK);
     inst.init();
     let rows = run(&inst, 100, 1e-3, sine, &["a1"]);
+    assert_eq!(
+        inst.set_input_derivatives(&["x_b", "v_b"], &[1, 1], &[0.3, -2.0]),
+        OK
+    );
+    assert_eq!(inst.step(0.1, 1e-3), OK);
+    let before = everything(&inst);
     assert_eq!(inst.reset(), OK);
     // Illegal again before initialisation, as after fmi2Instantiate.
-    assert_eq!(inst.step(0.1, 1e-3), ERROR);
-    // Start values are back; fixed parameters can be set again.
-    assert_eq!(inst.set(&["k1"], &[53640.0]), OK);
-    assert_eq!(inst.reset(), OK);
-    let fresh = Inst::new(&fmu, "reset-fresh");
-    for name in ["k1", "k_se", "c_se", "m3", "x_b"] {
-        let (_, a) = {
-            inst.enter_init();
-            inst.get(&[name])
-        };
-        let (_, b) = {
-            fresh.enter_init();
-            fresh.get(&[name])
-        };
-        assert_eq!(a, b, "{name} after reset");
-        inst.reset();
-        fresh.reset();
+    assert_eq!(inst.step(0.101, 1e-3), ERROR);
+    // Every start value is back.
+    let after = everything_in_init_mode(&inst);
+    for (k, (a, b)) in before.iter().zip(&start).enumerate() {
+        let vars = &inst
+            .fmu
+            .import
+            .model_description()
+            .model_variables
+            .variables;
+        let name = &vars
+            .iter()
+            .find(|v| v.value_reference == k as u32)
+            .unwrap()
+            .name;
+        assert_ne!(a, b, "{name} was never away from its start value");
     }
+    assert_eq!(after, start, "after fmi2Reset");
+    // Fixed parameters can be set again, and a second reset undoes that too.
+    assert_eq!(inst.reset(), OK);
+    assert_eq!(inst.set(&["k1", "m3"], &[p.k1, p.m3]), OK);
+    assert_eq!(inst.reset(), OK);
+    assert_eq!(
+        everything_in_init_mode(&inst),
+        start,
+        "after a second fmi2Reset"
+    );
+    assert_eq!(inst.reset(), OK);
+    assert_eq!(fresh.reset(), OK);
     inst.init();
     fresh.init();
+    // The input derivatives are gone too: the runs are the same, bit for bit.
+    let names = paper::output_names();
+    let names: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
     assert_eq!(
-        run(&inst, 100, 1e-3, sine, &["a1"]),
-        run(&fresh, 100, 1e-3, sine, &["a1"])
+        run(&inst, 100, 1e-3, sine, &names),
+        run(&fresh, 100, 1e-3, sine, &names)
     );
     // The parameters set before the reset did change the response.
     let other = Inst::new(&fmu, "reset-other");

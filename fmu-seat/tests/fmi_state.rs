@@ -38,13 +38,14 @@ fn serialized_state_resumes_bit_identically_in_another_instance() {
     run(&a, 300, 1e-3, sine, &OUT);
     // Input derivatives are part of the state too.
     assert_eq!(a.set_input_derivatives(&["x_b"], &[1], &[0.3]), OK);
-    let (_, state) = a.get_state();
+    let (s, state) = a.get_state();
+    assert_eq!(s, OK);
     let bytes = a.serialize(state);
     assert_eq!(a.free_state(state), OK);
     let shifted = |t: f64| sine(t + 0.3);
     let mut expected = vec![];
     assert_eq!(a.step(0.3, 1e-3), OK);
-    expected.push(a.get(&OUT).1);
+    expected.push(get_ok(&a));
     expected.extend(run_at(&a, 0.301, 400, shifted));
 
     // A fresh instance, never initialised, takes it up: parameters, phase, time and all.
@@ -55,7 +56,7 @@ fn serialized_state_resumes_bit_identically_in_another_instance() {
     assert_eq!(b.get(&["k_se", "m3"]).1, [42934.0, 30.0]);
     let mut got = vec![];
     assert_eq!(b.step(0.3, 1e-3), OK);
-    got.push(b.get(&OUT).1);
+    got.push(get_ok(&b));
     got.extend(run_at(&b, 0.301, 400, shifted));
     assert_eq!(expected, got);
     assert_eq!(b.free_state(state), OK);
@@ -69,7 +70,8 @@ fn serialized_state_resumes_bit_identically_in_another_instance() {
     assert_eq!(b.deserialize(&other).0, ERROR);
     b.assert_logged(&["corrupted", "checksum"]);
     // Too small a buffer for serialisation.
-    let (_, state) = b.get_state();
+    let (s, state) = b.get_state();
+    assert_eq!(s, OK);
     let mut small = [0u8; 8];
     assert_eq!(
         unsafe {
@@ -91,9 +93,17 @@ fn run_at(inst: &Inst, t0: f64, n: usize, floor: impl Fn(f64) -> (f64, f64)) -> 
             let (x, v) = floor(k as f64 * 1e-3);
             assert_eq!(inst.set_vr(&inputs, &[x, v]), OK);
             assert_eq!(inst.step(t, 1e-3), OK);
-            inst.get_vr(&outputs).1
+            let (s, y) = inst.get_vr(&outputs);
+            assert_eq!(s, OK, "get at t = {t}");
+            y
         })
         .collect()
+}
+
+fn get_ok(inst: &Inst) -> Vec<f64> {
+    let (s, y) = inst.get(&OUT);
+    assert_eq!(s, OK);
+    y
 }
 
 /// Each instance its own seat stiffness, so a mixed-up instance would show.
@@ -139,29 +149,29 @@ fn interleaved_instances_do_not_share_state() {
         .map(|i| Inst::new(&fmu, &format!("ilv-{i}")))
         .collect();
     for (i, inst) in insts.iter().enumerate() {
-        inst.set(&["k_se"], &[5000.0 + 1000.0 * i as f64]);
+        assert_eq!(inst.set(&["k_se"], &[5000.0 + 1000.0 * i as f64]), OK);
         inst.init();
     }
-    let (xb, a1) = (fmu.vr("x_b"), fmu.vr("a1"));
+    let xb = fmu.vr("x_b");
     let mut rows = vec![vec![]; 16];
     for k in 0..500 {
         let t = k as f64 * 1e-3;
         for (i, inst) in insts.iter().enumerate() {
-            inst.set_vr(&[xb], &[sine(t).0]);
-            inst.step(t, 1e-3);
-            rows[i].push(inst.get_vr(&[a1]).1[0]);
+            assert_eq!(inst.set_vr(&[xb], &[sine(t).0]), OK);
+            assert_eq!(inst.step(t, 1e-3), OK, "instance {i} at t = {t}");
+            rows[i].push(inst.get1("a1"));
         }
     }
     for (i, r) in rows.iter().enumerate() {
         let inst = Inst::new(&fmu, &format!("ilv-alone-{i}"));
-        inst.set(&["k_se"], &[5000.0 + 1000.0 * i as f64]);
+        assert_eq!(inst.set(&["k_se"], &[5000.0 + 1000.0 * i as f64]), OK);
         inst.init();
         let alone: Vec<f64> = (0..500)
             .map(|k| {
                 let t = k as f64 * 1e-3;
-                inst.set_vr(&[xb], &[sine(t).0]);
-                inst.step(t, 1e-3);
-                inst.get_vr(&[a1]).1[0]
+                assert_eq!(inst.set_vr(&[xb], &[sine(t).0]), OK);
+                assert_eq!(inst.step(t, 1e-3), OK);
+                inst.get1("a1")
             })
             .collect();
         assert_eq!(r, &alone, "instance {i}");
@@ -183,7 +193,9 @@ fn variable_step_sizes_land_where_regular_steps_do() {
             assert_eq!(inst.step(t, h), OK, "step {h} at {t}");
             t += h;
         }
-        (t, inst.get(&["x1", "v1", "a1", "ssws", "F_b"]).1)
+        let (s, y) = inst.get(&["x1", "v1", "a1", "ssws", "F_b"]);
+        assert_eq!(s, OK);
+        (t, y)
     };
     let regular: Vec<f64> = vec![1e-3; 1000];
     let mut irregular = vec![];

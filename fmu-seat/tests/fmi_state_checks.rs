@@ -90,7 +90,8 @@ fn the_layout_is_as_documented_and_the_checksum_is_crc32() {
     let inst = Inst::new(&fmu, "layout");
     inst.init();
     run(&inst, 10, 1e-3, sine, &OUT);
-    let (_, st) = inst.get_state();
+    let (s, st) = inst.get_state();
+    assert_eq!(s, OK);
     let b = inst.serialize(st);
     assert_eq!(&b[..8], b"FMI2XST\0");
     assert_eq!(u32::from_le_bytes(b[8..12].try_into().unwrap()), 1);
@@ -131,7 +132,8 @@ fn every_corruption_is_refused_by_name_and_leaves_the_instance_unchanged() {
     assert_eq!(inst.enter_init(), OK);
     assert_eq!(inst.exit_init(), OK);
     run(&inst, 100, 1e-3, sine, &OUT);
-    let (_, st) = inst.get_state();
+    let (s, st) = inst.get_state();
+    assert_eq!(s, OK);
     let good = inst.serialize(st);
     let l = layout(&good);
     let before = everything(&inst);
@@ -302,7 +304,9 @@ fn run_from(inst: &Inst, t0: f64, n: usize) -> Vec<Vec<f64>> {
             let (x, v) = sine(t);
             assert_eq!(inst.set_vr(&inputs, &[x, v]), OK);
             assert_eq!(inst.step(t, 1e-3), OK, "{:?}", inst.logs());
-            inst.get_vr(&outputs).1
+            let (s, y) = inst.get_vr(&outputs);
+            assert_eq!(s, OK);
+            y
         })
         .collect()
 }
@@ -374,14 +378,16 @@ fn the_registry_refuses_foreign_freed_and_other_instances_states() {
     // ...which stays valid for b.
     assert_eq!(b.set_state(sb), OK);
     // A freed state.
-    let (_, sa) = a.get_state();
+    let (s, sa) = a.get_state();
+    assert_eq!(s, OK);
     let expect = run_from(&a, 0.02, 10);
     assert_eq!(a.set_state(sa), OK);
     assert_eq!(run_from(&a, 0.02, 10), expect);
     assert_eq!(a.free_state(sa), OK);
     assert_refused(&a, sa, "a freed state");
     // A new state never reuses a freed handle.
-    let (_, again) = a.get_state();
+    let (s, again) = a.get_state();
+    assert_eq!(s, OK);
     assert_ne!(again, sa);
     // NULL is refused where a state is needed, and freeing NULL is a no-op.
     assert_eq!(a.set_state(std::ptr::null_mut()), ERROR);

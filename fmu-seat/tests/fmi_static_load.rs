@@ -69,7 +69,8 @@ fn static_load_matches_hand_computation_for_random_parameters() {
         assert!(rows.iter().any(|r| (r[0] + m_susp * G).abs() > 1.0));
         // sag follows the tunable k_se; m_susp does not change.
         assert_eq!(inst.set(&["k_se"], &[k_se / 2.0]), OK);
-        let (_, got) = inst.get(&["m_susp", "sag"]);
+        let (s, got) = inst.get(&["m_susp", "sag"]);
+        assert_eq!(s, OK);
         assert!((got[0] - m_susp).abs() <= 1e-13 * m_susp);
         assert!((got[1] - 2.0 * m_susp * G / k_se).abs() <= 1e-13 * got[1]);
         // Neither can be set.

@@ -33,12 +33,13 @@ fn bad_values_are_refused_named_and_not_applied() {
     }
     // Nothing was applied, and a set with one bad value applies none of its values.
     assert_eq!(inst.set(&["k_se", "k5"], &[7000.0, -2.0]), ERROR);
-    inst.enter_init();
+    assert_eq!(inst.setup(0.0, None), OK);
+    assert_eq!(inst.enter_init(), OK);
     assert_eq!(
-        inst.get(&["m3", "k5", "c_se", "x_b", "k_se"]).1,
-        [33.33, 8941.0, 2156.0, 0.0, 19600.0]
+        inst.get(&["m3", "k5", "c_se", "x_b", "k_se"]),
+        (OK, vec![33.33, 8941.0, 2156.0, 0.0, 19600.0])
     );
-    inst.exit_init();
+    assert_eq!(inst.exit_init(), OK);
 
     // After initialisation: fixed parameters and outputs cannot be set; tunable ones can.
     assert_eq!(inst.set(&["k1"], &[1.0]), ERROR);
@@ -46,7 +47,7 @@ fn bad_values_are_refused_named_and_not_applied() {
     assert_eq!(inst.set(&["a1"], &[1.0]), ERROR);
     inst.assert_logged(&["a1 is an output"]);
     assert_eq!(inst.set(&["k_se", "c_se"], &[5014.1, 55.5]), OK);
-    assert_eq!(inst.get(&["k_se", "c_se"]).1, [5014.1, 55.5]);
+    assert_eq!(inst.get(&["k_se", "c_se"]), (OK, vec![5014.1, 55.5]));
     assert_eq!(inst.set(&["c_se"], &[-3.0]), ERROR);
     inst.assert_logged(&["c_se = -3"]);
     assert_eq!(inst.get(&["x1"]).0, OK);
@@ -131,9 +132,11 @@ fn run_from(inst: &Inst, n: usize) -> Vec<Vec<f64>> {
     for k in 0..n {
         t = 0.5 + k as f64 * 1e-3;
         let (x, v) = sine(t);
-        inst.set_vr(&xb, &[x, v]);
+        assert_eq!(inst.set_vr(&xb, &[x, v]), OK);
         assert_eq!(inst.step(t, 1e-3), OK);
-        rows.push(inst.get_vr(&a1).1);
+        let (s, y) = inst.get_vr(&a1);
+        assert_eq!(s, OK);
+        rows.push(y);
     }
     let _ = t;
     rows
@@ -180,11 +183,11 @@ fn directional_derivatives_match_finite_differences_and_the_model_structure() {
             // is exact up to rounding.
             let u0 = inst.get1(input);
             let e = 1e-3;
-            inst.set(&[input], &[u0 + e]);
+            assert_eq!(inst.set(&[input], &[u0 + e]), OK);
             let yp = inst.get1(name);
-            inst.set(&[input], &[u0 - e]);
+            assert_eq!(inst.set(&[input], &[u0 - e]), OK);
             let ym = inst.get1(name);
-            inst.set(&[input], &[u0]);
+            assert_eq!(inst.set(&[input], &[u0]), OK);
             let fd = (yp - ym) / (2.0 * e);
             assert!(
                 (d - fd).abs() <= 1e-6 * fd.abs().max(1.0),
@@ -213,7 +216,8 @@ fn output_derivatives() {
     run(&inst, 200, 1e-3, sine, &["x1"]);
     let (s, d) = inst.output_derivatives(&["x1", "v1", "x_se", "x1"], &[1, 1, 1, 2]);
     assert_eq!(s, OK);
-    let (_, y) = inst.get(&["v1", "a1", "v_se", "a1"]);
+    let (s, y) = inst.get(&["v1", "a1", "v_se", "a1"]);
+    assert_eq!(s, OK);
     for (a, b) in d.iter().zip(&y) {
         assert!((a - b).abs() <= 1e-9 * b.abs().max(1.0), "{a} vs {b}");
     }
@@ -244,7 +248,9 @@ fn input_derivatives_make_large_steps_exact() {
             }
             assert_eq!(inst.step(t, h), OK);
         }
-        inst.get(&["x1", "a1", "ssws"]).1
+        let (s, y) = inst.get(&["x1", "a1", "ssws"]);
+        assert_eq!(s, OK);
+        y
     };
     let fine = go("foh-fine", 1e-3, true);
     let coarse = go("foh-coarse", 1e-2, true);

@@ -1,66 +1,17 @@
 //! The model's mathematics, checked against independent computations: the paper's equations
 //! typed in again, a static solve, a fine-step RK4 integrator, the semigroup property of the
-//! exact step, and a second eigenvalue method.
+//! exact step, and a second eigenvalue method; each for Table 1 and for parameter sets with
+//! every value its own random number (`common/paper.rs`: the label of a failure names the
+//! seed, and `SEAT_TEST_SEED=N` adds one).
 
+#[path = "common/paper.rs"]
+mod paper;
 use nalgebra::{DMatrix, SMatrix, SVector};
+use paper::{paper_accelerations, param_sets, table1};
 use seat::description::start_params;
 use seat::model::*;
 
 type V16 = SVector<f64, 16>;
-
-/// The paper's Table 1, typed from the paper (not read from the model description).
-fn table1() -> Params {
-    Params {
-        m_se: 15.0,
-        m1: 5.55,
-        m2: 6.94,
-        m3: 33.33,
-        m4: 1.389,
-        m5: 0.4629,
-        m6: 6.02,
-        m7: 27.7,
-        k_se: 19600.0,
-        k1: 53640.0,
-        k2: 53640.0,
-        k3: 8941.0,
-        k4: 8941.0,
-        k5: 8941.0,
-        k6: 8941.0,
-        k7: 53640.0,
-        k8: 25500.0,
-        c_se: 2156.0,
-        c1: 3651.0,
-        c2: 3651.0,
-        c3: 298.0,
-        c4: 298.0,
-        c5: 298.0,
-        c6: 298.0,
-        c7: 3651.0,
-        c8: 378.0,
-    }
-}
-
-/// Eqs. (1)-(8) of the paper, written out term by term: accelerations `[ẍ_se, ẍ1..ẍ7]`.
-fn paper_accelerations(p: &Params, x: &[f64; 8], v: &[f64; 8], xb: f64, vb: f64) -> [f64; 8] {
-    let (xse, x1, x2, x3, x4, x5, x6, x7) = (x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]);
-    let (vse, v1, v2, v3, v4, v5, v6, v7) = (v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7]);
-    let ase = (-p.k_se * (xse - xb) - p.c_se * (vse - vb) + p.k8 * (x7 - xse) + p.c8 * (v7 - vse))
-        / p.m_se;
-    let a7 = (p.k6 * (x6 - x7) + p.c6 * (v6 - v7) + p.k7 * (x2 - x7) + p.c7 * (v2 - v7)
-        - p.k8 * (x7 - xse)
-        - p.c8 * (v7 - vse))
-        / p.m7;
-    let a6 = (p.k5 * (x5 - x6) + p.c5 * (v5 - v6) - p.k6 * (x6 - x7) - p.c6 * (v6 - v7)) / p.m6;
-    let a5 = (p.k4 * (x4 - x5) + p.c4 * (v4 - v5) - p.k5 * (x5 - x6) - p.c5 * (v5 - v6)) / p.m5;
-    let a4 = (p.k3 * (x3 - x4) + p.c3 * (v3 - v4) - p.k4 * (x4 - x5) - p.c4 * (v4 - v5)) / p.m4;
-    let a3 = (-p.k2 * (x3 - x2) - p.c2 * (v3 - v2) - p.k3 * (x3 - x4) - p.c3 * (v3 - v4)) / p.m3;
-    let a2 = (p.k1 * (x1 - x2) + p.c1 * (v1 - v2) + p.k2 * (x3 - x2) + p.c2 * (v3 - v2)
-        - p.k7 * (x2 - x7)
-        - p.c7 * (v2 - v7))
-        / p.m2;
-    let a1 = (-p.k1 * (x1 - x2) - p.c1 * (v1 - v2)) / p.m1;
-    [ase, a1, a2, a3, a4, a5, a6, a7]
-}
 
 /// The exact step map, which these parameters must always have.
 fn discrete(sys: &System, h: f64) -> Discrete {
@@ -87,100 +38,119 @@ fn start_values_are_the_papers_table_1() {
 
 #[test]
 fn matrices_symmetric_and_positive_definite() {
-    let p = table1();
-    for (name, m) in [
-        ("M", mass_matrix(&p)),
-        ("K", stiffness_matrix(&p)),
-        ("C", damping_matrix(&p)),
-    ] {
-        assert_eq!(m, m.transpose(), "{name} is not symmetric");
-        let eig = m.symmetric_eigen().eigenvalues;
-        let min = eig.min();
-        // The seat's link to the floor makes K and C definite, not only semidefinite.
-        assert!(min > 0.0, "{name} has eigenvalue {min}");
+    for (label, p) in param_sets() {
+        for (name, m) in [
+            ("M", mass_matrix(&p)),
+            ("K", stiffness_matrix(&p)),
+            ("C", damping_matrix(&p)),
+        ] {
+            assert_eq!(m, m.transpose(), "{label}: {name} is not symmetric");
+            let eig = m.symmetric_eigen().eigenvalues;
+            let min = eig.min();
+            // The seat's link to the floor makes K and C definite, not only semidefinite.
+            assert!(min > 0.0, "{label}: {name} has eigenvalue {min}");
+        }
+        // Without the floor link, the free body has exactly one rigid mode (eigenvalue 0).
+        let mut free = p;
+        free.k_se = 0.0;
+        let eig = stiffness_matrix(&free).symmetric_eigen().eigenvalues;
+        let zeros = eig.iter().filter(|e| e.abs() < 1e-6 * eig.max()).count();
+        assert_eq!(zeros, 1, "{label}: free body stiffness eigenvalues {eig}");
+        assert!(eig.min() > -1e-6 * eig.max());
     }
-    // Without the floor link, the free body has exactly one rigid mode (eigenvalue 0).
-    let mut free = p;
-    free.k_se = 0.0;
-    let eig = stiffness_matrix(&free).symmetric_eigen().eigenvalues;
-    let zeros = eig.iter().filter(|e| e.abs() < 1e-6 * eig.max()).count();
-    assert_eq!(zeros, 1, "free body stiffness eigenvalues {eig}");
-    assert!(eig.min() > -1e-6 * eig.max());
 }
 
 #[test]
 fn state_space_matches_the_papers_equations() {
-    let p = table1();
-    let sys = System::new(&p);
-    for seed in 0..20 {
-        let r = pseudo(18, seed);
-        let x: [f64; 8] = std::array::from_fn(|i| 0.01 * r[i]);
-        let v: [f64; 8] = std::array::from_fn(|i| 0.1 * r[8 + i]);
-        let (xb, vb) = (0.01 * r[16], 0.1 * r[17]);
-        let mut z = V16::zeros();
-        for i in 0..8 {
-            z[i] = x[i];
-            z[8 + i] = v[i];
+    for (label, p) in param_sets() {
+        let sys = System::new(&p);
+        for seed in 0..20 {
+            let r = pseudo(18, seed);
+            let x: [f64; 8] = std::array::from_fn(|i| 0.01 * r[i]);
+            let v: [f64; 8] = std::array::from_fn(|i| 0.1 * r[8 + i]);
+            let (xb, vb) = (0.01 * r[16], 0.1 * r[17]);
+            let mut z = V16::zeros();
+            for i in 0..8 {
+                z[i] = x[i];
+                z[8 + i] = v[i];
+            }
+            let u = InputVec::new(xb, vb);
+            let dz = sys.derivative(&z, &u);
+            let want = paper_accelerations(&p, &x, &v, xb, vb);
+            for i in 0..8 {
+                assert!((dz[i] - v[i]).abs() < 1e-15);
+                let tol = 1e-12 * want[i].abs().max(1.0);
+                assert!(
+                    (dz[8 + i] - want[i]).abs() < tol,
+                    "{label}: dof {i}: {} vs {}",
+                    dz[8 + i],
+                    want[i]
+                );
+                assert!((sys.output(Output::A(i), &z, &u) - want[i]).abs() < tol);
+            }
+            let ssws = sys.output(Output::Ssws, &z, &u);
+            assert!((ssws - (x[0] - xb)).abs() < 1e-15);
+            let fb = sys.output(Output::Fb, &z, &u);
+            let want_fb = p.k_se * (x[0] - xb) + p.c_se * (v[0] - vb);
+            assert!((fb - want_fb).abs() < 1e-9 * want_fb.abs().max(1.0));
         }
-        let u = InputVec::new(xb, vb);
-        let dz = sys.derivative(&z, &u);
-        let want = paper_accelerations(&p, &x, &v, xb, vb);
-        for i in 0..8 {
-            assert!((dz[i] - v[i]).abs() < 1e-15);
-            let tol = 1e-12 * want[i].abs().max(1.0);
-            assert!(
-                (dz[8 + i] - want[i]).abs() < tol,
-                "dof {i}: {} vs {}",
-                dz[8 + i],
-                want[i]
-            );
-            assert!((sys.output(Output::A(i), &z, &u) - want[i]).abs() < tol);
-        }
-        let ssws = sys.output(Output::Ssws, &z, &u);
-        assert!((ssws - (x[0] - xb)).abs() < 1e-15);
-        let fb = sys.output(Output::Fb, &z, &u);
-        let want_fb = p.k_se * (x[0] - xb) + p.c_se * (v[0] - vb);
-        assert!((fb - want_fb).abs() < 1e-9 * want_fb.abs().max(1.0));
     }
 }
 
 #[test]
 fn constant_floor_displacement_is_carried_by_every_mass() {
-    let p = table1();
-    let xb = 0.013;
-    // Static solve K x = F_x x_b, by LU, independent of the dynamics.
-    let f = input_matrix(&p).column(0) * xb;
-    let x = stiffness_matrix(&p).lu().solve(&f).unwrap();
-    for i in 0..8 {
-        assert!((x[i] - xb).abs() < 1e-14, "static x[{i}] = {}", x[i]);
-    }
-    // And dynamically: from rest at 0 the motion settles there.
-    let mut seat = Seat::new(p).unwrap();
-    seat.set_input(0, xb);
-    for _ in 0..3000 {
-        seat.step(0.01).unwrap();
-    }
-    for i in 0..8 {
-        assert!(
-            (seat.state()[i] - xb).abs() < 1e-12,
-            "x[{i}] = {}",
-            seat.state()[i]
-        );
-        assert!(seat.state()[8 + i].abs() < 1e-10);
-        assert!(seat.output(Output::A(i)).abs() < 1e-8);
+    for (label, p) in param_sets() {
+        let xb = 0.013;
+        // Static solve K x = F_x x_b, by LU, independent of the dynamics.
+        let f = input_matrix(&p).column(0) * xb;
+        let x = stiffness_matrix(&p).lu().solve(&f).unwrap();
+        for i in 0..8 {
+            assert!(
+                (x[i] - xb).abs() < 1e-14,
+                "{label}: static x[{i}] = {}",
+                x[i]
+            );
+        }
+        // And dynamically: from rest at 0 the motion settles there.
+        let mut seat = Seat::new(p).unwrap();
+        seat.set_input(0, xb);
+        for _ in 0..3000 {
+            seat.step(0.01).unwrap();
+        }
+        for i in 0..8 {
+            assert!(
+                (seat.state()[i] - xb).abs() < 1e-12,
+                "{label}: x[{i}] = {}",
+                seat.state()[i]
+            );
+            assert!(seat.state()[8 + i].abs() < 1e-10);
+            assert!(seat.output(Output::A(i)).abs() < 1e-8);
+        }
     }
 }
 
-/// Classical RK4 on `ż = A z + B u(t)`, `n` substeps over `h`.
-fn rk4(sys: &System, z: V16, u: impl Fn(f64) -> InputVec, h: f64, n: usize) -> V16 {
+/// Classical RK4 on `ż = A z + B u(t)`, `n` substeps over `h`, with `A`, `B` from the
+/// paper's equations as typed here (not the model's matrices).
+fn rk4(p: &Params, z: V16, u: impl Fn(f64) -> InputVec, h: f64, n: usize) -> V16 {
+    let f = |z: &V16, u: &InputVec| {
+        let x: [f64; 8] = std::array::from_fn(|i| z[i]);
+        let v: [f64; 8] = std::array::from_fn(|i| z[8 + i]);
+        let a = paper_accelerations(p, &x, &v, u[0], u[1]);
+        let mut d = V16::zeros();
+        for i in 0..8 {
+            d[i] = v[i];
+            d[8 + i] = a[i];
+        }
+        d
+    };
     let dt = h / n as f64;
     let mut z = z;
     for k in 0..n {
         let t = k as f64 * dt;
-        let k1 = sys.derivative(&z, &u(t));
-        let k2 = sys.derivative(&(z + k1 * (dt / 2.0)), &u(t + dt / 2.0));
-        let k3 = sys.derivative(&(z + k2 * (dt / 2.0)), &u(t + dt / 2.0));
-        let k4 = sys.derivative(&(z + k3 * dt), &u(t + dt));
+        let k1 = f(&z, &u(t));
+        let k2 = f(&(z + k1 * (dt / 2.0)), &u(t + dt / 2.0));
+        let k3 = f(&(z + k2 * (dt / 2.0)), &u(t + dt / 2.0));
+        let k4 = f(&(z + k3 * dt), &u(t + dt));
         z += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
     }
     z
@@ -192,46 +162,46 @@ fn rel_err(a: &V16, b: &V16) -> f64 {
 
 #[test]
 fn zero_order_hold_step_agrees_with_fine_rk4() {
-    let p = table1();
-    let sys = System::new(&p);
-    let h = 1e-3;
-    let mut seat = Seat::new(p).unwrap();
-    let mut z = V16::zeros();
-    // A floor held piecewise constant: a sampled sine, as a master gives it.
-    for k in 0..200 {
-        let t = k as f64 * h;
-        let u = InputVec::new(0.025 * (25.0 * t).sin(), 0.625 * (25.0 * t).cos());
-        seat.set_input(0, u[0]);
-        seat.set_input(1, u[1]);
-        seat.step(h).unwrap();
-        z = rk4(&sys, z, |_| u, h, 200);
-        let err = rel_err(seat.state(), &z);
-        assert!(err < 1e-8, "step {k}: relative error {err}");
+    for (label, p) in param_sets() {
+        let h = 1e-3;
+        let mut seat = Seat::new(p).unwrap();
+        let mut z = V16::zeros();
+        // A floor held piecewise constant: a sampled sine, as a master gives it.
+        for k in 0..200 {
+            let t = k as f64 * h;
+            let u = InputVec::new(0.025 * (25.0 * t).sin(), 0.625 * (25.0 * t).cos());
+            seat.set_input(0, u[0]);
+            seat.set_input(1, u[1]);
+            seat.step(h).unwrap();
+            z = rk4(&p, z, |_| u, h, 200);
+            let err = rel_err(seat.state(), &z);
+            assert!(err < 1e-8, "{label}: step {k}: relative error {err}");
+        }
     }
 }
 
 #[test]
 fn first_order_hold_step_agrees_with_fine_rk4() {
-    let p = table1();
-    let sys = System::new(&p);
-    let h = 2e-3;
-    let mut seat = Seat::new(p).unwrap();
-    let mut z = V16::zeros();
-    for k in 0..100 {
-        let t0 = k as f64 * h;
-        // Piecewise-linear floor: value and slope at the start of each step.
-        let u0 = InputVec::new(0.02 * (30.0 * t0).sin(), 0.6 * (30.0 * t0).cos());
-        let du = InputVec::new(0.6 * (30.0 * t0).cos(), -18.0 * (30.0 * t0).sin());
-        seat.set_input(0, u0[0]);
-        seat.set_input(1, u0[1]);
-        seat.set_input_derivative(0, du[0]);
-        seat.set_input_derivative(1, du[1]);
-        seat.step(h).unwrap();
-        z = rk4(&sys, z, |t| u0 + du * t, h, 400);
-        let err = rel_err(seat.state(), &z);
-        assert!(err < 1e-8, "step {k}: relative error {err}");
-        // The held input has moved along its ramp to the step's end.
-        assert!((seat.inputs() - (u0 + du * h)).norm() < 1e-15);
+    for (label, p) in param_sets() {
+        let h = 2e-3;
+        let mut seat = Seat::new(p).unwrap();
+        let mut z = V16::zeros();
+        for k in 0..100 {
+            let t0 = k as f64 * h;
+            // Piecewise-linear floor: value and slope at the start of each step.
+            let u0 = InputVec::new(0.02 * (30.0 * t0).sin(), 0.6 * (30.0 * t0).cos());
+            let du = InputVec::new(0.6 * (30.0 * t0).cos(), -18.0 * (30.0 * t0).sin());
+            seat.set_input(0, u0[0]);
+            seat.set_input(1, u0[1]);
+            seat.set_input_derivative(0, du[0]);
+            seat.set_input_derivative(1, du[1]);
+            seat.step(h).unwrap();
+            z = rk4(&p, z, |t| u0 + du * t, h, 400);
+            let err = rel_err(seat.state(), &z);
+            assert!(err < 1e-8, "{label}: step {k}: relative error {err}");
+            // The held input has moved along its ramp to the step's end.
+            assert!((seat.inputs() - (u0 + du * h)).norm() < 1e-15);
+        }
     }
 }
 
@@ -239,36 +209,48 @@ fn first_order_hold_step_agrees_with_fine_rk4() {
 fn exact_steps_compose_whatever_the_step_size() {
     // An exact discretisation has Φ(a+b) = Φ(a)Φ(b); for a ramp input, two half steps
     // equal one full one. A truncated method would fail at 1e-12.
-    let p = table1();
-    let mut z0 = V16::zeros();
-    for (i, r) in pseudo(16, 7).into_iter().enumerate() {
-        z0[i] = 0.01 * r;
-    }
-    let (u0, du) = (InputVec::new(0.01, -0.2), InputVec::new(0.3, 4.0));
-    let run = |steps: &[f64]| {
-        let mut s = Seat::new(p).unwrap();
-        s.set_state(z0);
-        s.set_input(0, u0[0]);
-        s.set_input(1, u0[1]);
-        s.set_input_derivative(0, du[0]);
-        s.set_input_derivative(1, du[1]);
-        for &h in steps {
-            s.step(h).unwrap();
+    for (label, p) in param_sets() {
+        let mut z0 = V16::zeros();
+        for (i, r) in pseudo(16, 7).into_iter().enumerate() {
+            z0[i] = 0.01 * r;
         }
-        *s.state()
-    };
-    let one = run(&[0.01]);
-    let two = run(&[0.004, 0.006]);
-    let many = run(&[0.001; 10]);
-    assert!(rel_err(&two, &one) < 1e-12, "{}", rel_err(&two, &one));
-    assert!(rel_err(&many, &one) < 1e-12, "{}", rel_err(&many, &one));
-    // And with held inputs, zero-order hold.
-    let d = discrete(&System::new(&p), 0.01);
-    let h = discrete(&System::new(&p), 0.005);
-    let phi2: SMatrix<f64, 16, 16> = h.phi() * h.phi();
-    assert!((phi2 - d.phi()).norm() < 1e-12 * d.phi().norm());
-    let g2 = h.phi() * h.gamma0() + h.gamma0();
-    assert!((g2 - d.gamma0()).norm() < 1e-12 * d.gamma0().norm());
+        let (u0, du) = (InputVec::new(0.01, -0.2), InputVec::new(0.3, 4.0));
+        let run = |steps: &[f64]| {
+            let mut s = Seat::new(p).unwrap();
+            s.set_state(z0);
+            s.set_input(0, u0[0]);
+            s.set_input(1, u0[1]);
+            s.set_input_derivative(0, du[0]);
+            s.set_input_derivative(1, du[1]);
+            for &h in steps {
+                s.step(h).unwrap();
+            }
+            *s.state()
+        };
+        let one = run(&[0.01]);
+        let two = run(&[0.004, 0.006]);
+        let many = run(&[0.001; 10]);
+        assert!(
+            rel_err(&two, &one) < 1e-12,
+            "{label}: {}",
+            rel_err(&two, &one)
+        );
+        assert!(
+            rel_err(&many, &one) < 1e-12,
+            "{label}: {}",
+            rel_err(&many, &one)
+        );
+        // And with held inputs, zero-order hold.
+        let d = discrete(&System::new(&p), 0.01);
+        let h = discrete(&System::new(&p), 0.005);
+        let phi2: SMatrix<f64, 16, 16> = h.phi() * h.phi();
+        assert!((phi2 - d.phi()).norm() < 1e-12 * d.phi().norm(), "{label}");
+        let g2 = h.phi() * h.gamma0() + h.gamma0();
+        assert!(
+            (g2 - d.gamma0()).norm() < 1e-12 * d.gamma0().norm(),
+            "{label}"
+        );
+    }
 }
 
 /// Undamped natural frequencies (Hz) by det(K - λM) = 0: sign changes of the determinant on
@@ -303,58 +285,73 @@ fn natural_frequencies_by_determinant(p: &Params) -> Vec<f64> {
 
 #[test]
 fn undamped_natural_frequencies_two_ways() {
-    let p = table1();
-    // Method 1: symmetric eigen-solve of M^-1/2 K M^-1/2.
-    let m_isqrt = mass_matrix(&p).map_diagonal(|m| 1.0 / m.sqrt());
-    let m_isqrt = SMatrix::<f64, 8, 8>::from_diagonal(&m_isqrt);
-    let sym = m_isqrt * stiffness_matrix(&p) * m_isqrt;
-    let mut f1: Vec<f64> = sym
-        .symmetric_eigen()
-        .eigenvalues
-        .iter()
-        .map(|l| l.sqrt() / (2.0 * std::f64::consts::PI))
-        .collect();
-    f1.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    // Method 2: roots of the characteristic determinant.
-    let f2 = natural_frequencies_by_determinant(&p);
-    println!("undamped natural frequencies of the seated body (Hz):");
-    for (a, b) in f1.iter().zip(&f2) {
-        println!("  {a:10.4}  (determinant: {b:10.4})");
+    for (label, p) in param_sets() {
+        // Method 1: symmetric eigen-solve of M^-1/2 K M^-1/2.
+        let m_isqrt = mass_matrix(&p).map_diagonal(|m| 1.0 / m.sqrt());
+        let m_isqrt = SMatrix::<f64, 8, 8>::from_diagonal(&m_isqrt);
+        let sym = m_isqrt * stiffness_matrix(&p) * m_isqrt;
+        let mut f1: Vec<f64> = sym
+            .symmetric_eigen()
+            .eigenvalues
+            .iter()
+            .map(|l| l.sqrt() / (2.0 * std::f64::consts::PI))
+            .collect();
+        f1.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        // Method 2: roots of the characteristic determinant.
+        let f2 = natural_frequencies_by_determinant(&p);
+        println!("{label}: undamped natural frequencies of the seated body (Hz):");
+        for (a, b) in f1.iter().zip(&f2) {
+            println!("  {a:10.4}  (determinant: {b:10.4})");
+        }
+        assert_eq!(f2.len(), 8, "{label}: found {f2:?}");
+        for (a, b) in f1.iter().zip(&f2) {
+            assert!((a - b).abs() < 1e-6 * a, "{label}: {a} vs {b}");
+        }
+        // Whole-body vertical resonance of a seated person lies at a few Hz.
+        assert!(
+            f1[0] > 1.0 && f1[0] < 8.0,
+            "{label}: lowest mode {} Hz",
+            f1[0]
+        );
     }
-    assert_eq!(f2.len(), 8, "found {f2:?}");
-    for (a, b) in f1.iter().zip(&f2) {
-        assert!((a - b).abs() < 1e-6 * a, "{a} vs {b}");
-    }
-    // Whole-body vertical resonance of a seated person lies at a few Hz.
-    assert!(f1[0] > 1.0 && f1[0] < 8.0, "lowest mode {} Hz", f1[0]);
 }
 
 #[test]
 fn outputs_derivatives_follow_the_state() {
     // d/dt x_i = v_i, d/dt v_i = a_i, and second derivatives by finite differences of the
     // exact motion.
-    let p = table1();
-    let mut s = Seat::new(p).unwrap();
-    s.set_input(0, 0.01);
-    s.set_input(1, 0.1);
-    for _ in 0..50 {
-        s.step(1e-3).unwrap();
+    for (label, p) in param_sets() {
+        let mut s = Seat::new(p).unwrap();
+        s.set_input(0, 0.01);
+        s.set_input(1, 0.1);
+        for _ in 0..50 {
+            s.step(1e-3).unwrap();
+        }
+        for i in 0..8 {
+            assert!(
+                (s.output_derivative(Output::X(i), 1) - s.output(Output::V(i))).abs() < 1e-14,
+                "{label}"
+            );
+            assert!(
+                (s.output_derivative(Output::V(i), 1) - s.output(Output::A(i))).abs() < 1e-9,
+                "{label}"
+            );
+            assert!(
+                (s.output_derivative(Output::X(i), 2) - s.output(Output::A(i))).abs() < 1e-9,
+                "{label}"
+            );
+        }
+        let h = 1e-6;
+        let before = s.output(Output::A(1));
+        let rate = s.output_derivative(Output::A(1), 1);
+        let mut s2 = s.clone();
+        s2.step(h).unwrap();
+        let fd = (s2.output(Output::A(1)) - before) / h;
+        assert!(
+            (fd - rate).abs() < 1e-3 * rate.abs().max(1.0),
+            "{label}: {fd} vs {rate}"
+        );
     }
-    for i in 0..8 {
-        assert!((s.output_derivative(Output::X(i), 1) - s.output(Output::V(i))).abs() < 1e-14);
-        assert!((s.output_derivative(Output::V(i), 1) - s.output(Output::A(i))).abs() < 1e-9);
-        assert!((s.output_derivative(Output::X(i), 2) - s.output(Output::A(i))).abs() < 1e-9);
-    }
-    let h = 1e-6;
-    let before = s.output(Output::A(1));
-    let rate = s.output_derivative(Output::A(1), 1);
-    let mut s2 = s.clone();
-    s2.step(h).unwrap();
-    let fd = (s2.output(Output::A(1)) - before) / h;
-    assert!(
-        (fd - rate).abs() < 1e-3 * rate.abs().max(1.0),
-        "{fd} vs {rate}"
-    );
 }
 
 #[test]

@@ -161,6 +161,7 @@ impl<'a> Inst<'a> {
         }
     }
 
+    #[must_use = "assert the status: a test that ignores it can pass on failed calls"]
     pub fn setup(&self, start: f64, stop: Option<f64>) -> Status {
         unsafe {
             self.fmu.lib.fmi2SetupExperiment(
@@ -173,15 +174,19 @@ impl<'a> Inst<'a> {
             )
         }
     }
+    #[must_use = "assert the status: a test that ignores it can pass on failed calls"]
     pub fn enter_init(&self) -> Status {
         unsafe { self.fmu.lib.fmi2EnterInitializationMode(self.c) }
     }
+    #[must_use = "assert the status: a test that ignores it can pass on failed calls"]
     pub fn exit_init(&self) -> Status {
         unsafe { self.fmu.lib.fmi2ExitInitializationMode(self.c) }
     }
+    #[must_use = "assert the status: a test that ignores it can pass on failed calls"]
     pub fn terminate(&self) -> Status {
         unsafe { self.fmu.lib.fmi2Terminate(self.c) }
     }
+    #[must_use = "assert the status: a test that ignores it can pass on failed calls"]
     pub fn reset(&self) -> Status {
         unsafe { self.fmu.lib.fmi2Reset(self.c) }
     }
@@ -197,9 +202,11 @@ impl<'a> Inst<'a> {
         names.iter().map(|n| self.fmu.vr(n)).collect()
     }
 
+    #[must_use = "assert the status: a test that ignores it can pass on failed calls"]
     pub fn set(&self, names: &[&str], values: &[f64]) -> Status {
         self.set_vr(&self.vrs(names), values)
     }
+    #[must_use = "assert the status: a test that ignores it can pass on failed calls"]
     pub fn set_vr(&self, vrs: &[u32], values: &[f64]) -> Status {
         unsafe {
             self.fmu
@@ -207,9 +214,11 @@ impl<'a> Inst<'a> {
                 .fmi2SetReal(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr())
         }
     }
+    #[must_use = "assert the status: a test that ignores it can pass on failed calls"]
     pub fn get(&self, names: &[&str]) -> (Status, Vec<f64>) {
         self.get_vr(&self.vrs(names))
     }
+    #[must_use = "assert the status: a test that ignores it can pass on failed calls"]
     pub fn get_vr(&self, vrs: &[u32]) -> (Status, Vec<f64>) {
         let mut v = vec![f64::NAN; vrs.len()];
         let s = unsafe {
@@ -224,9 +233,11 @@ impl<'a> Inst<'a> {
         assert_eq!(s, OK, "get {name}");
         v[0]
     }
+    #[must_use = "assert the status: a test that ignores it can pass on failed calls"]
     pub fn step(&self, t: f64, h: f64) -> Status {
         unsafe { self.fmu.lib.fmi2DoStep(self.c, t, h, 1) }
     }
+    #[must_use = "assert the status: a test that ignores it can pass on failed calls"]
     pub fn set_input_derivatives(&self, names: &[&str], orders: &[i32], values: &[f64]) -> Status {
         let vrs = self.vrs(names);
         unsafe {
@@ -239,6 +250,7 @@ impl<'a> Inst<'a> {
             )
         }
     }
+    #[must_use = "assert the status: a test that ignores it can pass on failed calls"]
     pub fn output_derivatives(&self, names: &[&str], orders: &[i32]) -> (Status, Vec<f64>) {
         let vrs = self.vrs(names);
         let mut v = vec![f64::NAN; vrs.len()];
@@ -253,6 +265,7 @@ impl<'a> Inst<'a> {
         };
         (s, v)
     }
+    #[must_use = "assert the status: a test that ignores it can pass on failed calls"]
     pub fn set_debug_logging(&self, on: bool, categories: &[&str]) -> Status {
         let owned: Vec<CString> = categories
             .iter()
@@ -267,14 +280,17 @@ impl<'a> Inst<'a> {
     }
 
     // FMU state
+    #[must_use = "assert the status: a test that ignores it can pass on failed calls"]
     pub fn get_state(&self) -> (Status, sys::fmi2FMUstate) {
         let mut s = std::ptr::null_mut();
         let st = unsafe { self.fmu.lib.fmi2GetFMUstate(self.c, &mut s) };
         (st, s)
     }
+    #[must_use = "assert the status: a test that ignores it can pass on failed calls"]
     pub fn set_state(&self, s: sys::fmi2FMUstate) -> Status {
         unsafe { self.fmu.lib.fmi2SetFMUstate(self.c, s) }
     }
+    #[must_use = "assert the status: a test that ignores it can pass on failed calls"]
     pub fn free_state(&self, mut s: sys::fmi2FMUstate) -> Status {
         let st = unsafe { self.fmu.lib.fmi2FreeFMUstate(self.c, &mut s) };
         assert!(s.is_null());
@@ -301,6 +317,7 @@ impl<'a> Inst<'a> {
         );
         buf
     }
+    #[must_use = "assert the status: a test that ignores it can pass on failed calls"]
     pub fn deserialize(&self, bytes: &[u8]) -> (Status, sys::fmi2FMUstate) {
         let mut s = std::ptr::null_mut();
         let st = unsafe {
