@@ -214,3 +214,54 @@ fn variable_step_sizes_land_where_regular_steps_do() {
     }
     assert!(irregular.len() > 100);
 }
+
+/// `stopTime` is part of the state: restored with it, a stop time is enforced where none was
+/// set, and a state without one lifts the stop time the instance had.
+#[test]
+fn a_serialized_state_carries_the_stop_time() {
+    let fmu = Fmu::load();
+    let serialized = |name: &str, stop: Option<f64>| {
+        let inst = Inst::new(&fmu, name);
+        assert_eq!(inst.setup(0.0, stop), OK);
+        assert_eq!(inst.enter_init(), OK);
+        assert_eq!(inst.exit_init(), OK);
+        run(&inst, 300, 1e-3, sine, &OUT);
+        let (s, state) = inst.get_state();
+        assert_eq!(s, OK);
+        let bytes = inst.serialize(state);
+        assert_eq!(inst.free_state(state), OK);
+        bytes
+    };
+    let restored = |name: &str, bytes: &[u8], stop: Option<f64>| {
+        let inst = Inst::new(&fmu, name);
+        assert_eq!(inst.setup(0.0, stop), OK);
+        inst.init();
+        let (s, state) = inst.deserialize(bytes);
+        assert_eq!(s, OK);
+        assert_eq!(inst.set_state(state), OK);
+        assert_eq!(inst.free_state(state), OK);
+        inst
+    };
+    // Stepping from t = 0.3 s to 0.4 s in 10 ms steps: how far it gets.
+    let reach = |inst: &Inst| {
+        let mut t = 0.3;
+        while t < 0.4 - 1e-9 {
+            if inst.step(t, 0.01) != OK {
+                break;
+            }
+            t += 0.01;
+        }
+        t
+    };
+    let with_stop = serialized("stop-a", Some(0.35));
+    let b = restored("stop-b", &with_stop, None);
+    let end = reach(&b);
+    assert!((end - 0.35).abs() < 1e-9, "stopped at {end}");
+    b.assert_logged(&["fmi2DoStep", "stopTime = 0.35"]);
+    let without = serialized("stop-c", None);
+    let d = restored("stop-d", &without, Some(0.32));
+    assert!(
+        (reach(&d) - 0.4).abs() < 1e-9,
+        "the state lifts stopTime 0.32"
+    );
+}

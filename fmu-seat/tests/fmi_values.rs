@@ -322,6 +322,99 @@ fn logging_honours_categories_and_always_reports_errors() {
     assert_eq!(inst.set_debug_logging(true, &names), OK);
 }
 
+/// What each of two calls logs: an OK step (category logCalls) and a status query the FMU
+/// answers with fmi2Discard (category logStatusDiscard), as the messages each added.
+fn logged_by_step_and_discard(inst: &Inst, t: f64) -> (Vec<String>, Vec<String>) {
+    let since =
+        |n: usize| -> Vec<String> { inst.logs()[n..].iter().map(|(_, m)| m.clone()).collect() };
+    let n = inst.logs().len();
+    assert_eq!(inst.step(t, 1e-3), OK);
+    let step = since(n);
+    let n = inst.logs().len();
+    let mut s = 0;
+    assert_eq!(
+        unsafe {
+            inst.fmu
+                .lib
+                .fmi2GetStatus(inst.c, sys::fmi2StatusKind_fmi2DoStepStatus, &mut s)
+        },
+        DISCARD
+    );
+    (step, since(n))
+}
+
+#[test]
+fn naming_a_log_category_switches_that_one_alone() {
+    let fmu = Fmu::load();
+    let guid = fmu.guid();
+    let cs = sys::fmi2Type_fmi2CoSimulation;
+    let inst = Inst::with(&fmu, "cat-off", cs, &guid, false).unwrap();
+    inst.init();
+    let mut t = 0.0;
+    let mut next = |inst: &Inst| {
+        t += 1e-3;
+        logged_by_step_and_discard(inst, t - 1e-3)
+    };
+    let discard = |m: &Vec<String>| m.iter().any(|m| m.contains("never fmi2Pending"));
+    let calls = |m: &Vec<String>, f: &str| m.iter().any(|m| m == f);
+    // Logging off: neither.
+    let (step, query) = next(&inst);
+    assert!(step.is_empty() && query.is_empty(), "{step:?} {query:?}");
+    // logStatusDiscard alone: the discard is said, the calls are not traced.
+    assert_eq!(inst.set_debug_logging(true, &["logStatusDiscard"]), OK);
+    let (step, query) = next(&inst);
+    assert!(step.is_empty(), "logCalls is off: {step:?}");
+    assert!(discard(&query) && query.len() == 1, "{query:?}");
+    // logCalls alone: calls are traced, the discard is not said.
+    assert_eq!(inst.set_debug_logging(false, &["logStatusDiscard"]), OK);
+    assert_eq!(inst.set_debug_logging(true, &["logCalls"]), OK);
+    let (step, query) = next(&inst);
+    assert_eq!(step, ["fmi2DoStep"]);
+    assert!(
+        calls(&query, "fmi2GetStatus") && !discard(&query),
+        "{query:?}"
+    );
+    // Both, then logCalls switched off by name: the discard stays on.
+    assert_eq!(inst.set_debug_logging(true, &["logStatusDiscard"]), OK);
+    let (step, query) = next(&inst);
+    assert_eq!(step, ["fmi2DoStep"]);
+    assert!(
+        calls(&query, "fmi2GetStatus") && discard(&query),
+        "{query:?}"
+    );
+    assert_eq!(inst.set_debug_logging(false, &["logCalls"]), OK);
+    let (step, query) = next(&inst);
+    assert!(step.is_empty(), "{step:?}");
+    assert!(discard(&query) && query.len() == 1, "{query:?}");
+    // An empty list switches every category.
+    assert_eq!(inst.set_debug_logging(false, &[]), OK);
+    let (step, query) = next(&inst);
+    assert!(step.is_empty() && query.is_empty(), "{step:?} {query:?}");
+    assert_eq!(inst.set_debug_logging(true, &[]), OK);
+    let (step, query) = next(&inst);
+    assert_eq!(step, ["fmi2DoStep"]);
+    assert!(
+        calls(&query, "fmi2GetStatus") && discard(&query),
+        "{query:?}"
+    );
+
+    // Instantiated with logging on, every category is on; one named off leaves the others.
+    let on = Inst::with(&fmu, "cat-on", cs, &guid, true).unwrap();
+    on.init();
+    let mut t = 0.0;
+    let (step, query) = logged_by_step_and_discard(&on, t);
+    t += 1e-3;
+    assert_eq!(step, ["fmi2DoStep"]);
+    assert!(discard(&query), "{query:?}");
+    assert_eq!(on.set_debug_logging(false, &["logStatusDiscard"]), OK);
+    let (step, query) = logged_by_step_and_discard(&on, t);
+    assert_eq!(step, ["fmi2DoStep"]);
+    assert!(
+        calls(&query, "fmi2GetStatus") && !discard(&query),
+        "{query:?}"
+    );
+}
+
 #[test]
 fn status_queries() {
     let fmu = Fmu::load();
