@@ -23,7 +23,7 @@ fn full_simulation_of_the_passive_seat_on_the_sine_floor() {
         peak(0), peak(1), peak(2), peak(3));
     // The peaks are those of the exact solution of the paper's equations, to rounding.
     let mut oracle = paper::Oracle::new(paper::table1());
-    let mut exact = vec![0.0f64; 4];
+    let mut exact = [0.0f64; 4];
     for k in 0..5000 {
         let (x, v) = sine(k as f64 * 1e-3);
         oracle.set_inputs(x, v);
