@@ -315,47 +315,7 @@ pub struct Config {
 
 /// `--reference NAME=VALUE,...`: a value for each optimised parameter, put in their order.
 fn given_reference(spec: &str, params: &[ParamRange]) -> Result<Reference, String> {
-    let bad = |what: String| {
-        format!(
-            "--reference \"{spec}\": {what}; expected NAME=VALUE for every --param ({}), \
-             separated by commas",
-            params
-                .iter()
-                .map(|p| p.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        )
-    };
-    let mut values: Vec<Option<f64>> = vec![None; params.len()];
-    for part in spec.split(',') {
-        let (name, value) = part
-            .split_once('=')
-            .ok_or_else(|| bad(format!("\"{}\" has no '='", part.trim())))?;
-        let name = name.trim();
-        let i = params
-            .iter()
-            .position(|p| p.name == name)
-            .ok_or_else(|| bad(format!("{name} is not an optimised parameter")))?;
-        let v = value
-            .trim()
-            .parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| {
-                bad(format!(
-                    "{name}: \"{}\" is not a finite number",
-                    value.trim()
-                ))
-            })?;
-        if values[i].replace(v).is_some() {
-            return Err(bad(format!("{name} is given twice")));
-        }
-    }
-    let params = values
-        .into_iter()
-        .zip(params)
-        .map(|(v, p)| v.ok_or_else(|| bad(format!("no value for {}", p.name))))
-        .collect::<Result<Vec<_>, _>>()?;
+    let params = crate::design::parse("--reference", spec, params)?;
     Ok(Reference {
         label: "the given reference design".into(),
         params,
@@ -609,7 +569,7 @@ impl Config {
         let evaluate = args
             .evaluate
             .iter()
-            .map(|d| crate::design::parse(d, &params))
+            .map(|d| crate::design::parse("--evaluate", d, &params))
             .collect::<Result<Vec<_>, _>>()
             .map_err(input)?;
         let report = if args.no_report || !evaluate.is_empty() {

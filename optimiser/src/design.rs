@@ -10,14 +10,15 @@ use serde::Serialize;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
-/// `NAME=VALUE,NAME=VALUE`: a finite value for each optimised parameter, each once, in any
-/// order; returned in the parameters' order. A value outside the `--param` bounds is allowed
-/// (the bounds limit the search, not what may be scored); the FMU checks its own ranges.
-pub fn parse(spec: &str, params: &[ParamRange]) -> Result<Vec<f64>, String> {
+/// `NAME=VALUE,NAME=VALUE` (given with `flag`, for the messages): a finite value for each
+/// optimised parameter, each once, in any order; returned in the parameters' order. A value
+/// outside the `--param` bounds is allowed (the bounds limit the search, not what may be
+/// scored); the FMU checks its own ranges.
+pub fn parse(flag: &str, spec: &str, params: &[ParamRange]) -> Result<Vec<f64>, String> {
     let names: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
     let bad = |what: String| {
         format!(
-            "--evaluate \"{spec}\": {what}; expected a value for each of {} as NAME=VALUE \
+            "{flag} \"{spec}\": {what}; expected a value for each of {} as NAME=VALUE \
              separated by commas, e.g. {}",
             names.join(", "),
             params
@@ -179,7 +180,7 @@ mod tests {
     fn designs_name_every_parameter_once() {
         let params = crate::study::paper_params();
         assert_eq!(
-            parse("c_se=55.5, k_se=5014.1", &params).unwrap(),
+            parse("--evaluate", "c_se=55.5, k_se=5014.1", &params).unwrap(),
             [5014.1, 55.5]
         );
         for (spec, words) in [
@@ -190,7 +191,7 @@ mod tests {
             ("k_se=5000,c_se=50,m1=3", "m1 is not an optimised parameter"),
             ("k_se", "\"k_se\" is not NAME=VALUE"),
         ] {
-            let e = parse(spec, &params).unwrap_err();
+            let e = parse("--evaluate", spec, &params).unwrap_err();
             assert!(e.contains(words), "{spec}: {e}");
             assert!(e.contains("e.g. k_se=5000,c_se=50"), "{e}");
         }

@@ -11,6 +11,40 @@ use std::process::{Command, Output};
 mod fmu_file;
 pub use fmu_file::fmu_path as seat_fmu;
 
+/// `vehicle-seat.ssp`: beside `SEAT_FMU` when that is set (`scripts/test.sh`: the shipped
+/// system), else made once per test binary from this build's seat and vehicle libraries by
+/// `scripts/make_ssp.py`, as `scripts/build-fmu.sh` makes it.
+pub fn system_ssp() -> PathBuf {
+    static PATH: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    PATH.get_or_init(|| {
+        let seat = seat_fmu();
+        if std::env::var_os("SEAT_FMU").is_some() {
+            return seat.with_file_name("vehicle-seat.ssp");
+        }
+        let vehicle = fmu_file::assemble(
+            "vehicle",
+            "modelDescription/vehicle/modelDescription.xml",
+            &fmu_file::built_library("vehicle"),
+        );
+        let ssp = seat.with_extension("ssp");
+        let part = seat.with_extension(format!("ssp.{}.part", std::process::id()));
+        let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scripts/make_ssp.py");
+        let out = std::process::Command::new("python3")
+            .arg(&script)
+            .args([&vehicle, &seat, &part])
+            .output()
+            .expect("python3 runs scripts/make_ssp.py");
+        assert!(
+            out.status.success(),
+            "make_ssp.py failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        std::fs::rename(&part, &ssp).unwrap();
+        ssp
+    })
+    .clone()
+}
+
 /// A copy of seat.fmu with its entries changed: `edit(name, bytes)` returns the new bytes or
 /// None to drop the entry; `extra` entries are added.
 pub fn variant(

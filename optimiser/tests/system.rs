@@ -1,4 +1,4 @@
-//! The optimiser on an SSP system (target/fmu/vehicle-seat.ssp, built by scripts/build-fmu.sh):
+//! The optimiser on an SSP system (vehicle-seat.ssp from this build's libraries, or the shipped one):
 //! names addressed as `component.variable`, the SSD's parameter bindings against the same
 //! values given with --set, determinism on 1 and 2 threads and worker processes, `kill -9`
 //! and --resume, fault isolation with a component that crashes, and bad systems and names
@@ -13,7 +13,7 @@ use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 fn ssp() -> PathBuf {
-    let p = common::seat_fmu().with_file_name("vehicle-seat.ssp");
+    let p = common::system_ssp();
     assert!(
         p.exists(),
         "{} does not exist: build it with scripts/build-fmu.sh",

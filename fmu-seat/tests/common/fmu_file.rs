@@ -16,16 +16,20 @@ pub fn fmu_path() -> PathBuf {
             assert!(p.is_file(), "SEAT_FMU={} is not a file", p.display());
             p
         }
-        None => assemble(&built_library()),
+        None => assemble(
+            "seat",
+            "modelDescription/modelDescription.xml",
+            &built_library("seat"),
+        ),
     })
     .clone()
 }
 
-/// The cdylib of this package as cargo built it for this run. A test or benchmark runs as
+/// The cdylib `name` (this package's, or a dependency's) as cargo built it for this run. A test or benchmark runs as
 /// `target/<profile>/deps/<name>-<hash>`, an example as `target/<profile>/examples/<name>`, and
 /// cargo builds the package's library, both its crate types, into that `deps` folder before
 /// them (wherever the tree is, as under cargo-mutants, which builds a copy).
-fn built_library() -> PathBuf {
+pub fn built_library(name: &str) -> PathBuf {
     let exe = std::env::current_exe().expect("the test binary's own path");
     let dir = exe.parent().expect("the test binary's folder");
     let deps = if dir.ends_with("examples") {
@@ -34,7 +38,7 @@ fn built_library() -> PathBuf {
         dir.to_path_buf()
     };
     let lib = deps.join(format!(
-        "{}seat{}",
+        "{}{name}{}",
         std::env::consts::DLL_PREFIX,
         std::env::consts::DLL_SUFFIX
     ));
@@ -56,12 +60,12 @@ fn platform() -> &'static str {
     }
 }
 
-/// `CARGO_TARGET_TMPDIR/seat-<test>.fmu` (an example's own folder for an example): the repository's model description and `lib` as
-/// `binaries/<platform>/seat.<so>`. Written aside and renamed, so a test binary running at
+/// `CARGO_TARGET_TMPDIR/<name>-<test>.fmu` (an example's own folder for an example): the
+/// repository's model description `xml` (relative to the repository) and `lib` as
+/// `binaries/<platform>/<name>.<so>`. Written aside and renamed, so a test binary running at
 /// the same time never sees half an archive.
-fn assemble(lib: &Path) -> PathBuf {
-    let xml_path =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../modelDescription/modelDescription.xml");
+pub fn assemble(name: &str, xml: &str, lib: &Path) -> PathBuf {
+    let xml_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(xml);
     let xml = std::fs::read(&xml_path)
         .unwrap_or_else(|e| panic!("cannot read {}: {e}", xml_path.display()));
     let binary =
@@ -73,13 +77,13 @@ fn assemble(lib: &Path) -> PathBuf {
         None => exe.parent().unwrap().to_path_buf(),
     };
     std::fs::create_dir_all(&dir).unwrap();
-    let fmu = dir.join(format!("seat-{stem}.fmu"));
-    let part = dir.join(format!("seat-{stem}.fmu.{}.part", std::process::id()));
+    let fmu = dir.join(format!("{name}-{stem}.fmu"));
+    let part = dir.join(format!("{name}-{stem}.fmu.{}.part", std::process::id()));
     let mut zip = zip::ZipWriter::new(std::fs::File::create(&part).unwrap());
     let opts =
         zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
     let so = format!(
-        "binaries/{}/seat{}",
+        "binaries/{}/{name}{}",
         platform(),
         std::env::consts::DLL_SUFFIX
     );
