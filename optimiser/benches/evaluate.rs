@@ -91,7 +91,7 @@ fn bench(c: &mut Criterion) {
     group.finish();
 
     let ssp = seat_fmu().with_file_name("vehicle-seat.ssp");
-    let config = Config::from_args(Args {
+    let system_config = Config::from_args(Args {
         fmu: Some(ssp),
         params: vec!["seat.k_se=4000..80000".into(), "seat.c_se=40..3000".into()],
         excitation: vec!["none".into()],
@@ -99,8 +99,8 @@ fn bench(c: &mut Criterion) {
         ..Default::default()
     })
     .unwrap();
-    let system = Arc::new(Fmu::open(&config.fmu).unwrap());
-    let problem = optimiser::run::problem(&system, &config.studies[0], false).unwrap();
+    let system = Arc::new(Fmu::open(&system_config.fmu).unwrap());
+    let problem = optimiser::run::problem(&system, &system_config.studies[0], false).unwrap();
     let mut inst = Instance::new(&system, "bench", false).unwrap();
     let mut group = c.benchmark_group("system");
     group.sample_size(20);
