@@ -379,11 +379,15 @@ impl<M: Model> Instance<M> {
 
     #[inline]
     pub fn do_step(&mut self, t: f64, h: f64) -> Outcome {
-        if !(h > 0.0 && h.is_finite() && h <= M::MAX_STEP) {
+        // A finite MAX_STEP bounds h on its own (the test is made at compile time).
+        if !(h > 0.0 && h <= M::MAX_STEP && (M::MAX_STEP.is_finite() || h.is_finite())) {
             return Err(self.bad_step(h));
         }
+        // The clock's time is finite, so an infinite t is off by infinity, and a NaN one
+        // (one unordered compare, with the other) is refused too.
         let now = self.clock.time;
-        if !t.is_finite() || (t - now).abs() > TIME_TOL * (1.0 + now.abs()) {
+        let off = (t - now).abs();
+        if off > TIME_TOL * (1.0 + now.abs()) || off.is_nan() {
             return Err(Failure::error(format!(
                 "currentCommunicationPoint = {t} s, but the FMU is at t = {now} s"
             )));

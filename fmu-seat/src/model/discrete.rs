@@ -142,29 +142,36 @@ fn kernel<const N: usize>(
     du: &[f64; NINPUT],
 ) -> [f64; NSTATE] {
     const { assert!(N >= LANES && N <= NAUG && LANES == 2 * PASS) };
-    let mut w = [0.0; NAUG];
-    w[..NSTATE].copy_from_slice(z);
-    w[NSTATE..NHOLD].copy_from_slice(u);
-    w[NHOLD..].copy_from_slice(du);
+    // `w = [z; u; du]` read in place (every index is a constant once unrolled), not copied
+    // to the stack first.
+    let w = |j: usize| match j {
+        ..NSTATE => z[j],
+        ..NHOLD => u[j - NSTATE],
+        _ => du[j - NHOLD],
+    };
     let (a, b) = (pass::<N>(cols, &w, 0), pass::<N>(cols, &w, PASS));
     std::array::from_fn(|r| a[r] + b[r])
 }
 
 /// `s_g0 + s_(g0+1)` of [`kernel`] for every row.
 #[inline(always)]
-fn pass<const N: usize>(cols: &[[f64; NSTATE]; NAUG], w: &[f64; NAUG], g0: usize) -> [f64; NSTATE] {
+fn pass<const N: usize>(
+    cols: &[[f64; NSTATE]; NAUG],
+    w: &impl Fn(usize) -> f64,
+    g0: usize,
+) -> [f64; NSTATE] {
     let mut s = [[0.0; NSTATE]; PASS];
     for (h, sh) in s.iter_mut().enumerate() {
         let g = g0 + h;
         for (x, c) in sh.iter_mut().zip(&cols[g]) {
-            *x = c * w[g];
+            *x = c * w(g);
         }
     }
     for q in 1..N / LANES {
         for (h, sh) in s.iter_mut().enumerate() {
             let j = q * LANES + g0 + h;
             for (x, c) in sh.iter_mut().zip(&cols[j]) {
-                *x += c * w[j];
+                *x += c * w(j);
             }
         }
     }
@@ -173,7 +180,7 @@ fn pass<const N: usize>(cols: &[[f64; NSTATE]; NAUG], w: &[f64; NAUG], g0: usize
         if g < N % LANES {
             let j = N / LANES * LANES + g;
             for (x, c) in sh.iter_mut().zip(&cols[j]) {
-                *x += c * w[j];
+                *x += c * w(j);
             }
         }
     }

@@ -172,24 +172,23 @@ impl Seat {
     /// size), is not taken.
     #[inline]
     pub fn step(&mut self, h: f64) -> Result<(), StepError> {
-        let pos = self.discrete(h)?;
-        let foh = self.du[0] != 0.0 || self.du[1] != 0.0;
-        if !self.cache[pos].advance(&mut self.z, &self.u, foh.then_some(&self.du)) {
+        // The map found by reference (no index to check again); a ramp if either derivative
+        // is non-zero, tested on the bits (shifted past the sign, so -0 is zero too).
+        let d = match self.cache.iter().find(|d| d.h.to_bits() == h.to_bits()) {
+            Some(d) => d,
+            None => {
+                let pos = self.add_discrete(h)?;
+                &self.cache[pos]
+            }
+        };
+        let foh = (self.du[0].to_bits() | self.du[1].to_bits()) << 1 != 0;
+        if !d.advance(&mut self.z, &self.u, foh.then_some(&self.du)) {
             return Err(StepError::NonFinite);
         }
         if foh {
             self.u += self.du * h;
         }
         Ok(())
-    }
-
-    /// Index in the cache of the step map for `h`, computed if missing.
-    #[inline]
-    fn discrete(&mut self, h: f64) -> Result<usize, StepError> {
-        match self.cache.iter().position(|d| d.h.to_bits() == h.to_bits()) {
-            Some(pos) => Ok(pos),
-            None => self.add_discrete(h),
-        }
     }
 
     /// Off the hot path: a new step size or new parameters. A failure caches nothing.
