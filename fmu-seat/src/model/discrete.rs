@@ -146,7 +146,7 @@ fn kernel<const N: usize>(
     // to the stack first.
     let w = |j: usize| match j {
         ..NSTATE => z[j],
-        ..NHOLD => u[j - NSTATE],
+        NSTATE..NHOLD => u[j - NSTATE],
         _ => du[j - NHOLD],
     };
     let (a, b) = (pass::<N>(cols, &w, 0), pass::<N>(cols, &w, PASS));
