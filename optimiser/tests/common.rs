@@ -155,3 +155,28 @@ pub fn ok(out: &Output) {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// `tests/fmus/faulty.c` compiled to `dir/name` with fault `mode` for LO <= p < HI (the modes:
+/// the `FAULT` cases in faulty.c).
+pub fn faulty_library(dir: &Path, name: &str, mode: u32, lo: f64, hi: f64) -> PathBuf {
+    let src = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fmus");
+    let so = dir.join(name);
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+    let out = Command::new(&cc)
+        .args(["-shared", "-fPIC", "-O1", "-fvisibility=hidden"])
+        .arg(format!("-DFAULT={mode}"))
+        .arg(format!("-DLO={lo:?}"))
+        .arg(format!("-DHI={hi:?}"))
+        .arg(src.join("faulty.c"))
+        .arg("-o")
+        .arg(&so)
+        .arg("-lm")
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run the C compiler {cc}: {e}"));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    so
+}

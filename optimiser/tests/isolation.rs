@@ -20,32 +20,17 @@ const INF: u32 = 7;
 
 /// faulty.fmu compiled with `mode` for LO <= p < HI.
 fn faulty_fmu(dir: &Path, mode: u32, lo: f64, hi: f64) -> PathBuf {
-    let src = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fmus");
-    let so = dir.join(format!("faulty-{mode}-{lo}-{hi}.so"));
-    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
-    let out = Command::new(&cc)
-        .args(["-shared", "-fPIC", "-O1", "-fvisibility=hidden"])
-        .arg(format!("-DFAULT={mode}"))
-        .arg(format!("-DLO={lo:?}"))
-        .arg(format!("-DHI={hi:?}"))
-        .arg(src.join("faulty.c"))
-        .arg("-o")
-        .arg(&so)
-        .arg("-lm")
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run the C compiler {cc}: {e}"));
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let so = common::faulty_library(dir, &format!("faulty-{mode}-{lo}-{hi}.so"), mode, lo, hi);
     let path = dir.join(format!("faulty-{mode}-{lo}-{hi}.fmu"));
     let mut z = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
     let opts = zip::write::SimpleFileOptions::default();
     use std::io::Write;
     z.start_file("modelDescription.xml", opts).unwrap();
-    z.write_all(&std::fs::read(src.join("faulty.xml")).unwrap())
-        .unwrap();
+    z.write_all(
+        &std::fs::read(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fmus/faulty.xml"))
+            .unwrap(),
+    )
+    .unwrap();
     z.start_file("binaries/linux64/faulty.so", opts).unwrap();
     z.write_all(&std::fs::read(&so).unwrap()).unwrap();
     z.finish().unwrap();

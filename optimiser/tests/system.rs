@@ -300,25 +300,7 @@ fn a_killed_run_resumes_to_the_result_of_one_left_alone() {
 /// faulty.fmu (tests/fmus/faulty.c) compiled to segfault in fmi2DoStep for LO <= p < HI, or
 /// (`mode` 7) to give +inf there.
 fn faulty_fmu(dir: &Path, mode: u32, lo: f64, hi: f64) -> PathBuf {
-    let src = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fmus");
-    let so = dir.join(format!("faulty-{mode}.so"));
-    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
-    let out = Command::new(&cc)
-        .args(["-shared", "-fPIC", "-O1", "-fvisibility=hidden"])
-        .arg(format!("-DFAULT={mode}"))
-        .arg(format!("-DLO={lo:?}"))
-        .arg(format!("-DHI={hi:?}"))
-        .arg(src.join("faulty.c"))
-        .arg("-o")
-        .arg(&so)
-        .arg("-lm")
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run the C compiler {cc}: {e}"));
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let so = common::faulty_library(dir, &format!("faulty-{mode}.so"), mode, lo, hi);
     let path = dir.join(format!("faulty-{mode}.fmu"));
     write_ssp(
         dir,
@@ -327,7 +309,10 @@ fn faulty_fmu(dir: &Path, mode: u32, lo: f64, hi: f64) -> PathBuf {
         &[
             (
                 "modelDescription.xml".into(),
-                std::fs::read(src.join("faulty.xml")).unwrap(),
+                std::fs::read(
+                    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fmus/faulty.xml"),
+                )
+                .unwrap(),
             ),
             (
                 "binaries/linux64/faulty.so".into(),
