@@ -9,7 +9,8 @@
 #   3. the coupled study: the system, the seat's force fed back to the vehicle, with the
 #      one-way optimum scored beside its own (--reference);
 #   4. the one-way study again with the coupled optimum scored beside (cheap, same result);
-#   then the table OUT/summary.md. Extra arguments go to both studies (e.g. --threads 1).
+#   then the table OUT/summary.md; the reports of the two studies (objective maps on a 21 x 21
+#   grid, histories, comfort) in OUT/report-coupled and OUT/report-one-way. Extra arguments go to both studies (e.g. --threads 1).
 # Usage: scripts/system-study.sh [OUT] [optimiser flags...]   (OUT default results/system)
 # SAG_LIMIT=0.05 (m) adds the static-deflection limit peak(sag) <= SAG_LIMIT to both studies.
 set -euo pipefail
@@ -21,9 +22,9 @@ shift || true
 cargo build --release -q -p optimiser
 opt=target/release/optimiser
 ssp=target/fmu/vehicle-seat.ssp
-common=(--objective "rms(wk(a1))" --constraint "peak(ssws) <= 0.02" --seed 1 --no-report --no-progress)
+common=(--objective "rms(wk(a1))" --constraint "peak(ssws) <= 0.02" --seed 1 --no-progress)
 system=(--param seat.k_se=5000..300000 --param seat.c_se=50..3000
-        --objective "rms(wk(seat.a1))" --constraint "peak(seat.ssws) <= 0.02" --seed 1 --no-report --no-progress)
+        --objective "rms(wk(seat.a1))" --constraint "peak(seat.ssws) <= 0.02" --seed 1 --no-progress)
 seat=(--param k_se=5000..300000 --param c_se=50..3000 "${common[@]}")
 if [ -n "${SAG_LIMIT:-}" ]; then
   seat+=(--constraint "peak(sag) <= $SAG_LIMIT")
@@ -33,20 +34,20 @@ mkdir -p "$out"
 
 # 1. The floor under the passive seat (a short GA; only the passive design's histories are used).
 $opt --fmu $ssp --excitation none "${system[@]}" --population 6 --generations 1 --save-histories \
-    --out "$out/floor-run" > /dev/null
+    --no-report --out "$out/floor-run" > /dev/null
 python3 scripts/system_study.py floor "$out/floor-run/none-histories.csv" "$out/floor.csv"
 
 # 2. One way: the recorded floor imposed on seat.fmu.
-$opt --fmu target/fmu/seat.fmu --excitation "csv:$out/floor.csv" "${seat[@]}" --out "$out/one-way" "$@" > /dev/null
+$opt --fmu target/fmu/seat.fmu --excitation "csv:$out/floor.csv" "${seat[@]}" --no-report --out "$out/one-way" "$@" > /dev/null
 oneway=$(python3 scripts/system_study.py optimum "$out/one-way/floor.json" seat.)
 
 # 3. Coupled: the seat in the vehicle, the one-way optimum scored there too.
 $opt --fmu $ssp --excitation none "${system[@]}" --reference "$oneway" --save-histories \
-    --out "$out/coupled" "$@"
+    --report "$out/report-coupled" --report-grid 21 --out "$out/coupled" "$@"
 coupled=$(python3 scripts/system_study.py optimum "$out/coupled/none.json" seat.)
 
 # 4. The one-way study with the coupled optimum scored on the imposed floor.
 $opt --fmu target/fmu/seat.fmu --excitation "csv:$out/floor.csv" "${seat[@]}" --reference "$coupled" \
-    --out "$out/one-way" "$@"
+    --report "$out/report-one-way" --report-grid 21 --out "$out/one-way" "$@"
 echo
 python3 scripts/system_study.py summary "$out"
