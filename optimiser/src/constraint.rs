@@ -8,7 +8,7 @@
 //! to one total violation; the GA ranks designs by Deb's feasibility rules on that total
 //! ([`crate::ga::feasibility`]).
 
-use crate::expr::ast::{Func, Node, Op};
+use crate::expr::ast::{Func, Node};
 use crate::expr::{Cmp, Expr, ExprError};
 use crate::ga::feasibility;
 use serde::Serialize;
@@ -89,13 +89,7 @@ fn constant(n: &Node) -> Option<f64> {
         Node::Neg(x) => -constant(x)?,
         Node::Bin(op, l, r) => {
             let (a, b) = (constant(l)?, constant(r)?);
-            match op {
-                Op::Add => a + b,
-                Op::Sub => a - b,
-                Op::Mul => a * b,
-                Op::Div => a / b,
-                Op::Pow => a.powf(b),
-            }
+            op.apply(a, b)
         }
         Node::Func(f, args) => {
             let v: Vec<f64> = args.iter().map(constant).collect::<Option<_>>()?;

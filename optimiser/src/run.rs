@@ -388,18 +388,9 @@ pub fn run_study_with(
         records: outcome.records.clone(),
         elapsed: time,
     };
-    let optimum = ev.point(&names, study, &outcome.best).ok_or_else(|| {
-        StudyError::AllFailed(format!(
-            "study {}: every evaluation failed ({} of {}); first: {}",
-            study.name,
-            ev.failures,
-            ev.simulations,
-            ev.failure_examples
-                .first()
-                .map(String::as_str)
-                .unwrap_or("-")
-        ))
-    })?;
+    let optimum = ev
+        .point(&names, study, &outcome.best)
+        .ok_or_else(|| every_failed(study, &ev))?;
     let (passive, reference) = ev.passive_and_reference(&fmu, &names, study);
     let on_bounds = on_bounds(study, &optimum);
     if let Some(state) = final_state {

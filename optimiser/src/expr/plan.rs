@@ -189,13 +189,7 @@ impl Code {
             Code::Neg(x) => -x.eval(m),
             Code::Bin(op, l, r) => {
                 let (a, b) = (l.eval(m), r.eval(m));
-                match op {
-                    Op::Add => a + b,
-                    Op::Sub => a - b,
-                    Op::Mul => a * b,
-                    Op::Div => a / b,
-                    Op::Pow => a.powf(b),
-                }
+                op.apply(a, b)
             }
             Code::Func(f, args) => {
                 let mut vals = args.iter().map(|a| a.eval(m));
