@@ -288,6 +288,21 @@ pub struct StudyResult {
     pub pareto_records: Vec<crate::ga::nsga2::Record>,
 }
 
+impl StudyResult {
+    /// The points scored, labelled: the optimum, then the passive and reference points when
+    /// there are.
+    pub fn points(&self) -> Vec<(&'static str, &Point)> {
+        [
+            ("optimum", Some(&self.optimum)),
+            ("passive", self.passive.as_ref()),
+            ("reference", self.reference.as_ref()),
+        ]
+        .into_iter()
+        .filter_map(|(l, p)| p.map(|p| (l, p)))
+        .collect()
+    }
+}
+
 #[derive(Clone, Debug, Serialize)]
 pub struct Hypervolume {
     pub reference: Vec<f64>,

@@ -306,14 +306,7 @@ fn constraints(r: &StudyResult, out: &mut impl Write) -> io::Result<()> {
     if s.constraints.is_empty() {
         return Ok(());
     }
-    let points: Vec<(&str, &Point)> = [
-        ("optimum", Some(&r.optimum)),
-        ("passive", r.passive.as_ref()),
-        ("reference", r.reference.as_ref()),
-    ]
-    .into_iter()
-    .filter_map(|(l, p)| p.map(|p| (l, p)))
-    .collect();
+    let points = r.points();
     writeln!(
         out,
         "\nconstraints (value; margin to the limit, negative when violated):"

@@ -763,14 +763,7 @@ fn constraints(md: &mut String, r: &StudyResult) {
         )
         .unwrap();
     }
-    let points: Vec<(&str, &Point)> = [
-        ("optimum", Some(&r.optimum)),
-        ("passive", r.passive.as_ref()),
-        ("reference", r.reference.as_ref()),
-    ]
-    .into_iter()
-    .filter_map(|(l, p)| p.map(|p| (l, p)))
-    .collect();
+    let points = r.points();
     write!(md, "| constraint |").unwrap();
     for (l, _) in &points {
         write!(md, " {l}: value | margin |").unwrap();
