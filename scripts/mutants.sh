@@ -65,8 +65,8 @@ unset SEAT_FMU
 spec() {
     case "$1" in
     model)
-        files=(fmu-seat/src/model/'*.rs')
-        tests=fmu-seat
+        files=(fmu-seat/src/model/'*.rs' 'lti/src/*.rs')
+        tests=fmu-seat,lti
         targs=(--lib --test=model --test=fmi_in_process "${capi[@]}")
         timeout=240 ;;
     fmi)

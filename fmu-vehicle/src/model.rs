@@ -17,14 +17,6 @@ use crate::road::{Phasors, Road, Turn, BINS, CLASSES, RESYNC};
 use nalgebra::{SMatrix, SVector};
 use std::fmt;
 
-/// The seat's matrix exponential (scaling and squaring with Padé approximants, bounded,
-/// returns errors rather than panicking), shared by source: the vehicle cannot link the seat's
-/// crate, whose exports would collide with its own.
-#[path = "../../fmu-seat/src/model/expm.rs"]
-#[allow(dead_code)]
-mod expm;
-use expm::{expm, norm1};
-
 /// Standard gravity (m/s²), for the static loads: a constant of the model.
 pub const G: f64 = 9.80665;
 pub const NSTATE: usize = 4;
@@ -190,43 +182,12 @@ impl System {
 }
 
 /// The exact step map over `h` for inputs changing linearly over the step:
-/// `z(h) = Φ z + Γ₀ u + Γ₁ u̇`, from `exp([[A, B₀, B₁], [0, 0, I], [0, 0, 0]] h) =
-/// [[Φ, Γ₀, Γ₁], [0, I, hI], [0, 0, I]]` (Van Loan 1978).
-#[derive(Clone, Debug)]
-pub struct Discrete {
-    pub h: f64,
-    pub phi: SMatrix<f64, NSTATE, NSTATE>,
-    pub gamma0: SMatrix<f64, NSTATE, NINPUT>,
-    pub gamma1: SMatrix<f64, NSTATE, NINPUT>,
-}
+/// `z(h) = Φ z + Γ₀ u + Γ₁ u̇` ([`lti::foh`], with `B₁` the tyre damper's feed of `ż_r`).
+pub type Discrete = lti::Foh<NSTATE, NINPUT>;
 
-impl Discrete {
-    pub fn new(sys: &System, h: f64) -> Result<Discrete, String> {
-        let mut e = SMatrix::<f64, NAUG, NAUG>::zeros();
-        e.fixed_view_mut::<NSTATE, NSTATE>(0, 0)
-            .copy_from(&(sys.a * h));
-        e.fixed_view_mut::<NSTATE, NINPUT>(0, NSTATE)
-            .copy_from(&(sys.b0 * h));
-        e.fixed_view_mut::<NSTATE, NINPUT>(0, NSTATE + NINPUT)
-            .copy_from(&(sys.b1 * h));
-        e.fixed_view_mut::<NINPUT, NINPUT>(NSTATE, NSTATE + NINPUT)
-            .copy_from(&(SMatrix::<f64, NINPUT, NINPUT>::identity() * h));
-        let x = expm(&e).map_err(|cause| {
-            format!(
-                "cannot discretise the model over h = {h:e} s: the matrix exponential of A·h \
-                 (1-norm {:e}) failed: {cause}",
-                norm1(&e)
-            )
-        })?;
-        Ok(Discrete {
-            h,
-            phi: x.fixed_view::<NSTATE, NSTATE>(0, 0).into_owned(),
-            gamma0: x.fixed_view::<NSTATE, NINPUT>(0, NSTATE).into_owned(),
-            gamma1: x
-                .fixed_view::<NSTATE, NINPUT>(0, NSTATE + NINPUT)
-                .into_owned(),
-        })
-    }
+/// The step map of `sys` over `h` (s).
+pub fn discretise(sys: &System, h: f64) -> Result<Discrete, String> {
+    lti::foh::<NSTATE, NINPUT, NAUG>(&sys.a, &sys.b0, Some(&sys.b1), h).map_err(|e| e.to_string())
 }
 
 /// One simulation of the quarter car: parameters, state, inputs, the road, the step maps.
@@ -365,7 +326,7 @@ impl QuarterCar {
         {
             Some(p) => p,
             None => {
-                let d = Discrete::new(&self.system, h)?;
+                let d = discretise(&self.system, h)?;
                 if self.cache.len() == CACHE {
                     self.cache.remove(0);
                 }
@@ -385,7 +346,7 @@ impl QuarterCar {
         };
         let u = InputVec::new(self.zr, self.f - self.params.f_static);
         let du = InputVec::new(dzr, self.df);
-        let z = d.phi * self.z + d.gamma0 * u + d.gamma1 * du;
+        let z = d.step(&self.z, &u, &du);
         let f1 = self.f + self.df * h;
         if !z.iter().all(|v| v.is_finite()) || !zr1.is_finite() || !f1.is_finite() {
             return Err(format!(
@@ -684,8 +645,8 @@ mod tests {
         };
         let sys = System::new(&p);
         let t = std::time::Instant::now();
-        let one = Discrete::new(&sys, 0.1).unwrap();
-        let half = Discrete::new(&sys, 0.05).unwrap();
+        let one = discretise(&sys, 0.1).unwrap();
+        let half = discretise(&sys, 0.05).unwrap();
         assert!(t.elapsed().as_millis() < 100);
         let two = half.phi * half.phi;
         let err = (two - one.phi).abs().max();
@@ -699,7 +660,7 @@ mod tests {
             c_t: 0.0,
             ..START
         };
-        let one = Discrete::new(&System::new(&p), 0.1).unwrap();
+        let one = discretise(&System::new(&p), 0.1).unwrap();
         assert!(one.phi.iter().all(|v| v.is_finite()));
     }
 }

@@ -1,15 +1,10 @@
-//! Exact discretisation of the linear system over one communication step `h`, for inputs
-//! that are held (zero-order hold) or change linearly (first-order hold) over the step.
-//!
-//! Method: the block matrix exponential of the augmented system (Van Loan, "Computing
-//! integrals involving the matrix exponential", IEEE TAC 1978). With `ż = Az + Bu`, `u̇ = w`,
-//! `ẇ = 0`, `exp([[A, B, 0], [0, 0, I], [0, 0, 0]] h) = [[Φ, Γ₀, Γ₁], [0, I, hI], [0, 0, I]]`,
-//! so `z(h) = Φ z(0) + Γ₀ u(0) + Γ₁ u̇` exactly.
+//! The seat's one-step map over a communication step `h`, for inputs held (zero-order
+//! hold) or changing linearly (first-order hold) over the step: the exact map from
+//! [`lti::foh`] (Van Loan's block exponential), laid out as columns for the FMU's hot path,
+//! a fixed-order matrix–vector product that gives the same bits on every target.
 
-use super::expm::{expm, norm1, ExpmError};
 use super::{InputVec, StateVec, System, NINPUT, NSTATE};
-use nalgebra::SMatrix;
-use std::fmt;
+use lti::DiscretisationError;
 
 /// Columns of `[Φ Γ₀ Γ₁]`.
 const NAUG: usize = NSTATE + 2 * NINPUT;
@@ -22,29 +17,6 @@ const LANES: usize = 4;
 /// two AVX-512 or four AVX2 registers, so a pass holds 4 or 8 sums in registers, and each
 /// `wⱼ` is broadcast once, for the one pass whose sums take column `j`.
 const PASS: usize = 2;
-
-/// The step map could not be computed for this `h` and these parameters.
-#[derive(Clone, Debug, PartialEq)]
-pub struct DiscretisationError {
-    /// Step size (s).
-    pub h: f64,
-    /// 1-norm of the augmented matrix `[[A, B, 0], [0, 0, I], [0, 0, 0]]·h`.
-    pub norm: f64,
-    pub cause: ExpmError,
-}
-
-impl fmt::Display for DiscretisationError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "cannot discretise the model over h = {:e} s: the matrix exponential of A·h \
-             (1-norm {:e}) failed: {}",
-            self.h, self.norm, self.cause
-        )
-    }
-}
-
-impl std::error::Error for DiscretisationError {}
 
 /// `[Φ Γ₀ Γ₁]` as contiguous columns, aligned for whole-register loads.
 #[derive(Clone, Debug, PartialEq)]
@@ -62,43 +34,38 @@ impl Discrete {
     /// Fails (rather than hanging or returning non-finite maps) when `A·h` has a non-finite
     /// entry or a norm whose exponential cannot be computed in bounded time.
     pub fn new(sys: &System, h: f64) -> Result<Self, DiscretisationError> {
-        let mut e = SMatrix::<f64, NAUG, NAUG>::zeros();
-        e.fixed_view_mut::<NSTATE, NSTATE>(0, 0)
-            .copy_from(&(sys.a * h));
-        e.fixed_view_mut::<NSTATE, NINPUT>(0, NSTATE)
-            .copy_from(&(sys.b * h));
-        e.fixed_view_mut::<NINPUT, NINPUT>(NSTATE, NSTATE + NINPUT)
-            .copy_from(&(SMatrix::<f64, NINPUT, NINPUT>::identity() * h));
-        let x = expm(&e).map_err(|cause| DiscretisationError {
-            h,
-            norm: norm1(&e),
-            cause,
-        })?;
+        // No direct feed of the inputs' rates: `v_b` is an input of its own.
+        let map = lti::foh::<NSTATE, NINPUT, NAUG>(&sys.a, &sys.b, None, h)?;
         let mut cols = Columns([[0.0; NSTATE]; NAUG]);
-        for (j, col) in cols.0.iter_mut().enumerate() {
-            for (r, c) in col.iter_mut().enumerate() {
-                *c = x[(r, j)];
+        let blocks = [
+            (0, map.phi.as_slice()),
+            (NSTATE, map.gamma0.as_slice()),
+            (NHOLD, map.gamma1.as_slice()),
+        ];
+        for (j0, block) in blocks {
+            for (col, src) in cols.0[j0..].iter_mut().zip(block.chunks_exact(NSTATE)) {
+                col.copy_from_slice(src);
             }
         }
         Ok(Discrete { h, cols })
     }
 
-    fn block<const R: usize, const C: usize>(&self, j0: usize) -> SMatrix<f64, R, C> {
-        SMatrix::from_fn(|r, c| self.cols.0[j0 + c][r])
+    fn block<const R: usize, const C: usize>(&self, j0: usize) -> nalgebra::SMatrix<f64, R, C> {
+        nalgebra::SMatrix::from_fn(|r, c| self.cols.0[j0 + c][r])
     }
 
     /// `Φ = e^{Ah}`.
-    pub fn phi(&self) -> SMatrix<f64, NSTATE, NSTATE> {
+    pub fn phi(&self) -> nalgebra::SMatrix<f64, NSTATE, NSTATE> {
         self.block(0)
     }
 
     /// `Γ₀`: the response to inputs held over the step.
-    pub fn gamma0(&self) -> SMatrix<f64, NSTATE, NINPUT> {
+    pub fn gamma0(&self) -> nalgebra::SMatrix<f64, NSTATE, NINPUT> {
         self.block(NSTATE)
     }
 
     /// `Γ₁`: the response to inputs changing at a unit rate over the step.
-    pub fn gamma1(&self) -> SMatrix<f64, NSTATE, NINPUT> {
+    pub fn gamma1(&self) -> nalgebra::SMatrix<f64, NSTATE, NINPUT> {
         self.block(NHOLD)
     }
 

@@ -1,17 +1,16 @@
 //! The seat–driver model as pure mathematics: parameters, the second-order matrices, the
-//! first-order state-space system, its exact discretisation, and the stepping simulation.
-//! Nothing here knows about FMI.
+//! first-order state-space system, its exact discretisation (by the `lti` crate), and the
+//! stepping simulation. Nothing here knows about FMI.
 #![forbid(unsafe_code)]
 
 mod discrete;
-mod expm;
 mod matrices;
 mod params;
 mod seat;
 mod system;
 
-pub use discrete::{Discrete, DiscretisationError};
-pub use expm::{expm, ExpmError};
+pub use discrete::Discrete;
+pub use lti::{expm, DiscretisationError, ExpmError};
 pub use matrices::{damping_matrix, input_matrix, mass_matrix, stiffness_matrix, Link, LINKS};
 pub use params::{check_value, ParamError, Params};
 pub use seat::{Seat, StepError};

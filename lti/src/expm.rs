@@ -263,20 +263,8 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rng::Rng;
     use nalgebra::Matrix2;
-
-    /// splitmix64: reproducible pseudo-random numbers in [-1, 1) without a dependency.
-    struct Rng(u64);
-    impl Rng {
-        fn next(&mut self) -> f64 {
-            self.0 = self.0.wrapping_add(0x9e3779b97f4a7c15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
-            z ^= z >> 31;
-            (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-        }
-    }
 
     fn rel<const D: usize>(x: &SMatrix<f64, D, D>, y: &SMatrix<f64, D, D>) -> f64 {
         (x - y).norm() / y.norm()
