@@ -24,6 +24,9 @@
 //! here from 53 raw bits, in bin order (frequency, then phase), so a seed gives the same road
 //! on any machine and for any window or step.
 
+#[cfg(feature = "testing")]
+pub mod testing;
+
 use rand::{Rng as _, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
