@@ -5,6 +5,7 @@
 #   binaries/linux64/seat.so    x86_64 Linux, needs glibc 2.17 or newer (cargo zigbuild)
 #   binaries/win64/seat.dll     x86_64 Windows, needs only system DLLs (mingw-w64)
 #   documentation/index.html
+#   documentation/license.txt
 # (vehicle.so, vehicle.dll likewise), then the system vehicle-seat.ssp (SSP 1.0: the two FMUs
 # under resources/ and SystemStructure.ssd, scripts/make_ssp.py), all in one folder.
 # Usage: scripts/build-fmu.sh [OUTPUT]   (default target/fmu/seat.fmu; vehicle.fmu and
@@ -60,7 +61,12 @@ for platform in $platforms; do
   esac
 done
 
+# The licence (MIT OR Apache-2.0, both texts) as one file, for documentation/license.txt
+# (FMI 2.0: beside index.html; FMI 3.0 names it documentation/licenses/license.txt).
+license() { printf 'seat-fmu is licensed under MIT OR Apache-2.0, at your option.\n\n'; cat LICENSE-MIT; printf '\n\n'; cat LICENSE-APACHE; }
+
 mkdir -p "$stage/documentation"
+license > "$stage/documentation/license.txt"
 cp modelDescription/modelDescription.xml "$stage/"
 python3 scripts/describe.py html > "$stage/documentation/index.html"
 mkdir -p "$(dirname "$out")"
@@ -70,6 +76,7 @@ echo "built $out ($platforms)"
 
 dir=$(dirname "$out")
 mkdir -p "$vstage/documentation"
+license > "$vstage/documentation/license.txt"
 cp modelDescription/vehicle/modelDescription.xml "$vstage/"
 python3 scripts/describe_vehicle.py html > "$vstage/documentation/index.html"
 rm -f "$dir/vehicle.fmu"

@@ -428,6 +428,22 @@ def test_fmu_carries_the_generated_page():
     assert inside == describe("html"), f"{FMU}'s documentation/index.html is stale: rebuild it"
 
 
+def test_each_fmu_carries_the_licence():
+    """The workspace's licence, MIT OR Apache-2.0, both texts in each FMU's
+    documentation/license.txt (FMI 2.0 has no licence folder: a file beside index.html)."""
+    assert 'license = "MIT OR Apache-2.0"' in (ROOT / "Cargo.toml").read_text(encoding="utf-8")
+    mit = (ROOT / "LICENSE-MIT").read_text(encoding="utf-8")
+    apache = (ROOT / "LICENSE-APACHE").read_text(encoding="utf-8")
+    assert mit.startswith("MIT License") and "Apache License\n" in apache[:200]
+    for fmu in (FMU, FMU.parent / "vehicle.fmu"):
+        if not fmu.exists():
+            pytest.fail(f"{fmu} does not exist: build it with scripts/build-fmu.sh")
+        with zipfile.ZipFile(fmu) as z:
+            text = z.read("documentation/license.txt").decode("utf-8")
+        assert "MIT OR Apache-2.0" in text.splitlines()[0], fmu
+        assert mit in text and apache in text, f"{fmu}: stale licence, rebuild it"
+
+
 # ---- nothing points outside the repository --------------------------------------------------
 
 def documents():
