@@ -88,6 +88,11 @@ pub fn edit_xml(f: impl Fn(String) -> String) -> impl Fn(&str, Vec<u8>) -> Optio
     }
 }
 
+/// The FMI 2.0 standard's C headers, which the test FMUs in `tests/fmus` are compiled against.
+pub fn fmi2_headers() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/include")
+}
+
 /// A test FMU built here from `tests/fmus/NAME.c` and `tests/fmus/NAME.xml` (its model
 /// description, edited by `xml`), compiled with the C compiler (`$CC`, else `cc`) into
 /// `binaries/<platform>/NAME.so`, zipped as `dir/FILE`.
@@ -105,7 +110,7 @@ pub fn c_fmu(dir: &Path, name: &str, file: &str, xml: impl Fn(String) -> String)
             "-Wall",
         ])
         .arg("-I")
-        .arg(&src)
+        .arg(fmi2_headers())
         .arg("-o")
         .arg(&lib)
         .arg(src.join(format!("{name}.c")))
@@ -167,6 +172,8 @@ pub fn faulty_library(dir: &Path, name: &str, mode: u32, lo: f64, hi: f64) -> Pa
         .arg(format!("-DFAULT={mode}"))
         .arg(format!("-DLO={lo:?}"))
         .arg(format!("-DHI={hi:?}"))
+        .arg("-I")
+        .arg(fmi2_headers())
         .arg(src.join("faulty.c"))
         .arg("-o")
         .arg(&so)

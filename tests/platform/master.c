@@ -23,35 +23,7 @@
 #include <dlfcn.h>
 #endif
 
-/* The FMI 2.0 types and signatures this master calls (fmi2TypesPlatform.h, fmi2FunctionTypes.h). */
-typedef void *fmi2Component;
-typedef void *fmi2ComponentEnvironment;
-typedef unsigned int fmi2ValueReference;
-typedef double fmi2Real;
-typedef int fmi2Boolean;
-typedef const char *fmi2String;
-typedef enum { fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending } fmi2Status;
-typedef enum { fmi2ModelExchange, fmi2CoSimulation } fmi2Type;
-typedef struct {
-    void (*logger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
-    void *(*allocateMemory)(size_t, size_t);
-    void (*freeMemory)(void *);
-    void (*stepFinished)(fmi2ComponentEnvironment, fmi2Status);
-    fmi2ComponentEnvironment componentEnvironment;
-} fmi2CallbackFunctions;
-
-typedef const char *fmi2GetVersionTYPE(void);
-typedef fmi2Component fmi2InstantiateTYPE(fmi2String, fmi2Type, fmi2String, fmi2String,
-                                          const fmi2CallbackFunctions *, fmi2Boolean,
-                                          fmi2Boolean);
-typedef void fmi2FreeInstanceTYPE(fmi2Component);
-typedef fmi2Status fmi2SetupExperimentTYPE(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real,
-                                           fmi2Boolean, fmi2Real);
-typedef fmi2Status fmi2ModeTYPE(fmi2Component); /* Enter/ExitInitializationMode, Terminate */
-typedef fmi2Status fmi2SetRealTYPE(fmi2Component, const fmi2ValueReference[], size_t,
-                                   const fmi2Real[]);
-typedef fmi2Status fmi2GetRealTYPE(fmi2Component, const fmi2ValueReference[], size_t, fmi2Real[]);
-typedef fmi2Status fmi2DoStepTYPE(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean);
+#include "fmi2FunctionTypes.h" /* the standard's, from tests/include */
 
 #define MAX_VARS 256
 #define MAX_LINE 8192
@@ -148,7 +120,9 @@ int main(int argc, char **argv) {
         fmi2InstantiateTYPE *Instantiate;
         fmi2FreeInstanceTYPE *FreeInstance;
         fmi2SetupExperimentTYPE *SetupExperiment;
-        fmi2ModeTYPE *EnterInitializationMode, *ExitInitializationMode, *Terminate;
+        fmi2EnterInitializationModeTYPE *EnterInitializationMode;
+        fmi2ExitInitializationModeTYPE *ExitInitializationMode;
+        fmi2TerminateTYPE *Terminate;
         fmi2SetRealTYPE *SetReal;
         fmi2GetRealTYPE *GetReal;
         fmi2DoStepTYPE *DoStep;
@@ -202,9 +176,9 @@ int main(int argc, char **argv) {
     fmi.Instantiate = (fmi2InstantiateTYPE *)symbol("fmi2Instantiate");
     fmi.FreeInstance = (fmi2FreeInstanceTYPE *)symbol("fmi2FreeInstance");
     fmi.SetupExperiment = (fmi2SetupExperimentTYPE *)symbol("fmi2SetupExperiment");
-    fmi.EnterInitializationMode = (fmi2ModeTYPE *)symbol("fmi2EnterInitializationMode");
-    fmi.ExitInitializationMode = (fmi2ModeTYPE *)symbol("fmi2ExitInitializationMode");
-    fmi.Terminate = (fmi2ModeTYPE *)symbol("fmi2Terminate");
+    fmi.EnterInitializationMode = (fmi2EnterInitializationModeTYPE *)symbol("fmi2EnterInitializationMode");
+    fmi.ExitInitializationMode = (fmi2ExitInitializationModeTYPE *)symbol("fmi2ExitInitializationMode");
+    fmi.Terminate = (fmi2TerminateTYPE *)symbol("fmi2Terminate");
     fmi.SetReal = (fmi2SetRealTYPE *)symbol("fmi2SetReal");
     fmi.GetReal = (fmi2GetRealTYPE *)symbol("fmi2GetReal");
     fmi.DoStep = (fmi2DoStepTYPE *)symbol("fmi2DoStep");

@@ -102,7 +102,7 @@ def masters(tmp_path_factory):
     """The master compiled for Linux and for Windows, with the Wine-only ProcessPrng stand-in
     beside the Windows one."""
     d = tmp_path_factory.mktemp("master")
-    flags = ["-O2", "-std=c99", "-Wall", "-Wextra", "-Werror"]
+    flags = ["-O2", "-std=c99", "-Wall", "-Wextra", "-Werror", "-I", HERE.parent / "include"]
     subprocess.run([tool("gcc"), *flags, "-o", d / "master", HERE / "master.c", "-ldl"], check=True)
     cross = tool("x86_64-w64-mingw32-gcc")
     subprocess.run([cross, *flags, "-static", "-o", d / "master.exe", HERE / "master.c"],

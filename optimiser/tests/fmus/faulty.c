@@ -24,22 +24,7 @@
 #define HI 0.0
 #endif
 
-typedef void *fmi2Component;
-typedef void *fmi2ComponentEnvironment;
-typedef unsigned int fmi2ValueReference;
-typedef double fmi2Real;
-typedef int fmi2Integer;
-typedef int fmi2Boolean;
-typedef const char *fmi2String;
-typedef enum { fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending } fmi2Status;
-typedef enum { fmi2ModelExchange, fmi2CoSimulation } fmi2Type;
-typedef struct {
-  void (*logger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
-  void *(*allocateMemory)(size_t, size_t);
-  void (*freeMemory)(void *);
-  void (*stepFinished)(fmi2ComponentEnvironment, fmi2Status);
-  fmi2ComponentEnvironment componentEnvironment;
-} fmi2CallbackFunctions;
+#include "fmi2Functions.h"
 
 typedef struct {
   double v[4]; /* p, x_b, v_b, y */
@@ -47,14 +32,12 @@ typedef struct {
   fmi2CallbackFunctions cb;
 } Model;
 
-#define EXPORT __attribute__((visibility("default")))
-
 static void output(Model *m) { m->v[3] = (m->v[0] - 0.7) * (m->v[0] - 0.7) + 1.0 + 0.01 * m->v[1]; }
 
-EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
-EXPORT const char *fmi2GetVersion(void) { return "2.0"; }
+FMI2_Export const char *fmi2GetTypesPlatform(void) { return "default"; }
+FMI2_Export const char *fmi2GetVersion(void) { return "2.0"; }
 
-EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
+FMI2_Export fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
                                      fmi2String resources, const fmi2CallbackFunctions *cb,
                                      fmi2Boolean visible, fmi2Boolean logging) {
   (void)name; (void)resources; (void)visible; (void)logging;
@@ -67,25 +50,25 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String 
   return m;
 }
 
-EXPORT void fmi2FreeInstance(fmi2Component c) { free(c); }
-EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String cats[]) {
+FMI2_Export void fmi2FreeInstance(fmi2Component c) { free(c); }
+FMI2_Export fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String cats[]) {
   (void)c; (void)on; (void)n; (void)cats; return fmi2OK;
 }
-EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tol_defined, fmi2Real tol,
+FMI2_Export fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tol_defined, fmi2Real tol,
                                       fmi2Real start, fmi2Boolean stop_defined, fmi2Real stop) {
   (void)c; (void)tol_defined; (void)tol; (void)start; (void)stop_defined; (void)stop; return fmi2OK;
 }
-EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
-EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c) { output(c); return fmi2OK; }
-EXPORT fmi2Status fmi2Terminate(fmi2Component c) { (void)c; return fmi2OK; }
-EXPORT fmi2Status fmi2Reset(fmi2Component c) {
+FMI2_Export fmi2Status fmi2EnterInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
+FMI2_Export fmi2Status fmi2ExitInitializationMode(fmi2Component c) { output(c); return fmi2OK; }
+FMI2_Export fmi2Status fmi2Terminate(fmi2Component c) { (void)c; return fmi2OK; }
+FMI2_Export fmi2Status fmi2Reset(fmi2Component c) {
   Model *m = c;
   m->v[0] = 0.5; m->v[1] = 0; m->v[2] = 0; m->slept = 0;
   output(m);
   return fmi2OK;
 }
 
-EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]) {
+FMI2_Export fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]) {
   Model *m = c;
   for (size_t i = 0; i < n; i++) {
     if (vr[i] > 2) return fmi2Error;
@@ -94,7 +77,7 @@ EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], si
   return fmi2OK;
 }
 
-EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]) {
+FMI2_Export fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]) {
   Model *m = c;
   for (size_t i = 0; i < n; i++) {
     if (vr[i] > 3) return fmi2Error;
@@ -103,7 +86,7 @@ EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], si
   return fmi2OK;
 }
 
-EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean reset) {
+FMI2_Export fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean reset) {
   Model *m = c;
   (void)t; (void)h; (void)reset;
   output(m);

@@ -4,7 +4,7 @@
  * setting an input puts its derivative back to 0.
  * Value references: 0..4 inputs u1..u5 (start 0, 0, 0, 0, 0.25), 5..9 outputs y1..y5,
  * 10 gain (tunable, start 1). */
-#include "fmi2.h"
+#include "fmi2Functions.h"
 #include <stdlib.h>
 
 #define N 5
@@ -23,10 +23,10 @@ static void defaults(Integrator *m) {
     m->gain = 1.0;
 }
 
-FMI2_EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
-FMI2_EXPORT const char *fmi2GetVersion(void) { return "2.0"; }
+FMI2_Export const char *fmi2GetTypesPlatform(void) { return "default"; }
+FMI2_Export const char *fmi2GetVersion(void) { return "2.0"; }
 
-FMI2_EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
+FMI2_Export fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
                                           fmi2String resources,
                                           const fmi2CallbackFunctions *cb, fmi2Boolean visible,
                                           fmi2Boolean logging) {
@@ -37,25 +37,25 @@ FMI2_EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2St
     return m;
 }
 
-FMI2_EXPORT void fmi2FreeInstance(fmi2Component c) { free(c); }
+FMI2_Export void fmi2FreeInstance(fmi2Component c) { free(c); }
 
-FMI2_EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tol_defined, fmi2Real tol,
+FMI2_Export fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tol_defined, fmi2Real tol,
                                            fmi2Real start, fmi2Boolean stop_defined,
                                            fmi2Real stop) {
     (void)c; (void)tol_defined; (void)tol; (void)start; (void)stop_defined; (void)stop;
     return fmi2OK;
 }
 
-FMI2_EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
-FMI2_EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
-FMI2_EXPORT fmi2Status fmi2Terminate(fmi2Component c) { (void)c; return fmi2OK; }
+FMI2_Export fmi2Status fmi2EnterInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
+FMI2_Export fmi2Status fmi2ExitInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
+FMI2_Export fmi2Status fmi2Terminate(fmi2Component c) { (void)c; return fmi2OK; }
 
-FMI2_EXPORT fmi2Status fmi2Reset(fmi2Component c) {
+FMI2_Export fmi2Status fmi2Reset(fmi2Component c) {
     defaults(c);
     return fmi2OK;
 }
 
-FMI2_EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference *vr, size_t n,
+FMI2_Export fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference *vr, size_t n,
                                    const fmi2Real *v) {
     Integrator *m = c;
     for (size_t i = 0; i < n; i++) {
@@ -71,7 +71,7 @@ FMI2_EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference *vr
     return fmi2OK;
 }
 
-FMI2_EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference *vr, size_t n,
+FMI2_Export fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference *vr, size_t n,
                                    fmi2Real *v) {
     Integrator *m = c;
     for (size_t i = 0; i < n; i++) {
@@ -83,7 +83,7 @@ FMI2_EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference *vr
     return fmi2OK;
 }
 
-FMI2_EXPORT fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference *vr,
+FMI2_Export fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference *vr,
                                                    size_t n, const fmi2Integer *order,
                                                    const fmi2Real *v) {
     Integrator *m = c;
@@ -94,7 +94,7 @@ FMI2_EXPORT fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2Va
     return fmi2OK;
 }
 
-FMI2_EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_prior) {
+FMI2_Export fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_prior) {
     (void)t; (void)no_prior;
     Integrator *m = c;
     for (int i = 0; i < N; i++) {
