@@ -382,3 +382,26 @@ fn reset_returns_to_the_freshly_instantiated_state() {
     other.init();
     assert_ne!(rows, run(&other, 100, 1e-3, sine, &["a1"]));
 }
+
+/// The archives the tests assemble (`target/tmp/fmus/<pid>/`) are removed once their process
+/// has ended, by the next test run's sweep; a running process's stay.
+#[test]
+fn archives_of_ended_test_processes_are_swept() {
+    if std::env::var_os("SEAT_FMU").is_some() {
+        return; // the shipped FMU: nothing assembled
+    }
+    let ours = fmu_path();
+    let root = ours.parent().unwrap().parent().unwrap().to_path_buf();
+    assert!(root.ends_with("fmus"), "{}", ours.display());
+    // A process that has ended: its folder and its lock file, the lock free.
+    let ended = root.join(u32::MAX.to_string());
+    std::fs::create_dir_all(&ended).unwrap();
+    std::fs::write(ended.join("seat-old.fmu"), b"stale").unwrap();
+    std::fs::write(ended.with_extension("lock"), b"").unwrap();
+    sweep(&root);
+    assert!(!ended.exists() && !ended.with_extension("lock").exists());
+    assert!(ours.is_file(), "this process's archive was swept");
+    // Ours stays locked: another sweep, as a concurrent test run's, leaves it.
+    sweep(&root);
+    assert!(ours.is_file());
+}

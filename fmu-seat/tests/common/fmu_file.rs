@@ -60,10 +60,60 @@ fn platform() -> &'static str {
     }
 }
 
-/// `CARGO_TARGET_TMPDIR/<name>-<test>.fmu` (an example's own folder for an example): the
+/// This process's own folder, `<base>/fmus/<pid>`, held by an exclusive lock on
+/// `<base>/fmus/<pid>.lock` for as long as the process lives (the system frees it when the
+/// process ends, however it ends). First, the folders of processes that have ended are
+/// removed ([`sweep`]): so the archives the tests assemble, 10 MB each, never pile up;
+/// what stays is at most the last run's.
+fn own_dir(base: &Path) -> PathBuf {
+    static DIR: OnceLock<(PathBuf, std::fs::File)> = OnceLock::new();
+    let (dir, _lock) = DIR.get_or_init(|| {
+        let root = base.join("fmus");
+        std::fs::create_dir_all(&root).unwrap();
+        sweep(&root);
+        let pid = std::process::id();
+        let path = root.join(format!("{pid}.lock"));
+        let lock = loop {
+            let f = std::fs::File::create(&path).unwrap();
+            f.lock().unwrap();
+            // A sweep may have taken the new file's lock first and removed it.
+            if path.exists() {
+                break f;
+            }
+        };
+        let dir = root.join(pid.to_string());
+        std::fs::create_dir_all(&dir).unwrap();
+        (dir, lock)
+    });
+    dir.clone()
+}
+
+/// Removes each `root/<pid>` folder whose `<pid>.lock` no running process holds, and that
+/// lock file, under the lock (so its owner cannot be starting at the same time).
+pub fn sweep(root: &Path) {
+    let Ok(entries) = std::fs::read_dir(root) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let path = entry.path();
+        if path.extension().is_none_or(|e| e != "lock") {
+            continue;
+        }
+        let Ok(f) = std::fs::File::open(&path) else {
+            continue;
+        };
+        if f.try_lock().is_ok() {
+            let _ = std::fs::remove_dir_all(path.with_extension(""));
+            let _ = std::fs::remove_file(&path);
+        }
+    }
+}
+
+/// `CARGO_TARGET_TMPDIR/fmus/<pid>/<name>-<test>.fmu` (under an example's own folder for an
+/// example; [`own_dir`], removed by a later test run once this process has ended): the
 /// repository's model description `xml` (relative to the repository) and `lib` as
-/// `binaries/<platform>/<name>.<so>`. Written aside and renamed, so a test binary running at
-/// the same time never sees half an archive.
+/// `binaries/<platform>/<name>.<so>`. Written aside and renamed, so a thread of the same test
+/// binary never sees half an archive.
 pub fn assemble(name: &str, xml: &str, lib: &Path) -> PathBuf {
     let xml_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(xml);
     let xml = std::fs::read(&xml_path)
@@ -72,11 +122,10 @@ pub fn assemble(name: &str, xml: &str, lib: &Path) -> PathBuf {
         std::fs::read(lib).unwrap_or_else(|e| panic!("cannot read {}: {e}", lib.display()));
     let exe = std::env::current_exe().unwrap();
     let stem = exe.file_stem().unwrap().to_string_lossy();
-    let dir = match option_env!("CARGO_TARGET_TMPDIR") {
+    let dir = own_dir(&match option_env!("CARGO_TARGET_TMPDIR") {
         Some(d) => PathBuf::from(d),
         None => exe.parent().unwrap().to_path_buf(),
-    };
-    std::fs::create_dir_all(&dir).unwrap();
+    });
     let fmu = dir.join(format!("{name}-{stem}.fmu"));
     let part = dir.join(format!("{name}-{stem}.fmu.{}.part", std::process::id()));
     let mut zip = zip::ZipWriter::new(std::fs::File::create(&part).unwrap());

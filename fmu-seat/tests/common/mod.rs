@@ -18,7 +18,7 @@ pub type Status = sys::fmi2Status;
 
 #[path = "fmu_file.rs"]
 mod fmu_file;
-pub use fmu_file::fmu_path;
+pub use fmu_file::{fmu_path, sweep};
 
 pub struct Fmu {
     pub import: Fmi2Import,
