@@ -717,3 +717,38 @@ fn a_serialized_state_carries_the_stop_time() {
         j.last_log()
     );
 }
+
+/// A state serialized at the stop time itself (the end of a simulation, the usual moment to
+/// save one) deserializes, also when the steps reached the stop time only to rounding
+/// (`0.1 + 0.1 + 0.1 > 0.3`); restored, it continues as the original: no step past the stop.
+#[test]
+fn a_state_serialized_at_the_stop_time_deserializes() {
+    for (stop, h, steps) in [(0.5, 0.25, 2), (0.3, 0.1, 3)] {
+        let i = Inst::new("lag-at-stop");
+        unsafe {
+            assert_eq!(abi::setup_experiment::<Lag>(i.c, 0.0, 1, stop), OK);
+            assert_eq!(abi::enter_initialization_mode::<Lag>(i.c), OK);
+            assert_eq!(abi::exit_initialization_mode::<Lag>(i.c), OK);
+        }
+        assert_eq!(i.set(1, 1.0), OK);
+        let mut t = 0.0;
+        for _ in 0..steps {
+            assert_eq!(i.step(t, h), OK, "{}", i.last_log());
+            t += h;
+        }
+        let (_, y_end) = i.get(2);
+        let bytes = i.serialize(i.get_state());
+        let j = Inst::new("lag-at-stop-2");
+        j.init();
+        let (status, mut s) = j.deserialize(&bytes);
+        assert_eq!(status, OK, "stop {stop}: {}", j.last_log());
+        assert_eq!(unsafe { abi::set_fmu_state::<Lag>(j.c, s) }, OK);
+        assert_eq!(unsafe { abi::free_fmu_state::<Lag>(j.c, &mut s) }, OK);
+        assert_eq!(j.get(2), (OK, y_end));
+        assert_eq!(
+            j.step(t, h),
+            ERROR,
+            "stop {stop}: a step past the stop time"
+        );
+    }
+}

@@ -802,4 +802,58 @@ mod tests {
         let msg = Excitation::from_csv(&p).unwrap_err().to_string();
         assert!(msg.contains("expected at least two rows"), "{msg}");
     }
+
+    #[test]
+    fn only_the_floors_own_signals_follow_it() {
+        for s in [Signal::X, Signal::V, Signal::A] {
+            assert!(s.is_floor(), "{s}");
+        }
+        for c in [0.0, -0.02, 1e3] {
+            assert!(!Signal::Const(c).is_floor(), "{c}");
+        }
+    }
+
+    /// The two refusals that rest on which signals follow the floor: an input bound to the
+    /// floor when `--excitation none` has none, and a moving floor that drives no input of
+    /// the FMU. Constants are always fine, and so are the seat's defaults.
+    #[test]
+    fn a_floor_binding_without_a_floor_and_a_floor_that_drives_nothing_are_refused() {
+        use crate::drive::{Binding, Drive};
+        use crate::evaluate::bindings;
+        use crate::fmu::ModelDescription;
+        let seat =
+            ModelDescription::parse(include_str!("../../modelDescription/modelDescription.xml"))
+                .unwrap();
+        let bind = |s: &str| Binding::parse(s).unwrap();
+        let drive = |inputs: Vec<Binding>, floor: bool| Drive {
+            inputs,
+            set: vec![],
+            floor,
+        };
+        for signal in ["x", "v", "a"] {
+            let d = drive(vec![bind(&format!("x_b={signal}"))], false);
+            let msg = d.check(&[]).unwrap_err();
+            assert!(msg.contains("--excitation none has no floor"), "{msg}");
+            assert!(bindings(&seat, &d, &[], "seat.fmu").is_err(), "{signal}");
+        }
+        // No floor: constants only, and no default binding.
+        let d = drive(vec![bind("x_b=0.01")], false);
+        let got = bindings(&seat, &d, &[], "seat.fmu").unwrap();
+        assert_eq!(got.len(), 1, "{got:?}");
+        assert_eq!(got[0].0.signal, Signal::Const(0.01));
+        // A floor, and the defaults bind x_b and v_b.
+        let got = bindings(&seat, &drive(vec![], true), &[], "seat.fmu").unwrap();
+        let signals: Vec<Signal> = got.iter().map(|(b, _)| b.signal).collect();
+        assert_eq!(signals, [Signal::X, Signal::V]);
+        // A floor whose every input is held at a number drives nothing.
+        let d = drive(vec![bind("x_b=0"), bind("v_b=0")], true);
+        let msg = bindings(&seat, &d, &[], "seat.fmu")
+            .unwrap_err()
+            .to_string();
+        assert!(msg.contains("the floor drives no input"), "{msg}");
+        assert!(msg.contains("x_b, v_b"), "the FMU's inputs listed: {msg}");
+        // One of them following the floor is enough.
+        let d = drive(vec![bind("x_b=0"), bind("v_b=v")], true);
+        assert!(bindings(&seat, &d, &[], "seat.fmu").is_ok());
+    }
 }

@@ -732,4 +732,61 @@ mod tests {
             }
         }
     }
+
+    /// The binary tournament with the crowded comparison (Deb et al. 2002): of two members
+    /// drawn with replacement, the lower front wins, then the larger crowding distance, and a
+    /// full tie is a coin toss. Each member's frequency of winning against its probability,
+    /// enumerated here over all ordered pairs from the rule as written, within 5 σ.
+    #[test]
+    fn the_tournament_prefers_the_lower_front_then_the_larger_crowding_distance() {
+        let b = Bounds::new(vec![0.0], vec![1.0]).unwrap();
+        let mut ga = Nsga2::new(6, 1, Operators::default(), b, 77).unwrap();
+        let front = vec![1, 0, 0, 2, 1, 0];
+        let crowding = vec![f64::INFINITY, 0.5, 2.0, f64::INFINITY, 0.3, 0.5];
+        let n = front.len();
+        let member = Member {
+            x: vec![0.5],
+            objectives: vec![0.0, 0.0],
+            violation: 0.0,
+        };
+        ga.members = vec![member; n];
+        ga.front = front.clone();
+        ga.crowding = crowding.clone();
+        let mut want = vec![0.0; n];
+        for a in 0..n {
+            for b in 0..n {
+                let better = |i: usize, j: usize| {
+                    front[i] < front[j] || (front[i] == front[j] && crowding[i] > crowding[j])
+                };
+                let p = 1.0 / (n * n) as f64;
+                if better(a, b) {
+                    want[a] += p;
+                } else if better(b, a) {
+                    want[b] += p;
+                } else {
+                    want[a] += p / 2.0;
+                    want[b] += p / 2.0;
+                }
+            }
+        }
+        let draws = 60_000;
+        let mut won = vec![0usize; n];
+        for _ in 0..draws {
+            won[ga.tournament()] += 1;
+        }
+        for i in 0..n {
+            let got = won[i] as f64 / draws as f64;
+            let sigma = (want[i] * (1.0 - want[i]) / draws as f64).sqrt();
+            assert!(
+                (got - want[i]).abs() < 5.0 * sigma.max(1e-9),
+                "member {i} (front {}, crowding {}): won {got:.4}, expected {:.4}",
+                front[i],
+                crowding[i],
+                want[i]
+            );
+        }
+        // The worst front wins only against itself; the best-crowded of front 0 always.
+        assert!((want[3] - 1.0 / 36.0).abs() < 1e-15);
+        assert!((want[2] - 11.0 / 36.0).abs() < 1e-15);
+    }
 }
