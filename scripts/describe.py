@@ -2,7 +2,7 @@
 """Renders the FMU's description from modelDescription/modelDescription.xml, the one source of
 names, value references, units, start values and ranges:
 
-- `markdown`: the README's variable table (a test checks the README holds exactly this);
+- `markdown`: a compact variable table (name, unit, start, range; docs/fmu.md shows the full one);
 - `markdown-full`: the same with initial, min and max, for docs/fmu.md (also checked);
 - `svg`: the diagram alone (docs/model.svg; a test checks it is current);
 - `html`: the FMU's documentation/index.html, one self-contained page: the prose of
@@ -62,7 +62,7 @@ LAYOUT = {
 }
 
 COLUMNS = ["name", "vr", "causality", "variability", "unit", "start", "description"]
-# The README's table also gives each parameter's valid range (fmi2SetReal refuses values outside).
+# The compact table also gives each parameter's valid range (fmi2SetReal refuses values outside).
 MD_COLUMNS = ["name", "vr", "causality", "variability", "unit", "start", "min", "max", "description"]
 
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Renders vehicle.fmu's documentation/index.html from modelDescription/vehicle/modelDescription.xml
 (variables, units, ranges, capabilities, log categories, start values) and the prose in
-modelDescription/vehicle/documentation.in.html. `markdown`: the README's variable table.
+modelDescription/vehicle/documentation.in.html. `markdown`: the variable table of docs/systems.md.
 
 Usage: scripts/describe_vehicle.py [html|markdown] [--xml FILE]   (standard library only)"""
 import html

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates docs/report/ (report.md and its figures, shown in the README) from the main
+# Regenerates docs/report/ (report.md and its figures, shown in the README and docs) from the main
 # job, so the README shows what `scripts/run.sh` produces. A test checks docs/ is current.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)

@@ -488,3 +488,101 @@ def test_no_tracked_file_cites_a_description_outside_the_repository():
             if re.search(pattern, text):
                 bad.append(f"{f.relative_to(ROOT)}: {pattern}")
     assert not bad, "files point outside the repository: " + "; ".join(bad)
+
+
+# ---- links, anchors and flags ---------------------------------------------------------------
+
+def prose(text):
+    """The text outside fenced code blocks, inline code removed: what a renderer links."""
+    out, fenced = [], False
+    for line in text.split("\n"):
+        if line.lstrip().startswith("```"):
+            fenced = not fenced
+            out.append("")
+            continue
+        out.append("" if fenced else re.sub(r"`[^`]*`", "", line))
+    return "\n".join(out)
+
+
+def slug(heading):
+    """GitHub's anchor for a heading: lower case, punctuation but `-` and `_` dropped, spaces
+    to `-` (inline code keeps its text)."""
+    text = re.sub(r"<[^>]+>", "", heading.replace("`", "")).strip().lower()
+    text = re.sub(r"\]\([^)]*\)", "]", text).replace("[", "").replace("]", "")
+    return re.sub(r"[^\w\- ]", "", text).replace(" ", "-")
+
+
+def anchors(doc):
+    """Every anchor a document defines: its headings' slugs (a repeated one numbered -1, -2 as
+    GitHub does) and explicit `id=`/`name=` attributes."""
+    text, seen, out = doc.read_text(encoding="utf-8"), {}, set()
+    fenced = False
+    for line in text.split("\n"):
+        if line.lstrip().startswith("```"):
+            fenced = not fenced
+            continue
+        m = None if fenced else re.match(r"#{1,6}\s+(.*?)\s*#*\s*$", line)
+        if m:
+            s = slug(m.group(1))
+            n = seen.get(s, 0)
+            seen[s] = n + 1
+            out.add(s if n == 0 else f"{s}-{n}")
+    out |= set(re.findall(r"""<a\s+(?:id|name)=["']([^"']+)["']""", text))
+    return out
+
+
+def markdown_documents():
+    return [ROOT / "README.md"] + sorted((ROOT / "docs").rglob("*.md"))
+
+
+def test_slug_follows_github():
+    assert slug("The vehicle and the system (`vehicle.fmu`, `vehicle-seat.ssp`)") == \
+        "the-vehicle-and-the-system-vehiclefmu-vehicle-seatssp"
+    assert slug("Systems: `--fmu system.ssp`") == "systems---fmu-systemssp"
+    assert slug("What it finds, beside the paper") == "what-it-finds-beside-the-paper"
+    assert slug("Several objectives: NSGA-II") == "several-objectives-nsga-ii"
+
+
+@pytest.mark.parametrize("doc", markdown_documents(), ids=lambda p: str(p.relative_to(ROOT)))
+def test_every_relative_link_and_anchor_resolves(doc):
+    bad = []
+    for target in re.findall(r"\]\(([^)\s]+)\)", prose(doc.read_text(encoding="utf-8"))):
+        if re.match(r"[a-z]+:", target):
+            continue
+        path, _, anchor = target.partition("#")
+        file = (doc.parent / path).resolve() if path else doc
+        if not file.exists():
+            bad.append(f"{target}: no such file")
+        elif anchor and file.suffix == ".md" and anchor not in anchors(file):
+            bad.append(f"{target}: {file.relative_to(ROOT)} has no heading #{anchor}")
+    assert not bad, f"{doc.relative_to(ROOT)}: " + "; ".join(bad)
+
+
+def test_readme_is_a_front_door():
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    assert len(text.splitlines()) <= 300, "README.md is over 300 lines: move the detail to docs/"
+    commands = re.findall(r"^(scripts/\S+)\s", prose_blocks(text, "## Two commands"), flags=re.M)
+    assert commands == ["scripts/run.sh", "scripts/test.sh"], commands
+    assert (ROOT / ".ci" / "run").read_text(encoding="utf-8").count("scripts/test.sh") >= 1
+
+
+def prose_blocks(text, heading):
+    """The first fenced block after `heading`."""
+    return text.split(heading + "\n", 1)[1].split("```sh\n", 1)[1].split("```", 1)[0]
+
+
+@pytest.fixture(scope="module")
+def optimiser_help():
+    exe = os.environ.get("OPTIMISER")
+    if not exe:
+        subprocess.run(["cargo", "build", "-q", "-p", "optimiser", "--bin", "optimiser"], cwd=ROOT, check=True)
+        exe = str(Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target")) / "debug" / "optimiser")
+    return subprocess.run([exe, "--help"], check=True, capture_output=True, text=True).stdout
+
+
+def test_every_flag_of_the_help_is_in_the_guide(optimiser_help):
+    flags = sorted(set(re.findall(r"(?<![\w-])--[a-z][a-z0-9-]*", optimiser_help)))
+    assert len(flags) > 30, f"--help lists too few flags to be read right: {flags}"
+    guide = (ROOT / "docs" / "guide.md").read_text(encoding="utf-8")
+    missing = [f for f in flags if not re.search(re.escape(f) + r"(?![\w-])", guide)]
+    assert not missing, f"docs/guide.md does not describe {missing} (optimiser --help lists them)"

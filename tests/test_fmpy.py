@@ -257,19 +257,11 @@ def test_passive_peak_head_acceleration_is_the_papers(fmu):
     assert abs(peak - paper) / paper < 0.02
 
 
-def test_readme_variable_table_is_the_model_description():
-    table = subprocess.run([sys.executable, str(ROOT / "scripts" / "describe.py"), "markdown"],
-                           check=True, capture_output=True, text=True).stdout
-    readme = (ROOT / "README.md").read_text()
-    assert table in readme, "README's variable table differs from modelDescription.xml: " \
-                            "paste the output of scripts/describe.py markdown"
-
-
-def test_readme_fmpy_snippet_runs(fmu, capsys):
-    readme = (ROOT / "README.md").read_text()
-    section = readme.split("## Using seat.fmu from FMPy", 1)[1]
+def test_docs_fmpy_snippet_runs(fmu, capsys):
+    page = (ROOT / "docs" / "fmu.md").read_text()
+    section = page.split("## Using seat.fmu from FMPy", 1)[1]
     code = section.split("```python", 1)[1].split("```", 1)[0]
-    exec(compile(code, "README.md", "exec"), {"FMU": fmu})
+    exec(compile(code, "docs/fmu.md", "exec"), {"FMU": fmu})
     out = capsys.readouterr().out
     peak = float(out.split()[3])
     assert abs(peak - 8.7921) / 8.7921 < 0.02, out

@@ -102,7 +102,7 @@ def simulate(p, u, h, hold):
     return y
 
 
-# ---- floors, from docs/optimiser.md and README.md ----
+# ---- floors, from docs/optimiser.md and docs/guide.md ----
 
 def sine(t, A=0.025, D=0.8, V=6.38):
     w = np.pi * V / D

@@ -354,9 +354,9 @@ def describe_vehicle(*args):
                           check=True, capture_output=True, text=True).stdout
 
 
-def test_readme_vehicle_table_is_the_model_description():
-    assert describe_vehicle("markdown") in (ROOT / "README.md").read_text(encoding="utf-8"), \
-        "README's vehicle table differs from modelDescription/vehicle/modelDescription.xml: " \
+def test_docs_vehicle_table_is_the_model_description():
+    assert describe_vehicle("markdown") in (ROOT / "docs" / "systems.md").read_text(encoding="utf-8"), \
+        "docs/systems.md's vehicle table differs from modelDescription/vehicle/modelDescription.xml: " \
         "paste the output of scripts/describe_vehicle.py markdown"
 
 
