@@ -586,3 +586,58 @@ def test_every_flag_of_the_help_is_in_the_guide(optimiser_help):
     guide = (ROOT / "docs" / "guide.md").read_text(encoding="utf-8")
     missing = [f for f in flags if not re.search(re.escape(f) + r"(?![\w-])", guide)]
     assert not missing, f"docs/guide.md does not describe {missing} (optimiser --help lists them)"
+
+
+# ---- docs/design.md against the code ----------------------------------------------------------
+
+def table_after(text, header):
+    """The rows of the markdown table whose header line starts with `header`, as cell lists."""
+    lines = text.split("\n")
+    start = next(i for i, l in enumerate(lines) if l.startswith(header))
+    rows = []
+    for l in lines[start + 2:]:
+        if not l.startswith("|"):
+            break
+        rows.append([c.strip() for c in l.strip().strip("|").split("|")])
+    return rows
+
+
+def names(cell):
+    return {n for n in re.findall(r"`([A-Za-z_][\w-]*)`", cell)}
+
+
+def test_design_layers_are_lib_rs_layers():
+    """The optimiser's layer table in docs/design.md is the one at the top of
+    optimiser/src/lib.rs, which the unit test `layers` holds the imports to."""
+    lib = (ROOT / "optimiser" / "src" / "lib.rs").read_text(encoding="utf-8")
+    code = {}
+    for line in lib.split("\n"):
+        m = re.match(r"//! \| (\d+) \| (.*?) \|", line)
+        if m:
+            code[int(m.group(1))] = set(re.findall(r"\[`(\w+)`\]", m.group(2)))
+    assert code, "optimiser/src/lib.rs has no layer table"
+    modules = set(re.findall(r"^pub mod (\w+);", lib, flags=re.M))
+    assert set().union(*code.values()) == modules, "lib.rs: the table is not its modules"
+    design = (ROOT / "docs" / "design.md").read_text(encoding="utf-8")
+    doc = {int(r[0]): names(r[1]) for r in table_after(design, "| layer | modules |")}
+    assert doc == code, f"docs/design.md's layers {doc} differ from optimiser/src/lib.rs's {code}"
+
+
+def path_dependencies(crate):
+    """The workspace crates a crate's Cargo.toml names under [dependencies]."""
+    import tomllib
+    manifest = tomllib.loads((ROOT / crate / "Cargo.toml").read_text(encoding="utf-8"))
+    return {name for name, spec in manifest.get("dependencies", {}).items()
+            if isinstance(spec, dict) and "path" in spec}
+
+
+def test_design_crates_are_the_workspace():
+    import tomllib
+    members = tomllib.loads((ROOT / "Cargo.toml").read_text(encoding="utf-8"))["workspace"]["members"]
+    design = (ROOT / "docs" / "design.md").read_text(encoding="utf-8")
+    rows = {names(r[0]).pop(): r[2] for r in table_after(design, "| crate | what it holds |")}
+    assert sorted(rows) == sorted(members), f"docs/design.md lists the crates {sorted(rows)}, the workspace {sorted(members)}"
+    for crate, may in rows.items():
+        doc = set() if may == "none" else names(may)
+        assert doc == path_dependencies(crate), \
+            f"docs/design.md: {crate} may import {sorted(doc)}, its Cargo.toml names {sorted(path_dependencies(crate))}"
