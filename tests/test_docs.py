@@ -451,7 +451,7 @@ def documents():
             + [ROOT / "modelDescription" / "documentation.in.html"])
 
 
-FORBIDDEN = [r"SPEC\.md", r"SPEC §", r"\.\./shared", r"/work/", r"/home/", r"/tmp/", r"[A-Z]:\\"]
+FORBIDDEN = [r"SPEC\.md", r"SPEC §", r"\.\./shared", r"(?<![\w.])/work/", r"(?<![\w.])/home/", r"(?<![\w.])/tmp/", r"[A-Z]:\\"]
 
 
 @pytest.mark.parametrize("doc", documents(), ids=lambda p: str(p.relative_to(ROOT)))
@@ -641,3 +641,30 @@ def test_design_crates_are_the_workspace():
         doc = set() if may == "none" else names(may)
         assert doc == path_dependencies(crate), \
             f"docs/design.md: {crate} may import {sorted(doc)}, its Cargo.toml names {sorted(path_dependencies(crate))}"
+
+
+# ---- the seat's default studies (resources/studies.toml) ---------------------------------------
+
+PRESET = ROOT / "modelDescription" / "resources" / "studies.toml"
+
+
+def test_page_documents_the_default_studies(page):
+    """Every setting of resources/studies.toml is stated in the manual's section on it."""
+    import tomllib
+    preset = tomllib.loads(PRESET.read_text(encoding="utf-8"))
+    section = page.split('id="studies"', 1)[1].split("<h2", 1)[0]
+    shown = set(re.findall(r"<code>([^<]*)</code>", section))
+    for key in ("excitation", "input", "params", "objective"):
+        values = preset[key] if isinstance(preset[key], list) else [preset[key]]
+        for v in values:
+            assert v in shown, f"the manual's default studies do not state {key} {v!r}"
+    assert f"{preset['stop_time']:g} s" in section and f"{preset['step'] * 1000:g} ms" in section
+    assert "resources/studies.toml" in section
+
+
+def test_fmu_carries_the_default_studies():
+    if not FMU.exists():
+        pytest.fail(f"{FMU} does not exist: build it with scripts/build-fmu.sh")
+    with zipfile.ZipFile(FMU) as z:
+        assert z.read("resources/studies.toml") == PRESET.read_bytes(), \
+            f"{FMU}'s resources/studies.toml is stale: rebuild it"

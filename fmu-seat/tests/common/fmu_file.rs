@@ -111,8 +111,9 @@ pub fn sweep(root: &Path) {
 
 /// `CARGO_TARGET_TMPDIR/fmus/<pid>/<name>-<test>.fmu` (under an example's own folder for an
 /// example; [`own_dir`], removed by a later test run once this process has ended): the
-/// repository's model description `xml` (relative to the repository) and `lib` as
-/// `binaries/<platform>/<name>.<so>`. Written aside and renamed, so a thread of the same test
+/// repository's model description `xml` (relative to the repository), `lib` as
+/// `binaries/<platform>/<name>.<so>` and the files of a `resources/` folder beside the model
+/// description, as `scripts/build-fmu.sh` packs them. Written aside and renamed, so a thread of the same test
 /// binary never sees half an archive.
 pub fn assemble(name: &str, xml: &str, lib: &Path) -> PathBuf {
     let xml_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(xml);
@@ -136,8 +137,17 @@ pub fn assemble(name: &str, xml: &str, lib: &Path) -> PathBuf {
         platform(),
         std::env::consts::DLL_SUFFIX
     );
-    for (name, bytes) in [("modelDescription.xml", &xml), (so.as_str(), &binary)] {
-        zip.start_file(name, opts).unwrap();
+    let mut entries = vec![("modelDescription.xml".to_string(), xml), (so, binary)];
+    if let Ok(dir) = std::fs::read_dir(xml_path.parent().unwrap().join("resources")) {
+        let mut files: Vec<_> = dir.map(|e| e.unwrap().path()).filter(|p| p.is_file()).collect();
+        files.sort();
+        for f in files {
+            let name = format!("resources/{}", f.file_name().unwrap().to_string_lossy());
+            entries.push((name, std::fs::read(&f).unwrap()));
+        }
+    }
+    for (name, bytes) in &entries {
+        zip.start_file(name.as_str(), opts).unwrap();
         zip.write_all(bytes).unwrap();
     }
     zip.finish().unwrap();
