@@ -1,0 +1,88 @@
+//! An FMU's own default studies, and what to say when there are none.
+//!
+//! An FMU may carry its default studies in `resources/studies.toml`, in the study-file format
+//! ([`super::flags::StudyFile`]): the parameters and bounds, objective, floors and input
+//! bindings its authors mean it to be optimised with. They are the lowest layer of a
+//! study's settings: a study file given with `--study` and the flags override them setting by
+//! setting. An FMU without them, asked for no study, is refused with the parameters it offers
+//! to tune and the outputs an objective may use ([`offer`]).
+
+use crate::fmu::{ArchiveLimits, Causality, Fmu};
+use std::io::Read;
+use std::path::Path;
+
+/// Where an FMU keeps its default studies.
+pub const ENTRY: &str = "resources/studies.toml";
+
+/// A preset is a short text file: anything larger is not one.
+const MAX_PRESET: u64 = 1 << 20;
+
+/// The text of the FMU's `resources/studies.toml`, `None` when it has none (an SSP, whose
+/// settings name its components, has none of its own). Read from the archive directly, within
+/// `limits` and a cap of 1 MiB, without unpacking anything.
+pub fn read(fmu: &Path, limits: &ArchiveLimits) -> Result<Option<String>, String> {
+    if crate::fmu::is_ssp(fmu) {
+        return Ok(None);
+    }
+    let file = std::fs::File::open(fmu).map_err(|e| format!("{}: {e}", fmu.display()))?;
+    let mut zip = zip::ZipArchive::new(std::io::BufReader::new(file))
+        .map_err(|e| format!("{}: not an FMU archive: {e}", fmu.display()))?;
+    if zip.len() > limits.entries {
+        // Left to the unpacking, which names the cap.
+        return Ok(None);
+    }
+    let Ok(entry) = zip.by_name(ENTRY) else {
+        return Ok(None);
+    };
+    let cap = MAX_PRESET.min(limits.entry);
+    let mut text = String::new();
+    entry
+        .take(cap + 1)
+        .read_to_string(&mut text)
+        .map_err(|e| format!("{}: {ENTRY}: {e} (expected UTF-8 TOML)", fmu.display()))?;
+    if text.len() as u64 > cap {
+        return Err(format!(
+            "{}: {ENTRY} is larger than {cap} bytes: not a study file",
+            fmu.display()
+        ));
+    }
+    Ok(Some(text))
+}
+
+/// What the FMU offers a study: its Real parameters (with their start values and units) and
+/// its Real outputs and calculated parameters, one list each, for a message that asks for
+/// `--param` and `--objective`.
+pub fn offer(fmu: &Path, limits: &ArchiveLimits) -> String {
+    let fmu = match Fmu::open_with(fmu, limits) {
+        Ok(f) => f,
+        Err(e) => return format!("(its variables cannot be read: {e})"),
+    };
+    let md = &fmu.description;
+    let list = |keep: &dyn Fn(Causality) -> bool, with_start: bool| -> String {
+        let names: Vec<String> = md
+            .variables
+            .iter()
+            .filter(|v| v.is_real && keep(v.causality))
+            .map(|v| {
+                let unit = v.unit.as_deref().map(|u| format!(" {u}")).unwrap_or_default();
+                match (with_start, v.start) {
+                    (true, Some(s)) => format!("{} (start {s}{unit})", v.name),
+                    _ => v.name.clone(),
+                }
+            })
+            .collect();
+        if names.is_empty() {
+            "none".into()
+        } else {
+            names.join(", ")
+        }
+    };
+    format!(
+        "its Real parameters: {}; its Real outputs: {}",
+        list(&|c| c == Causality::Parameter, true),
+        list(
+            &|c| matches!(c, Causality::Output | Causality::CalculatedParameter),
+            false
+        ),
+    )
+}
