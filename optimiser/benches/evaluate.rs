@@ -13,6 +13,7 @@ use optimiser::evaluate::Pool;
 use optimiser::fmu::{Fmu, Instance};
 use optimiser::objective::Objective;
 use optimiser::run::run_study;
+use optimiser::resolved::{FmuIdentity, ResolvedStudy};
 use optimiser::worker::{process::Processes, Launch};
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -72,13 +73,12 @@ fn bench(c: &mut Criterion) {
     }
     let launch = Launch {
         program: PathBuf::from(env!("CARGO_BIN_EXE_optimiser")),
-        cwd: std::env::current_dir().unwrap(),
-        args: vec!["--fmu".into(), seat_fmu().into()],
         echo_log: false,
         timeout: Some(Duration::from_secs(60)),
     };
+    let resolved = ResolvedStudy::new(sine, FmuIdentity::of(&config.fmu).unwrap());
     for workers in [1, 2] {
-        let mut pool = Processes::new(launch.clone(), 0, workers);
+        let mut pool = Processes::new(launch.clone(), &resolved, workers);
         // The workers start at the first batch; they are measured running.
         assert_eq!(
             pool.evaluate(&batch),

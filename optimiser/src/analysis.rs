@@ -19,8 +19,8 @@ use crate::paper;
 use crate::results::{
     Comfort, Group, HeatMap, Histories, Peak, Rated, StudyResult, Traces, Weighted, WeightedSignal,
 };
-use crate::run;
-use crate::worker::Engine;
+use crate::engine::Engine;
+use crate::resolved::{FmuIdentity, ResolvedStudy};
 use std::sync::Arc;
 
 /// Panels per generic figure at most; more outputs of one unit make more figures.
@@ -34,14 +34,14 @@ pub const TRACED: usize = 48;
 /// outputs the report draws at every communication point.
 pub fn histories(fmu: &Arc<Fmu>, r: &StudyResult) -> Result<Histories, String> {
     let study = &r.study;
-    let problem = run::problem(fmu, study, false).map_err(|e| e.0)?;
+    let problem = crate::resolved::problem(study, fmu.clone(), false)?;
     let md = &fmu.description;
     let has = |n: &str| md.output(n).is_ok();
     let published = paper::published(study);
     let (names, groups, missing, labels): (Vec<String>, Vec<Group>, Vec<String>, Vec<String>);
     let mut untraced = 0;
     if published.is_some() {
-        let figures = paper::figures(study.excitation.name());
+        let figures = paper::figures(study.simulation.excitation.name());
         let all: Vec<&str> = figures
             .iter()
             .flat_map(|f| f.outputs.iter().copied())
@@ -88,7 +88,7 @@ pub fn histories(fmu: &Arc<Fmu>, r: &StudyResult) -> Result<Histories, String> {
         names = all;
         missing = vec![];
         labels = names.iter().map(|n| description(fmu, n)).collect();
-        groups = by_unit(&names, &units(fmu, &names), study.excitation.name());
+        groups = by_unit(&names, &units(fmu, &names), study.simulation.excitation.name());
     }
     let (mut names, mut labels) = (names, labels);
     let weighted = study.objective.expr.weighted_signals();
@@ -240,7 +240,7 @@ pub fn comfort(r: &StudyResult, h: &Histories) -> Vec<Comfort> {
     };
     let tr = &wt.traces;
     let (step, steps) = (r.study.step, tr.t.len().saturating_sub(1));
-    let (k0, k1) = r.study.window.samples(step, steps);
+    let (k0, k1) = r.study.simulation.window.samples(step, steps);
     let rms = |y: &[f64]| {
         let mut i = Integral::new(2);
         y[k0..=k1].iter().for_each(|&v| i.push(v));
@@ -371,19 +371,19 @@ pub fn peaks(r: &StudyResult, h: &Histories) -> Vec<Peak> {
 
 /// The objective over a `grid`×`grid` grid of the study's two parameters (None for another
 /// number of parameters): the bounds, widened to show the passive design when it lies
-/// outside them. Simulated on `engine` (the study is number `index` of its command line).
+/// outside them. Simulated on `engine`, the FMU being `identity`.
 pub fn objective_map(
     fmu: &Arc<Fmu>,
     r: &StudyResult,
-    engine: &Engine,
-    index: usize,
+    engine: &dyn Engine,
+    identity: &FmuIdentity,
     grid: usize,
 ) -> Result<Option<HeatMap>, String> {
     let study = &r.study;
     if study.params.len() != 2 || grid < 2 {
         return Ok(None);
     }
-    let problem: Problem = run::problem(fmu, study, false).map_err(|e| e.0)?;
+    let problem: Problem = crate::resolved::problem(study, fmu.clone(), false)?;
     let mut span: Vec<(f64, f64)> = study.params.iter().map(|p| (p.lo, p.hi)).collect();
     if let Some(p) = &r.passive {
         for (k, v) in p.params.iter().enumerate() {
@@ -405,7 +405,10 @@ pub fn objective_map(
         .iter()
         .flat_map(|&a| y.iter().map(move |&b| vec![a, b]))
         .collect();
-    let mut pool = engine.pool(Arc::new(problem), index);
+    let mut pool = engine.pool(
+        Arc::new(problem),
+        &ResolvedStudy::new(study, identity.clone()),
+    );
     let outcomes = pool.evaluate(&points);
     let values: Vec<f64> = outcomes
         .iter()

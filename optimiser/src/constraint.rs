@@ -11,7 +11,7 @@
 use crate::expr::ast::{Func, Node};
 use crate::expr::{Cmp, Expr, ExprError};
 use crate::ga::feasibility;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::fmt;
 
 #[derive(Clone, Debug, PartialEq)]
@@ -121,6 +121,14 @@ impl fmt::Display for Constraint {
 impl Serialize for Constraint {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         s.serialize_str(&self.to_string())
+    }
+}
+
+/// Read back from its text (what [`Serialize`] writes), parsed again.
+impl<'de> Deserialize<'de> for Constraint {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Constraint, D::Error> {
+        let text = String::deserialize(d)?;
+        Constraint::parse(&text).map_err(serde::de::Error::custom)
     }
 }
 

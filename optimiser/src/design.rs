@@ -138,7 +138,7 @@ impl Evaluation {
     pub fn print(&self, out: &mut impl Write) -> io::Result<()> {
         let s = &self.study;
         writeln!(out, "== study {}: designs evaluated ==", s.name)?;
-        writeln!(out, "floor:     {}", s.excitation.describe())?;
+        writeln!(out, "floor:     {}", s.simulation.excitation.describe())?;
         writeln!(out, "objective: {}", s.objective)?;
         let list = |v: &[Named]| {
             v.iter()

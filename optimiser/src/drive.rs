@@ -3,7 +3,7 @@
 //! value. Plain data, checked here as far as it can be without the FMU.
 
 use crate::excitation::Signal;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The defaults: the floor's displacement and velocity drive inputs named `x_b` and `v_b`.
 pub const DEFAULT_BINDINGS: [(&str, Signal); 2] = [("x_b", Signal::X), ("v_b", Signal::V)];
@@ -54,8 +54,16 @@ impl Serialize for Binding {
     }
 }
 
+/// Read back from its text (what [`Serialize`] writes), parsed again.
+impl<'de> Deserialize<'de> for Binding {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Binding, D::Error> {
+        let text = String::deserialize(d)?;
+        Binding::parse(&text).map_err(serde::de::Error::custom)
+    }
+}
+
 /// A parameter held at a value for the whole study (`--set NAME=VALUE`).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Setting {
     pub name: String,
     pub value: f64,

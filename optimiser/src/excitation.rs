@@ -4,6 +4,7 @@
 
 use crate::road::{self, Road};
 use std::f64::consts::PI;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// The paper's sine/hump: amplitude `a` (m), hump width `d` (m), vehicle speed `v` (m/s).
@@ -17,7 +18,9 @@ pub const STEP_RISE: f64 = 0.005;
 pub const ROAD_SPEED: f64 = 20.0;
 pub const ROAD_SEED: u64 = 1;
 
-#[derive(Clone, Debug, PartialEq)]
+/// Serialises as data (a CSV floor with its samples, a road by its generator), for the
+/// resolved study sent to workers ([`crate::resolved`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Excitation {
     /// No floor motion: for an FMU that needs none. No input may follow `x`, `v` or `a`.
     None,

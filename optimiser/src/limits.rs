@@ -102,7 +102,7 @@ fn vec_bytes(n: f64) -> f64 {
 
 /// The number of communication steps of a study's window.
 pub fn steps(study: &Study) -> f64 {
-    (study.stop_time / study.step).round()
+    (study.simulation.stop_time / study.step).round()
 }
 
 /// A count as an integer, `5e300` when it is too long for one.
@@ -193,7 +193,7 @@ pub fn check_counts(studies: &[Study], threads: usize, report_grid: usize) -> Re
             "--stop-time {} / --step {} is {} communication steps, above the limit of {} \
              steps: the floor's samples alone would need {} of memory, the time histories of \
              {TRACED} outputs {}",
-            number(s.stop_time),
+            number(s.simulation.stop_time),
             number(s.step),
             count(n),
             count(MAX_STEPS),

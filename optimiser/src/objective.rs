@@ -2,7 +2,7 @@
 //! paper's (its Table 3 weights): `1.5*peak(a1) + 1.0*peak(ssws) + 1.1*peak(a_se)`.
 
 use crate::expr::{Expr, ExprError};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::fmt;
 
 pub const PAPER: &str = "1.5*peak(a1) + 1.0*peak(ssws) + 1.1*peak(a_se)";
@@ -46,6 +46,14 @@ impl fmt::Display for Objective {
 impl Serialize for Objective {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         s.serialize_str(&self.to_string())
+    }
+}
+
+/// Read back from its text (what [`Serialize`] writes), parsed again.
+impl<'de> Deserialize<'de> for Objective {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Objective, D::Error> {
+        let text = String::deserialize(d)?;
+        Objective::parse(&text).map_err(serde::de::Error::custom)
     }
 }
 

@@ -57,7 +57,7 @@ pub const STEP: Published = Published {
 /// The published results of a study, when it is one of the paper's own (its floor, its
 /// objective and its parameters), so its numbers belong beside ours.
 pub fn published(study: &Study) -> Option<&'static Published> {
-    let paper = |spec: &str| Excitation::parse(spec).ok().as_ref() == Some(&study.excitation);
+    let paper = |spec: &str| Excitation::parse(spec).ok().as_ref() == Some(&study.simulation.excitation);
     let published = if paper("sine") {
         &SINE
     } else if paper("step") {
@@ -71,13 +71,13 @@ pub fn published(study: &Study) -> Option<&'static Published> {
             .iter()
             .map(|p| p.name.as_str())
             .eq(["k_se", "c_se"])
-        && study.set.is_empty()
-        && study.window
+        && study.simulation.set.is_empty()
+        && study.simulation.window
             == Window {
                 from: 0.0,
-                to: study.stop_time,
+                to: study.simulation.stop_time,
             }
-        && study.inputs.iter().all(|b| {
+        && study.simulation.inputs.iter().all(|b| {
             (b.input == "x_b" && b.signal == Signal::X)
                 || (b.input == "v_b" && b.signal == Signal::V)
         });

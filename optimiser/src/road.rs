@@ -11,8 +11,10 @@ use std::f64::consts::PI;
 /// Width of the bins, one harmonic each (cycles/m).
 pub const DN: f64 = 0.001;
 
-/// One seeded road profile, driven at a constant speed.
-#[derive(Clone, PartialEq)]
+/// One seeded road profile, driven at a constant speed. Serialises as what defines it; the
+/// harmonics are drawn again from the seed.
+#[derive(Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(into = "RoadSpec", try_from = "RoadSpec")]
 pub struct Road {
     /// `Gd(n0)`, m³.
     pub gd0: f64,
@@ -35,6 +37,33 @@ impl std::fmt::Debug for Road {
             .field("speed", &self.speed)
             .field("seed", &self.seed)
             .finish_non_exhaustive()
+    }
+}
+
+/// What defines a [`Road`].
+#[derive(serde::Serialize, serde::Deserialize)]
+struct RoadSpec {
+    gd0: f64,
+    class: Option<char>,
+    speed: f64,
+    seed: u64,
+}
+
+impl From<Road> for RoadSpec {
+    fn from(r: Road) -> RoadSpec {
+        RoadSpec {
+            gd0: r.gd0,
+            class: r.class,
+            speed: r.speed,
+            seed: r.seed,
+        }
+    }
+}
+
+impl TryFrom<RoadSpec> for Road {
+    type Error = RoadError;
+    fn try_from(s: RoadSpec) -> Result<Road, RoadError> {
+        Road::new(s.gd0, s.class, s.speed, s.seed)
     }
 }
 

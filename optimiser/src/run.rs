@@ -4,15 +4,15 @@
 
 use crate::checkpoint::{self, State};
 use crate::constraint::total_violation;
+use crate::engine::{Engine, Pool, ThreadEngine};
 use crate::evaluate::{Evaluation, Outcome, Problem};
-use crate::excitation::Floor;
 use crate::fmu::Fmu;
 use crate::ga::nsga2::{self, Nsga2};
 use crate::ga::{self, Bounds, Fitness, Ga, Progress, Record};
 use crate::results::{Bound, ConstraintValue, Hypervolume, OnBound, ON_BOUND};
 pub use crate::results::{FmuInfo, Named, Point, StudyResult};
+use crate::resolved::{FmuIdentity, ResolvedStudy};
 use crate::study::Study;
-use crate::worker::{Engine, Workers};
 use std::collections::{HashMap, HashSet};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -36,7 +36,9 @@ pub enum StudyError {
 /// How a study runs besides its settings: where the simulations run, and where its
 /// checkpoints go.
 pub struct Options {
-    pub engine: Engine,
+    pub engine: Arc<dyn Engine>,
+    /// The FMU's identity, sent with the study to engines that simulate elsewhere.
+    pub identity: FmuIdentity,
     /// Echo what the FMU logs (in-process; worker processes get it from their launch).
     pub echo_log: bool,
     /// Where to write the study's state after every generation ([`checkpoint`]).
@@ -47,7 +49,7 @@ pub struct Options {
 
 /// Evaluations by candidate (bit pattern), so repeated candidates cost nothing.
 struct Evaluator {
-    pool: Workers,
+    pool: Box<dyn Pool>,
     /// The labels of an evaluation's metrics.
     labels: Vec<String>,
     cache: HashMap<Vec<u64>, Outcome>,
@@ -191,23 +193,18 @@ pub fn on_bounds(study: &Study, x: &Point) -> Vec<OnBound> {
 
 /// The study's simulation on `fmu`: its floor sampled, its variables resolved.
 pub fn problem(fmu: &Arc<Fmu>, study: &Study, echo_log: bool) -> Result<Problem, InputError> {
-    let input = |e: &dyn std::fmt::Display| InputError(format!("study {}: {e}", study.name));
-    study.check_window().map_err(|e| input(&e))?;
-    let floor =
-        Floor::sample(&study.excitation, study.stop_time, study.step).map_err(|e| input(&e))?;
-    let names: Vec<String> = study.params.iter().map(|p| p.name.clone()).collect();
-    let objectives: Vec<_> = study.objectives().into_iter().cloned().collect();
-    Problem::new(
-        fmu.clone(),
-        &names,
-        &objectives,
-        &study.constraints,
-        floor,
-        &study.drive(),
-        study.window,
-        echo_log,
-    )
-    .map_err(|e| input(&e))
+    crate::resolved::problem(study, fmu.clone(), echo_log).map_err(InputError)
+}
+
+/// The pool `options` give for `study`, and the study's simulation in this process.
+fn pool(
+    fmu: &Arc<Fmu>,
+    study: &Study,
+    options: &Options,
+) -> Result<(Box<dyn Pool>, Arc<Problem>), InputError> {
+    let problem = Arc::new(problem(fmu, study, options.echo_log)?);
+    let resolved = ResolvedStudy::new(study, options.identity.clone());
+    Ok((options.engine.pool(problem.clone(), &resolved), problem))
 }
 
 fn named(labels: Vec<String>, values: &[f64]) -> Vec<Named> {
@@ -225,15 +222,13 @@ fn named(labels: Vec<String>, values: &[f64]) -> Vec<Named> {
 pub fn evaluate_designs(
     fmu: Arc<Fmu>,
     study: &Study,
-    index: usize,
     options: Options,
     designs: &[Vec<f64>],
 ) -> Result<(Vec<crate::study::Binding>, Vec<Result<Point, String>>), InputError> {
-    let problem = problem(&fmu, study, options.echo_log)?;
+    let (mut pool, problem) = pool(&fmu, study, &options)?;
     let inputs = problem.inputs.clone();
     let names: Vec<String> = study.params.iter().map(|p| p.name.clone()).collect();
     let labels = problem.metric_labels().to_vec();
-    let mut pool = options.engine.pool(Arc::new(problem), index);
     let scored = pool
         .evaluate(designs)
         .into_iter()
@@ -252,12 +247,13 @@ pub fn run_study(
     observe: impl FnMut(&Record),
 ) -> Result<StudyResult, InputError> {
     let options = Options {
-        engine: Engine::InProcess { threads },
+        engine: Arc::new(ThreadEngine { threads }),
+        identity: FmuIdentity::of(&fmu.path).map_err(InputError)?,
         echo_log,
         checkpoint: None,
         resume: None,
     };
-    run_study_with(fmu, study, 0, options, observe).map_err(|e| match e {
+    run_study_with(fmu, study, options, observe).map_err(|e| match e {
         StudyError::Input(e) => e,
         StudyError::AllFailed(m) => InputError(m),
     })
@@ -268,17 +264,16 @@ pub fn settings(study: &Study) -> String {
     serde_json::to_string(study).unwrap_or_default()
 }
 
-/// Runs `study` (number `index` of the run's command line, from 0) as `options` say: from
+/// Runs `study` as `options` say: from
 /// the start or from a checkpoint's state, writing its state after every generation.
 pub fn run_study_with(
     fmu: Arc<Fmu>,
     study: &Study,
-    index: usize,
     options: Options,
     mut observe: impl FnMut(&Record),
 ) -> Result<StudyResult, StudyError> {
     let input = |e: &dyn std::fmt::Display| InputError(format!("study {}: {e}", study.name));
-    let problem = problem(&fmu, study, options.echo_log)?;
+    let (pool, problem) = pool(&fmu, study, &options)?;
     let names: Vec<String> = study.params.iter().map(|p| p.name.clone()).collect();
     let inputs = problem.inputs.clone();
     let bounds = Bounds::new(
@@ -294,7 +289,7 @@ pub fn run_study_with(
         // NSGA-II runs whole: it is not checkpointed (a resumed run starts it again).
         let ev = Evaluator {
             labels,
-            pool: options.engine.pool(Arc::new(problem), index),
+            pool,
             cache: HashMap::new(),
             simulations: 0,
             failures: 0,
@@ -307,7 +302,7 @@ pub fn run_study_with(
             let ga = Ga::restore(study.ga.clone(), bounds, s.ga).map_err(|e| input(&e))?;
             let ev = Evaluator {
                 labels: labels.clone(),
-                pool: options.engine.pool(Arc::new(problem), index),
+                pool,
                 cache: s.cache,
                 simulations: s.simulations,
                 failures: s.failures,
@@ -319,7 +314,7 @@ pub fn run_study_with(
             let ga = Ga::new(study.ga.clone(), bounds, study.seed).map_err(|e| input(&e))?;
             let ev = Evaluator {
                 labels: labels.clone(),
-                pool: options.engine.pool(Arc::new(problem), index),
+                pool,
                 cache: HashMap::new(),
                 simulations: 0,
                 failures: 0,

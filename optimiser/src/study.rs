@@ -3,8 +3,7 @@
 
 pub use crate::constraint::Constraint;
 pub use crate::drive::{Binding, Drive, Setting};
-use crate::excitation::Excitation;
-use crate::expr::Window;
+pub use crate::simulation::Simulation;
 use crate::ga::nsga2::Operators;
 use crate::ga::Settings;
 use crate::objective::Objective;
@@ -69,8 +68,9 @@ pub fn paper_params() -> Vec<ParamRange> {
 #[derive(Clone, Debug, Serialize)]
 pub struct Study {
     pub name: String,
-    #[serde(serialize_with = "describe")]
-    pub excitation: Excitation,
+    /// The floor, inputs, held parameters, stop time and window of its simulations.
+    #[serde(flatten, serialize_with = "crate::simulation::for_results")]
+    pub simulation: Simulation,
     pub objective: Objective,
     /// The second and later objectives: with any, the study looks for the Pareto front of
     /// all of them with NSGA-II instead of minimising `objective` alone.
@@ -80,18 +80,8 @@ pub struct Study {
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub constraints: Vec<Constraint>,
     pub params: Vec<ParamRange>,
-    /// FMU inputs bound explicitly; `x_b = x` and `v_b = v` are added for an FMU that has
-    /// those inputs (unless bound here or the excitation is `none`), and any other input keeps
-    /// its start value.
-    pub inputs: Vec<Binding>,
-    /// Parameters held at a value for the study, set before initialisation.
-    pub set: Vec<Setting>,
-    /// End of the window (s); it starts at 0.
-    pub stop_time: f64,
     /// Communication step (s).
     pub step: f64,
-    /// The window of every metric (s), `0..stop_time` unless narrowed.
-    pub window: Window,
     pub ga: Settings,
     /// NSGA-II's operators, for a study of several objectives.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -115,10 +105,6 @@ pub struct Reference {
     pub params: Vec<f64>,
 }
 
-fn describe<S: serde::Serializer>(e: &Excitation, s: S) -> Result<S::Ok, S::Error> {
-    s.serialize_str(&e.describe())
-}
-
 impl Study {
     /// Every objective, the first one first.
     pub fn objectives(&self) -> Vec<&Objective> {
@@ -134,54 +120,12 @@ impl Study {
 
     /// Checks the window: a positive step that divides a positive stop time.
     pub fn check_window(&self) -> Result<(), String> {
-        if !(self.step.is_finite() && self.step > 0.0) {
-            return Err(format!(
-                "--step {}: expected a finite step > 0 s",
-                self.step
-            ));
-        }
-        if !(self.stop_time.is_finite() && self.stop_time > 0.0) {
-            return Err(format!(
-                "--stop-time {}: expected a finite time > 0 s",
-                self.stop_time
-            ));
-        }
-        if let (Excitation::Csv { path, t, .. }, Some(last)) =
-            (&self.excitation, self.excitation.last_time())
-        {
-            if self.stop_time > last + 1e-9 * last.abs().max(1.0) {
-                return Err(format!(
-                    "--stop-time {} s is past the end of {} (last time {last} s)",
-                    self.stop_time,
-                    path.display()
-                ));
-            }
-            if t[0] > 1e-12 {
-                return Err(format!(
-                    "{} starts at {} s: expected its first time at 0 s (the window starts at 0)",
-                    path.display(),
-                    t[0]
-                ));
-            }
-        }
-        if !whole_steps(self.stop_time, self.step) {
-            return Err(format!(
-                "--stop-time {} is not a whole number of --step {}: expected stop = n·step",
-                self.stop_time, self.step
-            ));
-        }
-        self.window
-            .check(self.stop_time)
-            .map_err(|e| format!("--window {}..{}: {e}", self.window.from, self.window.to))
+        self.simulation.check_window(self.step)
     }
 
     /// How the study drives the FMU besides the optimised parameters.
     pub fn drive(&self) -> Drive {
-        Drive {
-            inputs: self.inputs.clone(),
-            set: self.set.clone(),
-            floor: self.excitation != Excitation::None,
-        }
+        self.simulation.drive()
     }
 
     /// Checks the inputs and held parameters against the excitation and the optimised
@@ -192,8 +136,4 @@ impl Study {
     }
 }
 
-/// Whether `stop` is a whole number (at least 1) of steps `step`.
-pub fn whole_steps(stop: f64, step: f64) -> bool {
-    let n = (stop / step).round();
-    n >= 1.0 && (n * step - stop).abs() <= 1e-9 * stop
-}
+pub use crate::simulation::whole_steps;

@@ -590,10 +590,10 @@ fn study_files_hold_inputs_and_held_parameters() {
     )
     .unwrap();
     let s = &c.studies[0];
-    let inputs: Vec<String> = s.inputs.iter().map(|b| b.to_string()).collect();
+    let inputs: Vec<String> = s.simulation.inputs.iter().map(|b| b.to_string()).collect();
     assert_eq!(inputs, ["x_b=x", "v_b=-0.5"]);
-    assert_eq!(s.inputs[1].signal, Signal::Const(-0.5));
-    let set: Vec<(&str, f64)> = s.set.iter().map(|p| (p.name.as_str(), p.value)).collect();
+    assert_eq!(s.simulation.inputs[1].signal, Signal::Const(-0.5));
+    let set: Vec<(&str, f64)> = s.simulation.set.iter().map(|p| (p.name.as_str(), p.value)).collect();
     assert_eq!(set, [("k1", 1.5e5), ("m1", 45.0)]);
     assert!(optimiser::paper::published(s).is_none());
     // A list works too, and flags win over the file.
@@ -605,8 +605,8 @@ fn study_files_hold_inputs_and_held_parameters() {
         },
     )
     .unwrap();
-    assert_eq!(c.studies[0].inputs[0].signal, Signal::A);
-    assert_eq!(c.studies[0].set[0].name, "m3");
+    assert_eq!(c.studies[0].simulation.inputs[0].signal, Signal::A);
+    assert_eq!(c.studies[0].simulation.set[0].name, "m3");
     let e = load("set = { m1 = \"heavy\" }\n", Args::default()).unwrap_err();
     assert!(
         e.0.contains("s.toml: set: m1 = \"heavy\" is not a number"),

@@ -394,7 +394,7 @@ fn a_held_parameter_acts_as_the_same_value_optimised() {
         hi: 90.0,
     });
     let mut held = base.clone();
-    held.set = vec![Setting {
+    held.simulation.set = vec![Setting {
         name: "m1".into(),
         value: m1,
     }];
@@ -412,7 +412,7 @@ fn a_held_parameter_acts_as_the_same_value_optimised() {
 
     // Not a parameter, or optimised as well: refused before anything runs.
     let mut bad = base.clone();
-    bad.set = vec![Setting {
+    bad.simulation.set = vec![Setting {
         name: "a1".into(),
         value: 1.0,
     }];
@@ -425,7 +425,7 @@ fn a_held_parameter_acts_as_the_same_value_optimised() {
         "{e}"
     );
     assert!(e.contains("m_se") && e.contains("k_se"), "{e}");
-    bad.set = vec![Setting {
+    bad.simulation.set = vec![Setting {
         name: "c_se".into(),
         value: 100.0,
     }];

@@ -227,16 +227,29 @@ fn every_candidate_failing_is_exit_code_3() {
 
 #[test]
 fn workers_that_cannot_start_fail_the_candidates_with_the_reason_and_do_not_hang() {
+    use optimiser::cli::{Args, Config};
+    use optimiser::resolved::{FmuIdentity, ResolvedStudy};
     use optimiser::worker::{process::Processes, Launch};
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = faulty_fmu(dir.path(), 0, 0.0, 0.0);
+    let config = Config::from_args(Args {
+        fmu: Some(fmu.clone()),
+        params: vec!["p=0..1".into()],
+        excitation: vec!["sine".into()],
+        objective: vec!["peak(y)".into()],
+        stop_time: Some(0.1),
+        step: Some(0.01),
+        ..Default::default()
+    })
+    .unwrap();
+    let mut study = ResolvedStudy::new(&config.studies[0], FmuIdentity::of(&fmu).unwrap());
     // A program that is no optimiser: it exits at once, before it is ready.
     let launch = Launch {
         program: "/bin/sh".into(),
-        cwd: std::env::current_dir().unwrap(),
-        args: vec![],
         echo_log: false,
         timeout: Some(std::time::Duration::from_secs(5)),
     };
-    let mut pool = Processes::new(launch, 0, 2);
+    let mut pool = Processes::new(launch, &study, 2);
     let out = pool.evaluate(&[vec![0.1], vec![0.2], vec![0.3]]);
     assert_eq!(out.len(), 3);
     for o in &out {
@@ -250,15 +263,27 @@ fn workers_that_cannot_start_fail_the_candidates_with_the_reason_and_do_not_hang
     // A study the worker cannot build: refused, named.
     let launch = Launch {
         program: env!("CARGO_BIN_EXE_optimiser").into(),
-        cwd: std::env::current_dir().unwrap(),
-        args: vec!["--fmu".into(), "/nonexistent/x.fmu".into()],
         echo_log: false,
         timeout: None,
     };
-    let mut pool = Processes::new(launch, 0, 1);
+    let mut gone = study.clone();
+    gone.fmu.path = "/nonexistent/x.fmu".into();
+    let mut pool = Processes::new(launch.clone(), &gone, 1);
     let e = pool.evaluate(&[vec![0.5]]).pop().unwrap().unwrap_err();
     assert!(
         e.contains("a worker cannot run the study") && e.contains("/nonexistent/x.fmu"),
+        "{e}"
+    );
+    // An FMU whose bytes are not those the study names: refused, with both hashes.
+    let expected = study.fmu.sha256.clone();
+    study.fmu.sha256 = "0".repeat(64);
+    let mut pool = Processes::new(launch.clone(), &study, 1);
+    let e = pool.evaluate(&[vec![0.5]]).pop().unwrap().unwrap_err();
+    assert!(
+        e.contains("a worker cannot run the study")
+            && e.contains(&expected)
+            && e.contains(&"0".repeat(64))
+            && e.contains("the file changed"),
         "{e}"
     );
 }

@@ -24,7 +24,7 @@ use serde::Serialize;
 pub const MTVV_TAU: f64 = 1.0;
 
 /// The study-wide window of every metric (s); a call's `from=`/`to=` replaces either end.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct Window {
     pub from: f64,
     pub to: f64,

@@ -33,7 +33,7 @@ pub fn print(r: &StudyResult, out: &mut impl Write) -> io::Result<()> {
     let s = &r.study;
     let g = &s.ga;
     writeln!(out, "== study {} ==", s.name)?;
-    writeln!(out, "floor:     {}", s.excitation.describe())?;
+    writeln!(out, "floor:     {}", s.simulation.excitation.describe())?;
     let inputs: Vec<String> = r.inputs.iter().map(|b| b.to_string()).collect();
     writeln!(
         out,
@@ -44,8 +44,9 @@ pub fn print(r: &StudyResult, out: &mut impl Write) -> io::Result<()> {
             inputs.join(", ")
         }
     )?;
-    if !s.set.is_empty() {
+    if !s.simulation.set.is_empty() {
         let held: Vec<String> = s
+            .simulation
             .set
             .iter()
             .map(|p| format!("{} = {}", p.name, p.value))
@@ -55,7 +56,7 @@ pub fn print(r: &StudyResult, out: &mut impl Write) -> io::Result<()> {
     writeln!(
         out,
         "window:    0 to {} s, communication step {} s",
-        s.stop_time, s.step
+        s.simulation.stop_time, s.step
     )?;
     writeln!(
         out,
@@ -243,7 +244,7 @@ pub fn print(r: &StudyResult, out: &mut impl Write) -> io::Result<()> {
         writeln!(
             out,
             "\ncomfort: weighted rms over {} to {} s, against ISO 2631-1 Annex C:",
-            r.study.window.from, r.study.window.to
+            r.study.simulation.window.from, r.study.simulation.window.to
         )?;
         let rated = |x: &Rated, unit: &str| {
             let ranges: Vec<&str> = x.ranges.iter().map(|r| r.label()).collect();

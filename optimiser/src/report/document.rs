@@ -105,11 +105,11 @@ fn study(
     let name = &s.name;
     let published = paper::published(s);
     writeln!(md, "## Study `{name}`\n").unwrap();
-    writeln!(md, "- floor: {}", s.excitation.describe()).unwrap();
+    writeln!(md, "- floor: {}", s.simulation.excitation.describe()).unwrap();
     writeln!(
         md,
         "- window: 0 to {} s, communication step {} s",
-        s.stop_time, s.step
+        s.simulation.stop_time, s.step
     )
     .unwrap();
     for (i, o) in s.objectives().iter().enumerate() {
@@ -189,7 +189,7 @@ fn study(
         files.extend(paths);
     };
     writeln!(md, "### Figures\n").unwrap();
-    let floor = s.excitation.name();
+    let floor = s.simulation.excitation.name();
     let (passive, against) = if published.is_some() {
         ("passive seat", "passive seat against optimum")
     } else {
@@ -205,7 +205,7 @@ fn study(
                 &group.names,
             )?;
             figure(md, drawn, &group.caption);
-            if i == 0 && matches!(floor, "step" | "hump") && s.stop_time > 0.5 {
+            if i == 0 && matches!(floor, "step" | "hump") && s.simulation.stop_time > 0.5 {
                 // A transient: the first half second, where the peaks are, drawn large.
                 let start = figures::histories(
                     &stem(&format!("{}-start", group.stem)),
@@ -235,14 +235,14 @@ fn study(
             passive,
             &w.traces,
             &w.traces.names,
-            Some((s.window.from, s.window.to)),
+            Some((s.simulation.window.from, s.simulation.window.to)),
         )?;
         figure(
             md,
             drawn,
             &format!(
                 "Each weighted signal of the objective as it is (left) and weighted (right), {floor} floor; the weighted rms is over {} to {} s (times outside it shaded)",
-                s.window.from, s.window.to
+                s.simulation.window.from, s.simulation.window.to
             ),
         );
     }
@@ -552,7 +552,7 @@ fn peaks(md: &mut String, r: &StudyResult, an: &Analysis) {
 /// The weighted rms of each weighted signal over the study's window, passive against
 /// optimum, with the comfort ranges of ISO 2631-1 Annex C it falls in.
 fn comfort(md: &mut String, r: &StudyResult, an: &Analysis) {
-    let w = &r.study.window;
+    let w = &r.study.simulation.window;
     writeln!(md, "### Comfort (ISO 2631-1 Annex C)\n").unwrap();
     if r.comfort.is_empty() {
         writeln!(

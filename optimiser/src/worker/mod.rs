@@ -2,104 +2,46 @@
 //! costs the candidate it was simulating and nothing else.
 //!
 //! The optimiser starts copies of itself with the hidden flag `--worker` ([`serve`]); each
-//! gets the study's command line over its stdin ([`protocol`]), builds the study's simulation
-//! exactly as the optimiser does, and simulates the candidates it is sent, each on its own
-//! FMU instance, one at a time. [`process::Processes`] runs them: it kills a worker that takes
+//! gets the resolved study over its stdin ([`protocol`], [`crate::resolved::ResolvedStudy`]),
+//! checks the FMU's SHA-256, builds the study's simulation from that message alone, and
+//! simulates the candidates it is sent, each on its own FMU instance, one at a time. [`process::Processes`] runs them: it kills a worker that takes
 //! longer than the time limit over one simulation, replaces a worker that dies, scores the
 //! candidate it was on +inf with the reason, and gives the worker's other candidates to the
 //! new one. Outcomes do not depend on which worker ran what, so a seed gives the same result
 //! on any number of workers, with or without restarts.
 //!
-//! [`Engine`] chooses between worker processes and the in-process thread pool
-//! (`--in-process`).
+//! [`crate::engine`] puts these processes and the in-process threads behind one interface.
 
 pub mod process;
 pub mod protocol;
 
-use crate::evaluate::{self, Outcome, Problem};
+use crate::evaluate::{Outcome, Problem};
 use crate::fmu::{Fmu, Instance};
+use crate::resolved::ResolvedStudy;
 use protocol::{Batch, Reply, Request, Spec};
-use std::ffi::OsString;
 use std::io::{self, BufReader, BufWriter};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
 
-/// How the workers are started: which program, in which folder, with which command line.
+/// How the workers are started: which program, with which options.
 #[derive(Clone, Debug)]
 pub struct Launch {
     /// The optimiser's executable (started with `--worker`).
     pub program: PathBuf,
-    pub cwd: PathBuf,
-    /// The optimiser's command line, without the program name.
-    pub args: Vec<OsString>,
     pub echo_log: bool,
     /// Longest one simulation may take; `None`: no limit.
     pub timeout: Option<Duration>,
 }
 
 impl Launch {
-    /// This process's own executable, folder and command line.
-    pub fn this_process(
-        args: Vec<OsString>,
-        echo_log: bool,
-        timeout: Option<Duration>,
-    ) -> io::Result<Launch> {
+    /// This process's own executable.
+    pub fn this_process(echo_log: bool, timeout: Option<Duration>) -> io::Result<Launch> {
         Ok(Launch {
             program: std::env::current_exe()?,
-            cwd: std::env::current_dir()?,
-            args,
             echo_log,
             timeout,
         })
-    }
-}
-
-/// Where a study's simulations run.
-#[derive(Clone, Debug)]
-pub enum Engine {
-    /// Threads of this process, each with an FMU instance: no protection from the FMU.
-    InProcess { threads: usize },
-    /// Worker processes, each with an FMU instance.
-    Isolated { launch: Launch, workers: usize },
-}
-
-impl Engine {
-    pub fn workers(&self) -> usize {
-        match self {
-            Engine::InProcess { threads } => *threads,
-            Engine::Isolated { workers, .. } => *workers,
-        }
-    }
-
-    /// A pool simulating `problem`, study `study` (from 0) of the engine's command line.
-    pub fn pool(&self, problem: Arc<Problem>, study: usize) -> Workers {
-        match self {
-            Engine::InProcess { threads } => {
-                Workers::Threads(evaluate::Pool::new(problem, *threads))
-            }
-            Engine::Isolated { launch, workers } => Workers::Processes(process::Processes::new(
-                launch.clone(),
-                study as u32,
-                *workers,
-            )),
-        }
-    }
-}
-
-/// A pool of either kind.
-pub enum Workers {
-    Threads(evaluate::Pool),
-    Processes(process::Processes),
-}
-
-impl Workers {
-    /// Evaluates every candidate; outcomes in candidate order.
-    pub fn evaluate(&mut self, batch: &[Vec<f64>]) -> Vec<Outcome> {
-        match self {
-            Workers::Threads(p) => p.evaluate(batch),
-            Workers::Processes(p) => p.evaluate(batch),
-        }
     }
 }
 
@@ -178,24 +120,13 @@ pub fn serve() -> u8 {
     }
 }
 
-/// The study's simulation from the spec, as the optimiser builds it.
+/// The study's simulation from the spec alone: the FMU it names, if its hash matches.
 fn build(spec: &Spec) -> Result<(Arc<Fmu>, Problem), String> {
-    use clap::Parser;
-    std::env::set_current_dir(&spec.cwd)
-        .map_err(|e| format!("cannot enter the folder {}: {e}", spec.cwd.display()))?;
-    let argv = std::iter::once(OsString::from("optimiser")).chain(spec.args.iter().cloned());
-    let args = crate::cli::Args::try_parse_from(argv).map_err(|e| e.to_string())?;
-    let config = crate::cli::Config::from_args(args).map_err(|e| e.0)?;
-    let study = config.studies.get(spec.study as usize).ok_or_else(|| {
-        format!(
-            "study {} asked for; the command line has {}",
-            spec.study,
-            config.studies.len()
-        )
-    })?;
-    let fmu =
-        Arc::new(Fmu::open(&config.fmu).map_err(|e| format!("{}: {e}", config.fmu.display()))?);
-    let problem = crate::run::problem(&fmu, study, spec.echo_log).map_err(|e| e.0)?;
+    let study = ResolvedStudy::from_json(&spec.study)?;
+    study.fmu.check()?;
+    let path = &study.fmu.path;
+    let fmu = Arc::new(Fmu::open(path).map_err(|e| format!("{}: {e}", path.display()))?);
+    let problem = study.problem(fmu.clone(), spec.echo_log)?;
     Ok((fmu, problem))
 }
 

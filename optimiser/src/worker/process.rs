@@ -11,6 +11,8 @@
 
 use super::protocol::{self, Batch, Reply, Request, Spec};
 use super::Launch;
+use crate::resolved::ResolvedStudy;
+use std::sync::Arc;
 use crate::evaluate::Outcome;
 use std::collections::VecDeque;
 use std::io::{self, BufWriter, Read};
@@ -45,7 +47,8 @@ struct Worker {
 /// Worker processes simulating one study.
 pub struct Processes {
     launch: Launch,
-    study: u32,
+    /// The resolved study as JSON, sent to every worker.
+    study: Arc<str>,
     slots: Vec<Option<Worker>>,
     /// Workers that failed to start since one last answered.
     start_failures: usize,
@@ -54,12 +57,11 @@ pub struct Processes {
 }
 
 impl Processes {
-    /// A pool of `workers` processes for study `study` of `launch`'s command line; they start
-    /// at the first evaluation.
-    pub fn new(launch: Launch, study: u32, workers: usize) -> Processes {
+    /// A pool of `workers` processes simulating `study`; they start at the first evaluation.
+    pub fn new(launch: Launch, study: &ResolvedStudy, workers: usize) -> Processes {
         Processes {
             launch,
-            study,
+            study: study.to_json().into(),
             slots: (0..workers.max(1)).map(|_| None).collect(),
             start_failures: 0,
             broken: None,
@@ -71,7 +73,6 @@ impl Processes {
         let mut command = Command::new(&l.program);
         command
             .arg("--worker")
-            .current_dir(&l.cwd)
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit());
@@ -89,9 +90,7 @@ impl Processes {
         let stdout = child.stdout.take().expect("piped");
         let mut stdin = BufWriter::new(child.stdin.take().expect("piped"));
         let spec = Request::Spec(Spec {
-            cwd: l.cwd.clone(),
-            args: l.args.clone(),
-            study: self.study,
+            study: self.study.to_string(),
             echo_log: l.echo_log,
         });
         // A worker that cannot take its spec shows it by closing its stdout.

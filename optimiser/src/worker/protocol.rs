@@ -1,7 +1,7 @@
 //! The worker protocol: what the optimiser and a worker process say to each other over the
 //! worker's stdin and stdout. Self-contained, so a worker could as well be placed on another
 //! machine (the pipes replaced by a socket): nothing in it refers to the parent's memory, its
-//! files or its process, only to the command line both parse.
+//! files, its folder or its process; the FMU is named by an absolute path and its SHA-256.
 //!
 //! # Frames
 //!
@@ -17,7 +17,7 @@
 //!
 //! | kind | message | fields |
 //! |---|---|---|
-//! | 1 | [`Spec`] (first, once) | magic `b"OPTW"`, `u16` version, `bytes` working folder, `u32` count and that many `bytes` command-line arguments (without the program name), `u32` study index, `u8` echo the FMU's log (0/1) |
+//! | 1 | [`Spec`] (first, once) | magic `b"OPTW"`, `u16` version, `text` the resolved study as JSON ([`crate::resolved::ResolvedStudy`]), `u8` echo the FMU's log (0/1) |
 //! | 2 | [`Batch`] | `u32` count `c`, `u32` dimension `d`, then `c` times: `u64` id, `d` `f64` parameter values |
 //!
 //! Worker to parent:
@@ -28,9 +28,9 @@
 //! | 4 | `Refused` (instead of `Ready`, then the worker exits) | `text` why |
 //! | 5 | `Done`, one per candidate, in the order received, each as soon as it is finished | `u64` id, `u8` 1 then `f64` objective, `u32` count, that many `f64` term values; or `u8` 0 then `text` why the simulation failed |
 //!
-//! The spec is the command line itself: the worker parses it exactly as the optimiser did and
-//! builds study `index`'s simulation from it, so every setting of a study reaches the worker
-//! without a second description of it. A worker works through its candidates one at a time
+//! The spec is the study as data: the worker builds the study's simulation from it alone
+//! (parsing no command line, opening no study or CSV file) and refuses an FMU whose SHA-256
+//! differs from the one the spec names. A worker works through its candidates one at a time
 //! and reports each outcome when it is done, so the parent always knows which candidate a
 //! worker is on: the first it has sent and not had back. A worker exits when its stdin closes.
 //! A parent meeting another version, or a frame it cannot decode, stops that worker.
@@ -41,7 +41,7 @@ use std::io::{self, Read, Write};
 use std::path::PathBuf;
 
 /// Bumped on any change to a frame's layout.
-pub const VERSION: u16 = 2;
+pub const VERSION: u16 = 3;
 const MAGIC: &[u8; 4] = b"OPTW";
 /// The longest payload accepted (64 MiB): a longer length is a broken stream, not a message.
 pub const MAX_FRAME: u32 = 64 << 20;
@@ -52,15 +52,11 @@ const READY: u8 = 3;
 const REFUSED: u8 = 4;
 const DONE: u8 = 5;
 
-/// What a worker needs to build a study's simulation: the optimiser's command line.
+/// What a worker needs to build a study's simulation: the resolved study.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Spec {
-    /// The folder relative paths in `args` are relative to.
-    pub cwd: PathBuf,
-    /// The command-line arguments, without the program name.
-    pub args: Vec<OsString>,
-    /// Which of the command line's studies (from 0).
-    pub study: u32,
+    /// [`crate::resolved::ResolvedStudy`] as JSON.
+    pub study: String,
     pub echo_log: bool,
 }
 
@@ -249,12 +245,8 @@ impl Request {
         let mut o = Out::default();
         match self {
             Request::Spec(s) => {
-                o.u8(SPEC).magic().bytes(&os_bytes(s.cwd.as_os_str()));
-                o.u32(s.args.len() as u32);
-                for a in &s.args {
-                    o.bytes(&os_bytes(a));
-                }
-                o.u32(s.study).u8(s.echo_log as u8);
+                o.u8(SPEC).magic().bytes(s.study.as_bytes());
+                o.u8(s.echo_log as u8);
             }
             Request::Batch(b) => {
                 let d = b.candidates.first().map_or(0, |(_, x)| x.len());
@@ -280,19 +272,9 @@ impl Request {
         let r = match i.u8()? {
             SPEC => {
                 i.magic()?;
-                let cwd = PathBuf::from(os_string(i.bytes()?));
-                let n = i.count(4)?;
-                let args = (0..n)
-                    .map(|_| i.bytes().map(os_string))
-                    .collect::<io::Result<_>>()?;
-                let study = i.u32()?;
+                let study = i.text()?;
                 let echo_log = i.u8()? != 0;
-                Request::Spec(Spec {
-                    cwd,
-                    args,
-                    study,
-                    echo_log,
-                })
+                Request::Spec(Spec { study, echo_log })
             }
             BATCH => {
                 let n = i.u32()? as usize;
@@ -427,9 +409,7 @@ mod tests {
         ];
         let requests = [
             Request::Spec(Spec {
-                cwd: "/some where/ü".into(),
-                args: vec!["--fmu".into(), "a b.fmu".into(), "".into(), "--seed".into()],
-                study: 3,
+                study: "{\"name\": \"ü b\"}".into(),
                 echo_log: true,
             }),
             Request::Batch(Batch {
@@ -470,7 +450,7 @@ mod tests {
             }
         }
         assert!(
-            matches!(&Request::decode(&frames[0]).unwrap(), Request::Spec(s) if s.args[1] == "a b.fmu" && s.study == 3)
+            matches!(&Request::decode(&frames[0]).unwrap(), Request::Spec(s) if s.study.contains("ü b") && s.echo_log)
         );
         let frames = through_a_pipe(&replies.iter().map(Reply::encode).collect::<Vec<_>>());
         for (r, f) in replies.iter().zip(&frames) {

@@ -1,0 +1,335 @@
+//! The application: from a [`Config`] to results on disk. Opens the FMU, picks the engine,
+//! runs each study (or scores `--evaluate`'s designs), and writes each study's results as soon
+//! as its search ends, then its objective map and the report.
+
+use super::config::Config;
+use super::error::{Error, EXIT_OK};
+use super::flags::Args;
+use crate::analysis;
+use crate::atomic;
+use crate::checkpoint;
+use crate::engine::{Engine, EngineKind, ProcessEngine, ThreadEngine};
+use crate::fmu::Fmu;
+use crate::limits;
+use crate::report;
+use crate::resolved::FmuIdentity;
+use crate::results::Analysis;
+use crate::run::{self, run_study_with};
+use crate::study::Study;
+use crate::worker::{self, Launch};
+use std::ffi::OsString;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// The command line, quoted for a POSIX shell, so it can be run again as it is.
+fn command_line(args: &[OsString]) -> String {
+    let program = std::env::args_os()
+        .next()
+        .unwrap_or_else(|| "optimiser".into());
+    let all: Vec<String> = std::iter::once(&program)
+        .chain(args)
+        .map(|a| a.to_string_lossy().into_owned())
+        .collect();
+    shell_words::join(all)
+}
+
+/// The run's command line: this process's, or with `--resume DIR` the one DIR's run was
+/// started with (then the process moves to that run's folder, so its relative paths hold).
+/// Returns the parsed flags, the run, and the folder being resumed.
+fn the_run(args: Args) -> Result<(Args, checkpoint::Run, Option<PathBuf>), Error> {
+    use clap::Parser;
+    let Some(dir) = args.resume else {
+        let run = checkpoint::Run {
+            cwd: std::env::current_dir()
+                .map_err(|e| Error::input(format!("cannot tell the current folder: {e}")))?,
+            args: std::env::args_os().skip(1).collect(),
+        };
+        return Ok((args, run, None));
+    };
+    let dir = std::path::absolute(&dir).unwrap_or(dir);
+    let run = checkpoint::load_run(&dir).map_err(|e| {
+        Error::input(format!(
+            "--resume {}: {e}; expected the --out folder of an earlier run",
+            dir.display()
+        ))
+    })?;
+    std::env::set_current_dir(&run.cwd).map_err(|e| {
+        Error::input(format!(
+            "--resume {}: cannot enter the run's folder {}: {e}",
+            dir.display(),
+            run.cwd.display()
+        ))
+    })?;
+    let argv = std::iter::once(OsString::from("optimiser")).chain(run.args.iter().cloned());
+    let parsed = Args::try_parse_from(argv).map_err(|e| {
+        Error::input(format!(
+            "--resume {}: its command line no longer parses: {}",
+            dir.display(),
+            e.to_string().trim_end()
+        ))
+    })?;
+    Ok((parsed, run, Some(dir)))
+}
+
+/// Runs every study, or serves as a worker process (`--worker`). Returns the exit code.
+pub fn main(args: Args) -> u8 {
+    if args.worker {
+        return worker::serve();
+    }
+    match run(args) {
+        Ok(code) => code,
+        Err(e) => e.report(),
+    }
+}
+
+/// Runs every study. Each study's results (stdout, JSON, CSV) are written as soon as its
+/// search ends; the objective map and the report come after them. A study whose every
+/// simulation failed is reported and the others go on: then the exit code is 3.
+fn run(args: Args) -> Result<u8, Error> {
+    if let Err(e) = crate::signals::install() {
+        eprintln!("optimiser: warning: a signal will leave temporary folders: {e}");
+    }
+    let swept = crate::scratch::sweep(crate::fmu::SCRATCH_PREFIX);
+    if swept > 0 {
+        eprintln!("optimiser: removed {swept} unpacked FMU folder(s) left by killed runs");
+    }
+    let (args, run, resumed) = the_run(args)?;
+    let mut config = Config::from_args(args)?;
+    if let Some(dir) = &resumed {
+        // The folder may have moved since; it is where the run's files are.
+        config.out = dir.clone();
+    }
+    // Before any simulation: a study must not be lost for want of a place to put it.
+    for (dir, flag) in [
+        (Some(&config.out), "--out"),
+        (config.report.as_ref(), "--report"),
+    ] {
+        if let Some(dir) = dir {
+            atomic::check_writable(dir).map_err(|e| {
+                Error::input(format!(
+                    "cannot write in the output folder {}: {e}; pass {flag} DIR naming a writable folder",
+                    dir.display()
+                ))
+            })?;
+        }
+    }
+    let fmu = Fmu::open_with(&config.fmu, &config.limits.archive).map_err(|e| {
+        let hint = limits::hint(&e);
+        Error::input(format!("{}: {e}{hint}", config.fmu.display()))
+    })?;
+    let fmu = Arc::new(fmu);
+    let identity = FmuIdentity::of(&config.fmu).map_err(Error::input)?;
+    limits::check_memory(
+        &config.studies,
+        &fmu.description,
+        config.report.as_ref().map(|_| config.report_grid),
+        config.limits.max_memory,
+    )
+    .map_err(Error::input)?;
+    if resumed.is_none() {
+        // A new run: its command line for --resume, and no checkpoint of an earlier run.
+        checkpoint::save_run(&config.out, &run).map_err(|e| {
+            Error::failed(format!(
+                "cannot write {}: {e}",
+                checkpoint::run_path(&config.out).display()
+            ))
+        })?;
+        for s in &config.studies {
+            let _ = std::fs::remove_file(checkpoint::path(&config.out, &s.name));
+        }
+    }
+    let engine: Arc<dyn Engine> = match config.engine {
+        EngineKind::Processes => {
+            let launch = Launch::this_process(config.fmu_log, config.sim_timeout).map_err(|e| {
+                Error::failed(format!("cannot start worker processes: {e}"))
+            })?;
+            Arc::new(ProcessEngine {
+                launch,
+                workers: config.threads,
+            })
+        }
+        EngineKind::Threads => Arc::new(ThreadEngine {
+            threads: config.threads,
+        }),
+    };
+    let command = command_line(&run.args);
+    let mut code = EXIT_OK;
+    let mut done = vec![];
+    for study in &config.studies {
+        let ck = checkpoint::path(&config.out, &study.name);
+        let state = if resumed.is_some() {
+            checkpoint::load(&ck, &run::settings(study))
+                .map_err(|e| Error::input(format!("--resume: {e}")))?
+        } else {
+            None
+        };
+        let written = |suffix: &str| config.out.join(format!("{}{suffix}", study.name)).is_file();
+        let finished = state.as_ref().is_some_and(|s| s.finished)
+            && written(".json")
+            && written("-generations.csv");
+        if finished {
+            eprintln!(
+                "optimiser: study {}: finished before, not run again",
+                study.name
+            );
+            if config.report.is_none() {
+                continue;
+            }
+        }
+        let options = run::Options {
+            engine: engine.clone(),
+            identity: identity.clone(),
+            echo_log: config.fmu_log,
+            checkpoint: None,
+            resume: None,
+        };
+        if !config.evaluate.is_empty() {
+            match evaluate(&fmu, study, options, &config) {
+                Ok(()) => {}
+                Err(e @ Error::AllFailed(_)) => code = e.report(),
+                Err(e) => return Err(e),
+            }
+            continue;
+        }
+        let bar = progress_bar(&config, study);
+        let options = run::Options {
+            checkpoint: Some(ck),
+            resume: state,
+            ..options
+        };
+        let result = run_study_with(fmu.clone(), study, options, |rec| {
+            bar.set_position(rec.generation as u64);
+            // For several objectives the record's `best` is the front's hypervolume.
+            let what = if study.is_pareto() {
+                "hypervolume"
+            } else {
+                "best"
+            };
+            bar.set_message(format!("{what} {:.6}", rec.best));
+        });
+        bar.finish_and_clear();
+        let mut result = match result.map_err(Error::from) {
+            Ok(r) => r,
+            Err(e @ Error::AllFailed(_)) => {
+                code = e.report();
+                continue;
+            }
+            Err(e) => return Err(e),
+        };
+        // Two simulations (passive and optimum) give the histories, each output's peak and the
+        // weighted signals' rms.
+        let histories = match analysis::histories(&fmu, &result) {
+            Ok(h) => Some(h),
+            Err(e) => {
+                eprintln!(
+                    "optimiser: warning: study {}: no time histories: {e}",
+                    study.name
+                );
+                None
+            }
+        };
+        if let Some(h) = &histories {
+            result.peaks = analysis::peaks(&result, h);
+            result.comfort = analysis::comfort(&result, h);
+        }
+        if !finished {
+            let mut stdout = std::io::stdout().lock();
+            report::print(&result, &mut stdout)
+                .map_err(|e| Error::failed(format!("writing to stdout: {e}")))?;
+        }
+        let cannot = |e: &dyn std::fmt::Display| {
+            Error::failed(format!(
+                "cannot write results to {}: {e}; check the folder is writable or pass --out DIR",
+                config.out.display()
+            ))
+        };
+        if !finished {
+            let (json, csv) = report::write(&config.out, &result).map_err(|e| cannot(&e))?;
+            eprintln!("optimiser: wrote {} and {}", json.display(), csv.display());
+            if study.is_pareto() {
+                let front = config.out.join(format!("{}-pareto.csv", study.name));
+                eprintln!("optimiser: wrote {}", front.display());
+            }
+        }
+        if config.save_histories && !finished {
+            let h = histories.as_ref().ok_or_else(|| {
+                Error::failed(format!("study {}: no time histories to save", study.name))
+            })?;
+            let path = report::write_histories(&config.out, &study.name, &h.traces)
+                .map_err(|e| cannot(&e))?;
+            eprintln!("optimiser: wrote {}", path.display());
+        }
+        if let Some(dir) = &config.report {
+            let heat = match analysis::objective_map(
+                &fmu,
+                &result,
+                engine.as_ref(),
+                &identity,
+                config.report_grid,
+            ) {
+                Ok(h) => h,
+                Err(e) => {
+                    eprintln!(
+                        "optimiser: warning: study {}: no objective map: {e}",
+                        study.name
+                    );
+                    None
+                }
+            };
+            done.push((result, Analysis { histories, heat }));
+            report::write_report(dir, &done, &command)
+                .map_err(|e| Error::failed(format!("cannot write the report: {e}")))?;
+            eprintln!("optimiser: wrote {}", dir.join("report.md").display());
+        }
+    }
+    Ok(code)
+}
+
+/// `--evaluate`: scores the designs on `study`, prints and writes them.
+fn evaluate(
+    fmu: &Arc<Fmu>,
+    study: &Study,
+    options: run::Options,
+    config: &Config,
+) -> Result<(), Error> {
+    let (inputs, scored) =
+        run::evaluate_designs(fmu.clone(), study, options, &config.evaluate)?;
+    let e = crate::design::Evaluation::new(
+        study,
+        crate::results::FmuInfo::of(fmu),
+        inputs,
+        &config.evaluate,
+        scored,
+    );
+    e.print(&mut std::io::stdout().lock())
+        .map_err(|err| Error::failed(format!("writing to stdout: {err}")))?;
+    let path = e.write(&config.out).map_err(|err| {
+        Error::failed(format!(
+            "cannot write results to {}: {err}",
+            config.out.display()
+        ))
+    })?;
+    eprintln!("optimiser: wrote {}", path.display());
+    if e.all_failed() {
+        return Err(Error::AllFailed(format!(
+            "study {}: every design failed",
+            study.name
+        )));
+    }
+    Ok(())
+}
+
+fn progress_bar(config: &Config, study: &Study) -> indicatif::ProgressBar {
+    if !config.progress {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(study.ga.generations as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{prefix:>6} [{bar:30}] generation {pos}/{len} {msg} ({elapsed})",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar.set_prefix(study.name.clone());
+    bar
+}

@@ -1,0 +1,359 @@
+//! The resolved configuration: flags and a study file merged (flags win), defaulted and
+//! checked into a [`Config`] before any work starts. Nothing here opens the FMU's
+//! instances or runs a simulation.
+
+use super::flags::{held_in_file, Args, OneOrMany, StudyFile};
+use crate::constraint::Constraint;
+use crate::engine::EngineKind;
+use crate::excitation::Excitation;
+use crate::expr::Window;
+use crate::ga::Settings;
+use crate::limits::{self, Limits};
+use crate::objective::{self, Objective};
+use crate::paper;
+use crate::run::InputError;
+use crate::simulation::Simulation;
+use crate::study::{paper_params, whole_steps, Binding, ParamRange, Reference, Setting, Study};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::time::Duration;
+
+/// Default `--sim-timeout`, s.
+pub const SIM_TIMEOUT: f64 = 60.0;
+
+/// Everything a run needs, checked.
+#[derive(Debug)]
+pub struct Config {
+    pub fmu: PathBuf,
+    pub studies: Vec<Study>,
+    pub threads: usize,
+    pub out: PathBuf,
+    pub report: Option<PathBuf>,
+    pub report_grid: usize,
+    pub save_histories: bool,
+    /// Designs to score instead of searching (`--evaluate`), in the parameters' order.
+    pub evaluate: Vec<Vec<f64>>,
+    pub progress: bool,
+    pub fmu_log: bool,
+    pub limits: Limits,
+    /// Longest one simulation may take in a worker process; `None`: no limit.
+    pub sim_timeout: Option<Duration>,
+    /// Where the simulations run (`--engine`, `--in-process`).
+    pub engine: EngineKind,
+}
+
+/// `--reference NAME=VALUE,...`: a value for each optimised parameter, put in their order.
+fn given_reference(spec: &str, params: &[ParamRange]) -> Result<Reference, String> {
+    let params = crate::design::parse("--reference", spec, params)?;
+    Ok(Reference {
+        label: "the given reference design".into(),
+        params,
+    })
+}
+
+fn input(msg: impl Into<String>) -> InputError {
+    InputError(msg.into())
+}
+
+impl Config {
+    pub fn from_args(args: Args) -> Result<Config, InputError> {
+        let file = match &args.study {
+            Some(path) => {
+                let text = std::fs::read_to_string(path)
+                    .map_err(|e| input(format!("study file {}: {e}", path.display())))?;
+                toml::from_str::<StudyFile>(&text).map_err(|e| {
+                    input(format!(
+                        "study file {}: {}",
+                        path.display(),
+                        e.to_string().trim_end()
+                    ))
+                })?
+            }
+            None => StudyFile::default(),
+        };
+        let fmu = args.fmu.or(file.fmu).ok_or_else(|| {
+            input("no FMU given: pass --fmu FILE (e.g. --fmu target/fmu/seat.fmu), or fmu = \"FILE\" in the study file")
+        })?;
+        let params = if !args.params.is_empty() {
+            args.params
+        } else {
+            file.params.unwrap_or_default()
+        };
+        let params = if params.is_empty() {
+            paper_params()
+        } else {
+            params
+                .iter()
+                .map(|p| ParamRange::parse(p))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(input)?
+        };
+        for (i, p) in params.iter().enumerate() {
+            if params[..i].iter().any(|q| q.name == p.name) {
+                return Err(input(format!("--param {} is given twice", p.name)));
+            }
+        }
+        let excitations = if !args.excitation.is_empty() {
+            args.excitation
+        } else {
+            file.excitation
+                .map(OneOrMany::into_vec)
+                .unwrap_or_else(|| vec!["sine".into(), "step".into()])
+        };
+        let inputs = if !args.inputs.is_empty() {
+            args.inputs
+        } else {
+            file.input.map(OneOrMany::into_vec).unwrap_or_default()
+        };
+        let inputs = inputs
+            .iter()
+            .map(|b| Binding::parse(b))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(input)?;
+        let held = if !args.sets.is_empty() {
+            args.sets
+        } else {
+            match file.set {
+                Some(set) => held_in_file(set).map_err(|e| {
+                    input(format!(
+                        "study file {}: {e}",
+                        args.study
+                            .as_deref()
+                            .unwrap_or(std::path::Path::new(""))
+                            .display()
+                    ))
+                })?,
+                None => vec![],
+            }
+        };
+        let held = held
+            .iter()
+            .map(|s| Setting::parse(s))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(input)?;
+        let objectives = if !args.objective.is_empty() {
+            args.objective
+        } else {
+            file.objective
+                .map(OneOrMany::into_vec)
+                .unwrap_or_else(|| vec![objective::PAPER.into()])
+        };
+        if objectives.is_empty() {
+            return Err(input("objective = []: expected at least one objective"));
+        }
+        let mut objectives = objectives
+            .iter()
+            .map(|o| Objective::parse(o).map_err(|e| input(format!("--objective: {e}"))))
+            .collect::<Result<Vec<_>, _>>()?;
+        let objective = objectives.remove(0);
+        let further_objectives = objectives;
+        let constraints = if !args.constraints.is_empty() {
+            args.constraints
+        } else {
+            file.constraint.map(OneOrMany::into_vec).unwrap_or_default()
+        };
+        let constraints = constraints
+            .iter()
+            .map(|c| Constraint::parse(c).map_err(|e| input(format!("--constraint: {e}"))))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut ops = file.nsga2.unwrap_or_default();
+        let setf = |slot: &mut f64, v: Option<f64>| {
+            if let Some(v) = v {
+                *slot = v
+            }
+        };
+        setf(&mut ops.crossover_eta, args.crossover_eta);
+        setf(&mut ops.crossover_probability, args.crossover_probability);
+        setf(&mut ops.mutation_eta, args.mutation_eta);
+        if args.mutation_probability.is_some() {
+            ops.mutation_probability = args.mutation_probability;
+        }
+        ops.validate().map_err(|e| input(format!("--{e}")))?;
+        let n_objectives = 1 + further_objectives.len();
+        let hv_reference = match args.hv_reference {
+            Some(s) => Some(
+                s.split(',')
+                    .map(|v| v.trim().parse::<f64>().ok().filter(|x| x.is_finite()))
+                    .collect::<Option<Vec<f64>>>()
+                    .ok_or_else(|| {
+                        input(format!(
+                            "--hv-reference {s}: expected finite numbers separated by commas, one per objective"
+                        ))
+                    })?,
+            ),
+            None => file.hv_reference,
+        };
+        if let Some(r) = &hv_reference {
+            if r.len() != n_objectives {
+                return Err(input(format!(
+                    "--hv-reference {r:?}: {} values for {n_objectives} objectives: expected one per objective",
+                    r.len()
+                )));
+            }
+        }
+        if n_objectives > 1 && (ga_population_flag(&args.population, &file.ga) < 4) {
+            return Err(input(
+                "--population: NSGA-II needs at least 4 members; pass --population 4 or more",
+            ));
+        }
+        let window_spec = args.window.or(file.window);
+        let mut ga = file.ga.unwrap_or_default();
+        let set = |slot: &mut usize, v: Option<usize>| {
+            if let Some(v) = v {
+                *slot = v
+            }
+        };
+        set(&mut ga.population, args.population);
+        set(&mut ga.generations, args.generations);
+        set(&mut ga.elite, args.elite);
+        set(&mut ga.stall_generations, args.stall_generations);
+        let setf = |slot: &mut f64, v: Option<f64>| {
+            if let Some(v) = v {
+                *slot = v
+            }
+        };
+        setf(&mut ga.crossover_fraction, args.crossover_fraction);
+        setf(&mut ga.crossover_ratio, args.crossover_ratio);
+        setf(&mut ga.mutation_rate, args.mutation_rate);
+        setf(&mut ga.tolerance, args.tolerance);
+        ga.validate().map_err(|e| input(format!("--{e}")))?;
+        let stop_time = args.stop_time.or(file.stop_time);
+        let step = args.step.or(file.step).unwrap_or(0.001);
+        let seed = args.seed.or(file.seed).unwrap_or(1);
+        let threads = args.threads.or(file.threads).unwrap_or_else(|| {
+            std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1)
+        });
+        if threads == 0 {
+            return Err(input("--threads 0: expected at least 1"));
+        }
+        let archive_limits = args.limits.limits().archive;
+        let mut studies: Vec<Study> = vec![];
+        for spec in &excitations {
+            let excitation = Excitation::parse(spec).map_err(|e| input(e.to_string()))?;
+            // A CSV floor's window is the file's, unless a stop time is given.
+            let stop_time = match (stop_time, excitation.last_time()) {
+                (Some(s), _) => s,
+                (None, Some(last)) => {
+                    if last > 0.0 && !whole_steps(last, step) {
+                        return Err(input(format!(
+                            "{spec}: the file ends at {last} s (its last time), which is not a \
+                             whole number of --step {step} s: pass --stop-time (a multiple of \
+                             the step, at most {last} s) or a --step that divides {last} s"
+                        )));
+                    }
+                    last
+                }
+                // A system's default experiment, else 5 s.
+                (None, None) => crate::fmu::is_ssp(&fmu)
+                    .then(|| crate::fmu::system::default_stop_time(&fmu, &archive_limits))
+                    .flatten()
+                    .unwrap_or(5.0),
+            };
+            let base = excitation.study_name();
+            let n = studies
+                .iter()
+                .filter(|s| s.name == base || s.name.starts_with(&format!("{base}-")))
+                .count();
+            let name = if n == 0 {
+                base
+            } else {
+                format!("{base}-{}", n + 1)
+            };
+            let window = match &window_spec {
+                Some(w) => Window::parse(w, stop_time).map_err(input)?,
+                None => Window {
+                    from: 0.0,
+                    to: stop_time,
+                },
+            };
+            let mut study = Study {
+                name,
+                simulation: Simulation {
+                    excitation,
+                    inputs: inputs.clone(),
+                    set: held.clone(),
+                    stop_time,
+                    window,
+                },
+                objective: objective.clone(),
+                further_objectives: further_objectives.clone(),
+                constraints: constraints.clone(),
+                params: params.clone(),
+                step,
+                ga: ga.clone(),
+                nsga2: (n_objectives > 1).then(|| ops.clone()),
+                hv_reference: hv_reference.clone(),
+                seed,
+                reference: None,
+            };
+            study.reference = match &args.reference {
+                Some(r) => Some(given_reference(r, &params).map_err(input)?),
+                None => paper::reference(&study),
+            };
+            study.check_window().map_err(input)?;
+            study.check_inputs().map_err(input)?;
+            studies.push(study);
+        }
+        let out: PathBuf = args.out.or(file.out).unwrap_or_else(|| "results".into());
+        let evaluate = args
+            .evaluate
+            .iter()
+            .map(|d| crate::design::parse("--evaluate", d, &params))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(input)?;
+        let report = if args.no_report || !evaluate.is_empty() {
+            None
+        } else {
+            args.report.or_else(|| {
+                studies
+                    .iter()
+                    .all(|s| paper::published(s).is_some())
+                    .then(|| out.join("report"))
+            })
+        };
+        let report_grid = args.report_grid.unwrap_or(41);
+        if report_grid < 2 {
+            return Err(input(format!(
+                "--report-grid {report_grid}: expected at least 2 points per axis"
+            )));
+        }
+        limits::check_counts(&studies, threads, report_grid).map_err(input)?;
+        let sim_timeout = match args.sim_timeout.unwrap_or(SIM_TIMEOUT) {
+            0.0 => None,
+            t if t.is_finite() && t > 0.0 && t <= 1e9 => Some(Duration::from_secs_f64(t)),
+            t => {
+                return Err(input(format!(
+                    "--sim-timeout {t}: expected a time in seconds, at most 1e9, or 0 for no limit"
+                )))
+            }
+        };
+        Ok(Config {
+            sim_timeout,
+            engine: if args.in_process {
+                EngineKind::Threads
+            } else {
+                args.engine.unwrap_or(EngineKind::Processes)
+            },
+            fmu,
+            studies,
+            threads,
+            out,
+            report,
+            report_grid,
+            save_histories: args.save_histories,
+            evaluate,
+            progress: !args.no_progress && std::io::stderr().is_terminal(),
+            fmu_log: args.fmu_log,
+            limits: args.limits.limits(),
+        })
+    }
+}
+
+/// The population a run will use (flag, then study file, then the default).
+fn ga_population_flag(flag: &Option<usize>, file: &Option<Settings>) -> usize {
+    flag.or(file.as_ref().map(|g| g.population))
+        .unwrap_or(Settings::default().population)
+}
+
