@@ -1,34 +1,25 @@
 //! `optimiser`: a genetic-algorithm optimiser that drives FMI 2.0 Co-Simulation FMUs.
 //!
-//! Modules, each using only those in the rows below it (no module depends on one above it):
+//! The modules in layers: each uses only modules of the layers below it (a higher number),
+//! never one of its own layer or above, so there is no import cycle. The test
+//! `layers::modules_import_only_from_the_layers_below` reads every module's `crate::` paths
+//! and holds this table to them.
 //!
-//! 1. [`cli`]: flags and study files into a validated configuration; runs the studies and
-//!    decides what is written when (results first, then the objective map and the report).
-//!    [`limits`]: the caps on its settings and the memory they need, checked up front.
-//!    [`signals`]: SIGINT, SIGTERM and SIGHUP remove the temporary folders and end the run.
-//! 2. [`design`]: designs scored alone (`--evaluate`), printed and written.
-//!    [`report`]: renders, and only renders: tables on stdout, JSON and CSV results, the
-//!    report with its figures. Knows no FMU, no pool, no simulation.
-//! 3. [`analysis`]: after the GA, with the FMU: time histories, peaks, the weighted signals'
-//!    rms against the ISO 2631-1 comfort ranges, the objective map.
-//! 4. [`run`]: one study's GA with the evaluation pool plugged in, the passive design and
-//!    the study's reference point scored beside the optimum.
-//! 5. [`paper`]: the paper's studies and published numbers, its figures' outputs and
-//!    captions; the one module that knows the seat. [`results`]: a finished study as plain
-//!    data.
-//! 6. [`study`]: a study's settings.
-//! 7. [`worker`]: the simulations in worker processes (fault isolation) or on threads;
-//!    [`checkpoint`]: a study's state after every generation, for `--resume`. (The worker
-//!    process's entry point, [`worker::serve`], is like `main.rs`: it parses the command line
-//!    it is sent with [`cli`].)
-//! 8. [`evaluate`]: one simulation per candidate, on a pool with an instance per worker.
-//! 9. [`ga`] (the genetic algorithm, generic, knowing nothing of FMUs), [`fmu`] (loading an
-//!    FMU and driving its instances through the FMI C API), [`excitation`] and [`objective`]
-//!    (the floor motion fed in, the measure taken out), [`road`] (ISO 8608 random road
-//!    profiles), [`drive`] (inputs bound to the floor, parameters held), [`atomic`] (files
-//!    written whole), [`expr`] (the expression language of objectives and constraints),
-//!    [`comfort`] (ISO 2631-1 weightings, the streaming metrics, the comfort ranges).
-//! 9. [`scratch`]: the temporary folders and files, registered for removal on the way out.
+//! | layer | modules | what they hold |
+//! |---|---|---|
+//! | 1 | [`cli`] | flags and study files ([`cli::flags`]) into a resolved configuration ([`cli::config`]), the application that runs it ([`cli::app`]), the exit codes ([`cli::error`]) |
+//! | 2 | [`limits`], [`design`], [`report`], [`signals`] | the caps on the settings and the memory they need; designs scored alone (`--evaluate`); rendering only (tables, JSON and CSV results, the report and its figures: no FMU, no pool); SIGINT/SIGTERM/SIGHUP cleaning up |
+//! | 3 | [`run`], [`analysis`] | one study's search with its engine, checkpoints and the passive and reference designs; after the search, with the FMU: time histories, peaks, comfort, the objective map |
+//! | 4 | [`engine`], [`paper`], [`results`], [`checkpoint`] | where simulations run (one interface: threads, worker processes); the paper's studies and published numbers (the one module that knows the seat); a finished study as plain data; a study's state after every generation |
+//! | 5 | [`worker`] | the worker processes (fault isolation): the protocol, the pool that runs them, the worker's side |
+//! | 6 | [`resolved`] | the study as data: what a worker needs to build its simulation, with the FMU's SHA-256 |
+//! | 7 | [`study`] | a study's settings |
+//! | 8 | [`simulation`], [`evaluate`] | one simulation's settings (floor, inputs, held values, stop time, window); one simulation per candidate, on a pool of threads with an instance each |
+//! | 9 | [`drive`], [`constraint`] | inputs bound to the floor and parameters held; constraints on a design |
+//! | 10 | [`objective`] | the measure minimised |
+//! | 11 | [`expr`] | the expression language of objectives and constraints |
+//! | 12 | [`excitation`], [`fmu`], [`atomic`] | the floor motion fed in; loading an FMU (or SSP) and driving its instances through the FMI C API; files written whole |
+//! | 13 | [`road`], [`ga`], [`comfort`], [`scratch`] | ISO 8608 random roads; the genetic algorithms, generic, knowing nothing of FMUs; ISO 2631-1 weightings and metrics; temporary folders removed on the way out |
 
 pub mod analysis;
 pub mod atomic;
@@ -57,3 +48,6 @@ pub mod signals;
 pub mod simulation;
 pub mod study;
 pub mod worker;
+
+#[cfg(test)]
+mod layers;

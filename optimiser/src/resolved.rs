@@ -197,3 +197,119 @@ fn build(
     )
     .map_err(|e| input(&e))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cli::{Args, Config};
+
+    /// `sha256sum`'s digest of `path` (coreutils: an independent implementation).
+    fn sha256sum(path: &Path) -> String {
+        let out = std::process::Command::new("sha256sum")
+            .arg(path)
+            .output()
+            .unwrap();
+        String::from_utf8(out.stdout).unwrap()[..64].to_string()
+    }
+
+    #[test]
+    fn an_fmu_and_an_ssps_components_are_identified_by_their_sha256() {
+        let dir = tempfile::tempdir().unwrap();
+        let fmu = dir.path().join("a.fmu");
+        std::fs::write(&fmu, b"not really a zip, but bytes to hash\n").unwrap();
+        let id = FmuIdentity::of(&fmu).unwrap();
+        assert_eq!(id.sha256, sha256sum(&fmu));
+        assert!(id.components.is_empty() && id.path.is_absolute());
+        id.check().unwrap();
+        std::fs::write(&fmu, b"rebuilt").unwrap();
+        let e = id.check().unwrap_err();
+        assert!(e.contains(&id.sha256) && e.contains("changed"), "{e}");
+
+        let ssp = dir.path().join("s.ssp");
+        let parts: [(&str, &[u8]); 2] = [
+            ("resources/seat.fmu", b"seat bytes"),
+            ("resources/vehicle.fmu", b"vehicle bytes, longer"),
+        ];
+        {
+            use std::io::Write;
+            let mut z = zip::ZipWriter::new(std::fs::File::create(&ssp).unwrap());
+            let opts = zip::write::SimpleFileOptions::default();
+            z.start_file("SystemStructure.ssd", opts).unwrap();
+            z.write_all(b"<ssd/>").unwrap();
+            for (name, bytes) in parts {
+                z.start_file(name, opts).unwrap();
+                z.write_all(bytes).unwrap();
+            }
+            z.finish().unwrap();
+        }
+        let id = FmuIdentity::of(&ssp).unwrap();
+        assert_eq!(id.sha256, sha256sum(&ssp));
+        let expected: Vec<(String, String)> = parts
+            .iter()
+            .map(|(name, bytes)| {
+                let f = dir.path().join("part");
+                std::fs::write(&f, bytes).unwrap();
+                (name.to_string(), sha256sum(&f))
+            })
+            .collect();
+        assert_eq!(id.components, expected);
+    }
+
+    #[test]
+    fn a_resolved_study_crosses_as_json_bit_for_bit() {
+        let dir = tempfile::tempdir().unwrap();
+        let csv = dir.path().join("floor.csv");
+        // Times and values with digits that a lossy float format would change.
+        let mut text = String::from("time,x_b\n");
+        for k in 0..=100 {
+            let t = k as f64 * 0.01;
+            text.push_str(&format!("{t},{}\n", (t * 7.3).sin() / 3.0));
+        }
+        std::fs::write(&csv, text).unwrap();
+        let config = Config::from_args(Args {
+            fmu: Some("some.fmu".into()),
+            params: vec!["k=0.1..0.7".into(), "c=1e-3..2.5".into()],
+            excitation: vec![
+                "sine".into(),
+                "step:rise=0.0123".into(),
+                "road:class=C,speed=13.7,seed=5".into(),
+                format!("csv:{}", csv.display()),
+            ],
+            inputs: vec!["u=x".into(), "w=-0.3".into()],
+            sets: vec!["m1=81.7".into()],
+            objective: vec!["rms(wk(a1), from=0.25) + 0.3*peak(y)".into(), "peak(z)".into()],
+            constraints: vec!["peak(s) <= 0.04".into()],
+            window: Some("0.1..".into()),
+            stop_time: Some(0.9),
+            step: Some(0.01),
+            ..Default::default()
+        })
+        .unwrap();
+        let identity = FmuIdentity {
+            path: "/somewhere/some.fmu".into(),
+            sha256: "ab".repeat(32),
+            components: vec![("resources/x.fmu".into(), "cd".repeat(32))],
+        };
+        for study in &config.studies {
+            let r = ResolvedStudy::new(study, identity.clone());
+            let back = ResolvedStudy::from_json(&r.to_json()).unwrap();
+            assert_eq!(back, r, "{}", study.name);
+            // The floor a worker samples from it is the optimiser's, bit for bit.
+            let floor = |s: &ResolvedStudy| {
+                let f = Floor::sample(&s.simulation.excitation, s.simulation.stop_time, s.step)
+                    .unwrap();
+                [f.x, f.v, f.a, f.dx, f.dv, f.da]
+                    .concat()
+                    .iter()
+                    .map(|v| v.to_bits())
+                    .collect::<Vec<u64>>()
+            };
+            assert_eq!(floor(&back), floor(&r), "{}", study.name);
+            assert_eq!(back.objectives.len(), 2);
+            assert_eq!(back.simulation.window.from, 0.1);
+        }
+        assert!(ResolvedStudy::from_json("{\"name\": 1}")
+            .unwrap_err()
+            .contains("not a resolved study"));
+    }
+}

@@ -88,24 +88,6 @@ pub struct Args {
     /// studies, none otherwise]
     #[arg(help_heading = STUDY, long, value_name = "NAME=VALUE,...")]
     pub reference: Option<String>,
-    /// NSGA-II: distribution index of simulated binary crossover. [default: 15]
-    #[arg(help_heading = NSGA2, long, value_name = "ETA")]
-    pub crossover_eta: Option<f64>,
-    /// NSGA-II: probability that two parents are crossed. [default: 0.9]
-    #[arg(help_heading = NSGA2, long, value_name = "P")]
-    pub crossover_probability: Option<f64>,
-    /// NSGA-II: distribution index of polynomial mutation. [default: 20]
-    #[arg(help_heading = NSGA2, long, value_name = "ETA")]
-    pub mutation_eta: Option<f64>,
-    /// NSGA-II: per-variable probability of polynomial mutation. [default: 1/(number of
-    /// parameters)]
-    #[arg(help_heading = NSGA2, long, value_name = "P")]
-    pub mutation_probability: Option<f64>,
-    /// NSGA-II: the hypervolume's reference point, one value per objective, e.g. 1.1,0.1.
-    /// [default: the nadir of the first feasible front found, moved out by 10 % of its
-    /// magnitude (× 1.1 for positive objectives)]
-    #[arg(help_heading = NSGA2, long, value_name = "V1,V2", allow_hyphen_values = true)]
-    pub hv_reference: Option<String>,
     /// The window of every metric, s: FROM..TO, FROM.. or ..TO (a metric's from=, to= replace
     /// either end), e.g. 0.5.. to leave out the start-up transient. [default: the whole run]
     #[arg(help_heading = STUDY, long, value_name = "FROM..TO", allow_hyphen_values = true)]
@@ -151,6 +133,24 @@ pub struct Args {
     /// Stall tolerance. [default: 1e-15]
     #[arg(long, help_heading = SEARCH)]
     pub tolerance: Option<f64>,
+    /// NSGA-II: distribution index of simulated binary crossover. [default: 15]
+    #[arg(help_heading = NSGA2, long, value_name = "ETA")]
+    pub crossover_eta: Option<f64>,
+    /// NSGA-II: probability that two parents are crossed. [default: 0.9]
+    #[arg(help_heading = NSGA2, long, value_name = "P")]
+    pub crossover_probability: Option<f64>,
+    /// NSGA-II: distribution index of polynomial mutation. [default: 20]
+    #[arg(help_heading = NSGA2, long, value_name = "ETA")]
+    pub mutation_eta: Option<f64>,
+    /// NSGA-II: per-variable probability of polynomial mutation. [default: 1/(number of
+    /// parameters)]
+    #[arg(help_heading = NSGA2, long, value_name = "P")]
+    pub mutation_probability: Option<f64>,
+    /// NSGA-II: the hypervolume's reference point, one value per objective, e.g. 1.1,0.1.
+    /// [default: the nadir of the first feasible front found, moved out by 10 % of its
+    /// magnitude (× 1.1 for positive objectives)]
+    #[arg(help_heading = NSGA2, long, value_name = "V1,V2", allow_hyphen_values = true)]
+    pub hv_reference: Option<String>,
     /// Folder for each study's NAME.json and NAME-generations.csv. [default: results]
     #[arg(help_heading = OUTPUT, long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -179,7 +179,7 @@ pub struct Args {
     /// Echo what the FMU logs to stderr.
     #[arg(long, help_heading = OUTPUT)]
     pub fmu_log: bool,
-    #[command(flatten, next_help_heading = RELIABILITY)]
+    #[command(flatten)]
     pub limits: LimitArgs,
     /// Longest one simulation may take, s: a worker that takes longer is killed and its
     /// candidate scores +inf ("no answer within S s"); 0: no limit. The default is
