@@ -11,16 +11,16 @@
 
 use crate::comfort::stats::Integral;
 use crate::comfort::{reactions, Weighting};
+use crate::engine::Engine;
 use crate::evaluate::Problem;
 use crate::excitation::Floor;
 use crate::expr::ast::{Exc, Source};
 use crate::fmu::{Causality, Fmu, Instance};
 use crate::paper;
+use crate::resolved::{FmuIdentity, ResolvedStudy};
 use crate::results::{
     Comfort, Group, HeatMap, Histories, Peak, Rated, StudyResult, Traces, Weighted, WeightedSignal,
 };
-use crate::engine::Engine;
-use crate::resolved::{FmuIdentity, ResolvedStudy};
 use std::sync::Arc;
 
 /// Panels per generic figure at most; more outputs of one unit make more figures.
@@ -88,7 +88,11 @@ pub fn histories(fmu: &Arc<Fmu>, r: &StudyResult) -> Result<Histories, String> {
         names = all;
         missing = vec![];
         labels = names.iter().map(|n| description(fmu, n)).collect();
-        groups = by_unit(&names, &units(fmu, &names), study.simulation.excitation.name());
+        groups = by_unit(
+            &names,
+            &units(fmu, &names),
+            study.simulation.excitation.name(),
+        );
     }
     let (mut names, mut labels) = (names, labels);
     let weighted = study.objective.expr.weighted_signals();

@@ -54,11 +54,28 @@ pub fn run_path(out: &Path) -> PathBuf {
     out.join("run.json")
 }
 
+/// What a checkpoint's scores were computed from: the study's settings and the bytes it
+/// read. A checkpoint is resumed only against the same.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Fingerprint {
+    /// The study's settings as its results give them.
+    pub settings: String,
+    /// SHA-256 of the FMU (or SSP) archive.
+    pub fmu_sha256: String,
+    /// SHA-256 of a CSV floor's samples, for a study that has one.
+    pub floor_sha256: Option<String>,
+}
+
 #[derive(Serialize, Deserialize)]
 struct StudyFile {
     format: u32,
     /// The study's settings as its results give them, to refuse a checkpoint of another study.
     study: String,
+    /// The FMU's SHA-256 (absent in checkpoints of earlier versions).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    fmu_sha256: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    floor_sha256: Option<String>,
     finished: bool,
     generation: usize,
     population: Vec<Vec<u64>>,
@@ -129,9 +146,9 @@ fn invalid(path: &Path, what: impl std::fmt::Display) -> io::Error {
     )
 }
 
-/// Writes the state `s` of the study with settings `settings` to `path`, atomically; synced
+/// Writes the state `s` of the study fingerprinted `settings` to `path`, atomically; synced
 /// to disk when `sync`.
-pub fn save(path: &Path, settings: &str, s: &State, sync: bool) -> io::Result<()> {
+pub fn save(path: &Path, settings: &Fingerprint, s: &State, sync: bool) -> io::Result<()> {
     let mut evaluated: Vec<Entry> = s
         .cache
         .iter()
@@ -159,7 +176,9 @@ pub fn save(path: &Path, settings: &str, s: &State, sync: bool) -> io::Result<()
     evaluated.sort_by(|a, b| a.x.cmp(&b.x));
     let file = StudyFile {
         format: FORMAT,
-        study: settings.to_string(),
+        study: settings.settings.clone(),
+        fmu_sha256: Some(settings.fmu_sha256.clone()),
+        floor_sha256: settings.floor_sha256.clone(),
         finished: s.finished,
         generation: s.ga.history.len().saturating_sub(1),
         population: s.ga.population.iter().map(|x| bits(x)).collect(),
@@ -198,8 +217,8 @@ pub fn save(path: &Path, settings: &str, s: &State, sync: bool) -> io::Result<()
 
 /// Reads the state at `path`; `Ok(None)` when there is no such file. Fails when the file
 /// cannot be read or is of another format, or of a study with settings other than
-/// `settings`.
-pub fn load(path: &Path, settings: &str) -> io::Result<Option<State>> {
+/// `settings`, or of another FMU or CSV floor.
+pub fn load(path: &Path, settings: &Fingerprint) -> io::Result<Option<State>> {
     let text = match std::fs::read_to_string(path) {
         Ok(t) => t,
         Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(None),
@@ -212,10 +231,27 @@ pub fn load(path: &Path, settings: &str) -> io::Result<Option<State>> {
             format!("checkpoint format {}: expected {FORMAT}", f.format),
         ));
     }
-    if f.study != settings {
+    if f.study != settings.settings {
         return Err(invalid(
             path,
             "the checkpoint is of a study with other settings than this run's",
+        ));
+    }
+    if let Some(then) = f.fmu_sha256.as_ref().filter(|h| **h != settings.fmu_sha256) {
+        return Err(invalid(
+            path,
+            format!(
+                "the FMU changed since the checkpoint (SHA-256 {then} then, {} now): its \
+                 cached scores are of another model; run the study again without --resume",
+                settings.fmu_sha256
+            ),
+        ));
+    }
+    if f.fmu_sha256.is_some() && f.floor_sha256 != settings.floor_sha256 {
+        return Err(invalid(
+            path,
+            "the CSV floor's data changed since the checkpoint: its cached scores are of \
+             another floor; run the study again without --resume",
         ));
     }
     let seed_bytes: Option<Vec<u8>> = (0..f.rng_seed.len())
@@ -448,10 +484,16 @@ mod tests {
         };
         let dir = tempfile::tempdir().unwrap();
         let p = path(dir.path(), "sine");
-        save(&p, "{\"seed\":1}", &s, true).unwrap();
-        let back = load(&p, "{\"seed\":1}").unwrap().unwrap();
+        let fp = |settings: &str, fmu: &str, floor: Option<&str>| Fingerprint {
+            settings: settings.into(),
+            fmu_sha256: fmu.into(),
+            floor_sha256: floor.map(String::from),
+        };
+        let this = fp("{\"seed\":1}", "a1", Some("f1"));
+        save(&p, &this, &s, true).unwrap();
+        let back = load(&p, &this).unwrap().unwrap();
         // NaN != NaN: compare bit patterns through a second save.
-        save(&dir.path().join("again.json"), "{\"seed\":1}", &back, false).unwrap();
+        save(&dir.path().join("again.json"), &this, &back, false).unwrap();
         assert_eq!(
             std::fs::read(&p).unwrap(),
             std::fs::read(dir.path().join("again.json")).unwrap()
@@ -463,11 +505,27 @@ mod tests {
         assert_eq!(back.cache.len(), 2);
         assert_eq!(back.failure_examples, s.failure_examples);
         // Another study's checkpoint, a missing one, a broken one.
-        let e = load(&p, "{\"seed\":2}").unwrap_err().to_string();
+        let e = load(&p, &fp("{\"seed\":2}", "a1", Some("f1")))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("other settings"), "{e}");
-        assert!(load(&dir.path().join("none.json"), "").unwrap().is_none());
+        // Another FMU, another CSV floor: refused, saying which.
+        let e = load(&p, &fp("{\"seed\":1}", "b2", Some("f1")))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("the FMU changed") && e.contains("a1 then, b2 now"),
+            "{e}"
+        );
+        let e = load(&p, &fp("{\"seed\":1}", "a1", Some("f2")))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("CSV floor's data changed"), "{e}");
+        assert!(load(&dir.path().join("none.json"), &this)
+            .unwrap()
+            .is_none());
         std::fs::write(&p, "{\"format\": 1").unwrap();
-        assert!(load(&p, "{\"seed\":1}").is_err());
+        assert!(load(&p, &this).is_err());
     }
 
     #[test]

@@ -3,8 +3,8 @@
 //! (`--input NAME=SIGNAL`; by default `x_b = x`, `v_b = v`).
 
 use crate::road::{self, Road};
-use std::f64::consts::PI;
 use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
 /// The paper's sine/hump: amplitude `a` (m), hump width `d` (m), vehicle speed `v` (m/s).

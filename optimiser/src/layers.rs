@@ -52,7 +52,12 @@ fn files(src: &Path, dir: &Path, out: &mut Vec<(String, std::path::PathBuf)>) {
             && path.file_name().is_some_and(|n| n != "tests.rs")
         {
             let rel = path.strip_prefix(src).unwrap();
-            let first = rel.components().next().unwrap().as_os_str().to_string_lossy();
+            let first = rel
+                .components()
+                .next()
+                .unwrap()
+                .as_os_str()
+                .to_string_lossy();
             let top = first.trim_end_matches(".rs").to_string();
             out.push((top, path));
         }
@@ -68,7 +73,10 @@ fn modules_import_only_from_the_layers_below() {
     for line in lib.lines() {
         if let Some(m) = line.strip_prefix("pub mod ") {
             let m = m.trim_end_matches(';');
-            assert!(layers.contains_key(m), "module {m} is in no layer of lib.rs");
+            assert!(
+                layers.contains_key(m),
+                "module {m} is in no layer of lib.rs"
+            );
         }
     }
     let mut all = vec![];
@@ -94,7 +102,11 @@ fn modules_import_only_from_the_layers_below() {
             }
         }
     }
-    assert!(wrong.is_empty(), "imports against the layers:\n{}", wrong.join("\n"));
+    assert!(
+        wrong.is_empty(),
+        "imports against the layers:\n{}",
+        wrong.join("\n")
+    );
 }
 
 #[test]

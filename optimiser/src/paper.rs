@@ -57,7 +57,8 @@ pub const STEP: Published = Published {
 /// The published results of a study, when it is one of the paper's own (its floor, its
 /// objective and its parameters), so its numbers belong beside ours.
 pub fn published(study: &Study) -> Option<&'static Published> {
-    let paper = |spec: &str| Excitation::parse(spec).ok().as_ref() == Some(&study.simulation.excitation);
+    let paper =
+        |spec: &str| Excitation::parse(spec).ok().as_ref() == Some(&study.simulation.excitation);
     let published = if paper("sine") {
         &SINE
     } else if paper("step") {

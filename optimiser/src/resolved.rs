@@ -100,6 +100,15 @@ impl FmuIdentity {
     }
 }
 
+/// SHA-256 of a CSV floor's samples (of their JSON, every number bit for bit); `None` for a
+/// floor that is not read from a file.
+pub fn floor_sha256(sim: &Simulation) -> Option<String> {
+    matches!(sim.excitation, crate::excitation::Excitation::Csv { .. }).then(|| {
+        let json = serde_json::to_vec(&sim.excitation).expect("a floor serialises");
+        hash(&json[..]).expect("hashing bytes in memory")
+    })
+}
+
 /// A study resolved for its simulations: what a worker needs, and nothing of the search.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ResolvedStudy {
@@ -277,7 +286,10 @@ mod tests {
             ],
             inputs: vec!["u=x".into(), "w=-0.3".into()],
             sets: vec!["m1=81.7".into()],
-            objective: vec!["rms(wk(a1), from=0.25) + 0.3*peak(y)".into(), "peak(z)".into()],
+            objective: vec![
+                "rms(wk(a1), from=0.25) + 0.3*peak(y)".into(),
+                "peak(z)".into(),
+            ],
             constraints: vec!["peak(s) <= 0.04".into()],
             window: Some("0.1..".into()),
             stop_time: Some(0.9),

@@ -9,9 +9,9 @@ use crate::evaluate::{Evaluation, Outcome, Problem};
 use crate::fmu::Fmu;
 use crate::ga::nsga2::{self, Nsga2};
 use crate::ga::{self, Bounds, Fitness, Ga, Progress, Record};
+use crate::resolved::{FmuIdentity, ResolvedStudy};
 use crate::results::{Bound, ConstraintValue, Hypervolume, OnBound, ON_BOUND};
 pub use crate::results::{FmuInfo, Named, Point, StudyResult};
-use crate::resolved::{FmuIdentity, ResolvedStudy};
 use crate::study::Study;
 use std::collections::{HashMap, HashSet};
 use std::path::PathBuf;
@@ -259,9 +259,14 @@ pub fn run_study(
     })
 }
 
-/// The study's settings as its results give them (what a checkpoint must match).
-pub fn settings(study: &Study) -> String {
-    serde_json::to_string(study).unwrap_or_default()
+/// What a checkpoint of `study` on the FMU `identity` must match: the study's settings as
+/// its results give them, the FMU's hash and a CSV floor's.
+pub fn fingerprint(study: &Study, identity: &FmuIdentity) -> checkpoint::Fingerprint {
+    checkpoint::Fingerprint {
+        settings: serde_json::to_string(study).unwrap_or_default(),
+        fmu_sha256: identity.sha256.clone(),
+        floor_sha256: crate::resolved::floor_sha256(&study.simulation),
+    }
 }
 
 /// Runs `study` as `options` say: from
@@ -323,7 +328,7 @@ pub fn run_study_with(
             (ga, Progress::default(), ev)
         }
     };
-    let settings = settings(study);
+    let settings = fingerprint(study, &options.identity);
     let mut warned = false;
     let mut synced: Option<Instant> = None;
     let mut save = |state: &State, last: bool| {

@@ -3,10 +3,10 @@
 
 pub use crate::constraint::Constraint;
 pub use crate::drive::{Binding, Drive, Setting};
-pub use crate::simulation::Simulation;
 use crate::ga::nsga2::Operators;
 use crate::ga::Settings;
 use crate::objective::Objective;
+pub use crate::simulation::Simulation;
 use serde::Serialize;
 
 /// One optimised parameter and its bounds.

@@ -593,7 +593,12 @@ fn study_files_hold_inputs_and_held_parameters() {
     let inputs: Vec<String> = s.simulation.inputs.iter().map(|b| b.to_string()).collect();
     assert_eq!(inputs, ["x_b=x", "v_b=-0.5"]);
     assert_eq!(s.simulation.inputs[1].signal, Signal::Const(-0.5));
-    let set: Vec<(&str, f64)> = s.simulation.set.iter().map(|p| (p.name.as_str(), p.value)).collect();
+    let set: Vec<(&str, f64)> = s
+        .simulation
+        .set
+        .iter()
+        .map(|p| (p.name.as_str(), p.value))
+        .collect();
     assert_eq!(set, [("k1", 1.5e5), ("m1", 45.0)]);
     assert!(optimiser::paper::published(s).is_none());
     // A list works too, and flags win over the file.

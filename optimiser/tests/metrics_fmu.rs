@@ -186,23 +186,40 @@ fn the_window_comes_from_the_flag_or_the_study_file_and_narrows_every_metric() {
         })
     };
     let whole = config(None, None).unwrap();
-    assert_eq!(whole.studies[0].simulation.window, Window { from: 0.0, to: 5.0 });
+    assert_eq!(
+        whole.studies[0].simulation.window,
+        Window { from: 0.0, to: 5.0 }
+    );
     assert!(optimiser::paper::published(&whole.studies[0]).is_some());
     let late = config(Some("0.5.."), None).unwrap();
-    assert_eq!(late.studies[1].simulation.window, Window { from: 0.5, to: 5.0 });
+    assert_eq!(
+        late.studies[1].simulation.window,
+        Window { from: 0.5, to: 5.0 }
+    );
     // Not the paper's study any more: its numbers are over the whole run.
     assert!(optimiser::paper::published(&late.studies[0]).is_none());
     let file = config(None, Some("window = \"1..4\"\n")).unwrap();
-    assert_eq!(file.studies[0].simulation.window, Window { from: 1.0, to: 4.0 });
+    assert_eq!(
+        file.studies[0].simulation.window,
+        Window { from: 1.0, to: 4.0 }
+    );
     let both = config(Some("..2"), Some("window = \"1..4\"\n")).unwrap();
-    assert_eq!(both.studies[0].simulation.window, Window { from: 0.0, to: 2.0 });
+    assert_eq!(
+        both.studies[0].simulation.window,
+        Window { from: 0.0, to: 2.0 }
+    );
     let e = config(Some("2..1"), None).unwrap_err().to_string();
     assert!(e.contains("--window \"2..1\": it is empty"), "{e}");
 
     // Narrowed, the peak of the passive seat's a_se leaves out the kick at t = 0.
     let fmu = Arc::new(Fmu::open(&common::seat_fmu()).unwrap());
     let peak = |study: &optimiser::study::Study| {
-        let floor = Floor::sample(&study.simulation.excitation, study.simulation.stop_time, study.step).unwrap();
+        let floor = Floor::sample(
+            &study.simulation.excitation,
+            study.simulation.stop_time,
+            study.step,
+        )
+        .unwrap();
         let p = Problem::new(
             fmu.clone(),
             &["k_se".to_string(), "c_se".to_string()],

@@ -169,3 +169,70 @@ fn killed_and_resumed_equals_left_alone() {
         "{err}"
     );
 }
+
+#[test]
+fn resume_refuses_a_changed_fmu_and_a_refused_run_leaves_no_run_json() {
+    let dir = tempfile::tempdir().unwrap();
+    // A copy of the FMU that can change under the run.
+    let fmu = dir.path().join("seat.fmu");
+    std::fs::copy(common::seat_fmu(), &fmu).unwrap();
+    let out = dir.path().join("out");
+    let args: Vec<String> = [
+        "--fmu",
+        fmu.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--excitation",
+        "sine",
+        "--population",
+        "8",
+        "--generations",
+        "2",
+        "--threads",
+        "1",
+        "--no-report",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    ok(&run(&args));
+    // The same FMU resumes (the study finished: nothing to do).
+    let resume = ["--resume".to_string(), out.to_str().unwrap().to_string()];
+    ok(&run(&resume));
+    // The FMU rebuilt: the same model with one more file, so another SHA-256.
+    {
+        let mut old =
+            zip::ZipArchive::new(std::fs::File::open(common::seat_fmu()).unwrap()).unwrap();
+        let mut new = zip::ZipWriter::new(std::fs::File::create(&fmu).unwrap());
+        for i in 0..old.len() {
+            new.raw_copy_file(old.by_index(i).unwrap()).unwrap();
+        }
+        new.start_file(
+            "documentation/rebuilt.txt",
+            zip::write::SimpleFileOptions::default(),
+        )
+        .unwrap();
+        std::io::Write::write_all(&mut new, b"rebuilt").unwrap();
+        new.finish().unwrap();
+    }
+    let refused = run(&resume);
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("the FMU changed since the checkpoint"),
+        "{err}"
+    );
+
+    // A name the FMU does not have is refused before run.json is written.
+    let out2 = dir.path().join("out2");
+    let mut bad = args.clone();
+    bad[3] = out2.to_str().unwrap().to_string();
+    bad.extend(["--param".to_string(), "no_such_parameter=1..2".to_string()]);
+    let refused = run(&bad);
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("no_such_parameter"));
+    assert!(
+        !out2.join("run.json").exists(),
+        "a refused run left run.json"
+    );
+}

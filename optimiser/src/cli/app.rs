@@ -126,6 +126,11 @@ fn run(args: Args) -> Result<u8, Error> {
         config.limits.max_memory,
     )
     .map_err(Error::input)?;
+    // Every name resolved against the FMU before anything is written: a run refused for its
+    // input leaves no run.json for --resume to try again.
+    for study in &config.studies {
+        run::problem(&fmu, study, false)?;
+    }
     if resumed.is_none() {
         // A new run: its command line for --resume, and no checkpoint of an earlier run.
         checkpoint::save_run(&config.out, &run).map_err(|e| {
@@ -140,9 +145,8 @@ fn run(args: Args) -> Result<u8, Error> {
     }
     let engine: Arc<dyn Engine> = match config.engine {
         EngineKind::Processes => {
-            let launch = Launch::this_process(config.fmu_log, config.sim_timeout).map_err(|e| {
-                Error::failed(format!("cannot start worker processes: {e}"))
-            })?;
+            let launch = Launch::this_process(config.fmu_log, config.sim_timeout)
+                .map_err(|e| Error::failed(format!("cannot start worker processes: {e}")))?;
             Arc::new(ProcessEngine {
                 launch,
                 workers: config.threads,
@@ -158,7 +162,7 @@ fn run(args: Args) -> Result<u8, Error> {
     for study in &config.studies {
         let ck = checkpoint::path(&config.out, &study.name);
         let state = if resumed.is_some() {
-            checkpoint::load(&ck, &run::settings(study))
+            checkpoint::load(&ck, &run::fingerprint(study, &identity))
                 .map_err(|e| Error::input(format!("--resume: {e}")))?
         } else {
             None
@@ -292,8 +296,7 @@ fn evaluate(
     options: run::Options,
     config: &Config,
 ) -> Result<(), Error> {
-    let (inputs, scored) =
-        run::evaluate_designs(fmu.clone(), study, options, &config.evaluate)?;
+    let (inputs, scored) = run::evaluate_designs(fmu.clone(), study, options, &config.evaluate)?;
     let e = crate::design::Evaluation::new(
         study,
         crate::results::FmuInfo::of(fmu),

@@ -356,4 +356,3 @@ fn ga_population_flag(flag: &Option<usize>, file: &Option<Settings>) -> usize {
     flag.or(file.as_ref().map(|g| g.population))
         .unwrap_or(Settings::default().population)
 }
-

@@ -276,4 +276,3 @@ pub(super) fn held_in_file(set: toml::Value) -> Result<Vec<String>, String> {
         other => Err(bad(format!("{other} is neither a table nor a list"))),
     }
 }
-

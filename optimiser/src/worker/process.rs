@@ -11,14 +11,14 @@
 
 use super::protocol::{self, Batch, Reply, Request, Spec};
 use super::Launch;
-use crate::resolved::ResolvedStudy;
-use std::sync::Arc;
 use crate::evaluate::Outcome;
+use crate::resolved::ResolvedStudy;
 use std::collections::VecDeque;
 use std::io::{self, BufWriter, Read};
 use std::os::fd::AsRawFd;
 use std::path::PathBuf;
 use std::process::{Child, ChildStdin, ChildStdout, Command, ExitStatus, Stdio};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// Largest batch frame sent (bytes): with at most two unread frames per worker, far below a
