@@ -6,6 +6,7 @@
 #   binaries/win64/seat.dll     x86_64 Windows, needs only system DLLs (mingw-w64)
 #   documentation/index.html
 #   documentation/license.txt
+#   resources/studies.toml      the seat's default studies (modelDescription/resources/)
 # (vehicle.so, vehicle.dll likewise), then the system vehicle-seat.ssp (SSP 1.0: the two FMUs
 # under resources/ and SystemStructure.ssd, scripts/make_ssp.py), all in one folder.
 # Usage: scripts/build-fmu.sh [OUTPUT]   (default target/fmu/seat.fmu; vehicle.fmu and
@@ -68,10 +69,11 @@ license() { printf 'seat-fmu is licensed under MIT OR Apache-2.0, at your option
 mkdir -p "$stage/documentation"
 license > "$stage/documentation/license.txt"
 cp modelDescription/modelDescription.xml "$stage/"
+cp -r modelDescription/resources "$stage/"
 python3 scripts/describe.py html > "$stage/documentation/index.html"
 mkdir -p "$(dirname "$out")"
 rm -f "$out"
-(cd "$stage" && python3 -m zipfile -c "$out" modelDescription.xml binaries documentation)
+(cd "$stage" && python3 -m zipfile -c "$out" modelDescription.xml binaries documentation resources)
 echo "built $out ($platforms)"
 
 dir=$(dirname "$out")

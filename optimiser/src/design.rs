@@ -178,7 +178,10 @@ mod tests {
 
     #[test]
     fn designs_name_every_parameter_once() {
-        let params = crate::study::paper_params();
+        let params: Vec<crate::study::ParamRange> = ["k_se=5000..300000", "c_se=50..1000"]
+            .iter()
+            .map(|p| crate::study::ParamRange::parse(p).unwrap())
+            .collect();
         assert_eq!(
             parse("--evaluate", "c_se=55.5, k_se=5014.1", &params).unwrap(),
             [5014.1, 55.5]

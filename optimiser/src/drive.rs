@@ -5,9 +5,6 @@
 use crate::excitation::Signal;
 use serde::{Deserialize, Serialize};
 
-/// The defaults: the floor's displacement and velocity drive inputs named `x_b` and `v_b`.
-pub const DEFAULT_BINDINGS: [(&str, Signal); 2] = [("x_b", Signal::X), ("v_b", Signal::V)];
-
 /// An FMU input bound to a floor signal or a constant: `NAME=SIGNAL`, e.g. `z_r=x`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Binding {
@@ -92,11 +89,11 @@ impl Setting {
 }
 
 /// The bindings and held parameters of a study, and whether its floor moves (with
-/// `--excitation none` it does not: no input may follow `x`, `v` or `a`, and the defaults
-/// do not apply).
+/// `--excitation none` it does not: no input may follow `x`, `v` or `a`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Drive {
-    /// Inputs bound explicitly; the defaults are added against the FMU.
+    /// The inputs bound (by `--input`, a study file or the FMU's default studies); an input
+    /// left unbound keeps its start value.
     pub inputs: Vec<Binding>,
     /// Parameters held at a value, set before initialisation.
     pub set: Vec<Setting>,

@@ -4,7 +4,7 @@
 //! nothing depends on which worker ran what.
 
 use crate::constraint::Constraint;
-use crate::drive::{Binding, Drive, DEFAULT_BINDINGS};
+use crate::drive::{Binding, Drive};
 use crate::excitation::{Floor, Signal};
 use crate::expr::{Compiled, ExprError, Plan, Window};
 use crate::fmu::{Causality, Fmu, FmuError, Instance, ModelDescription};
@@ -51,9 +51,8 @@ pub enum ProblemError {
     Objective(#[from] ExprError),
 }
 
-/// The FMU's inputs as a study drives them, with their value references: its explicit
-/// bindings, then each default whose input the FMU has and the study does not bind (none
-/// without a floor). Checks that each is a Real input of the FMU and that a moving floor
+/// The FMU's inputs as a study drives them, with their value references: its bindings, and
+/// no other (an input left unbound keeps its start value). Checks that each is a Real input of the FMU and that a moving floor
 /// drives at least one of them.
 pub fn bindings(
     md: &ModelDescription,
@@ -62,19 +61,10 @@ pub fn bindings(
     fmu: &str,
 ) -> Result<Vec<(Binding, u32)>, ProblemError> {
     drive.check(params).map_err(ProblemError::Inputs)?;
-    let mut all = drive.inputs.clone();
-    if drive.floor {
-        for (input, signal) in DEFAULT_BINDINGS {
-            if md.input(input).is_ok() && !all.iter().any(|b| b.input == input) {
-                all.push(Binding {
-                    input: input.into(),
-                    signal,
-                });
-            }
-        }
-    }
-    let resolved = all
-        .into_iter()
+    let resolved = drive
+        .inputs
+        .iter()
+        .cloned()
         .map(|b| match md.input(&b.input) {
             Ok(v) => Ok((b, v.vr)),
             Err(source) => Err(ProblemError::Name {
@@ -93,8 +83,8 @@ pub fn bindings(
             .collect();
         return Err(ProblemError::Inputs(format!(
             "{fmu}: the floor drives no input: no input of {} follows x, v or a (its Real \
-             inputs: {}; the defaults x_b=x, v_b=v bind inputs of those names); bind one with \
-             --input NAME=x, or pass --excitation none",
+             inputs: {}; an input is bound only by --input, a study file or the FMU's default \
+             studies); bind one with --input NAME=x, or pass --excitation none",
             md.model_name,
             if inputs.is_empty() {
                 "none".into()
@@ -110,7 +100,7 @@ pub fn bindings(
 pub struct Problem {
     pub fmu: Arc<Fmu>,
     pub params: Vec<u32>,
-    /// The FMU's inputs as driven: the study's bindings and the defaults.
+    /// The FMU's inputs as driven: the study's bindings.
     pub inputs: Vec<Binding>,
     input_vrs: Vec<u32>,
     input_signals: Vec<Signal>,

@@ -1,11 +1,9 @@
-//! The objective: an expression of the [`crate::expr`] language, minimised by the GA. The
-//! paper's (its Table 3 weights): `1.5*peak(a1) + 1.0*peak(ssws) + 1.1*peak(a_se)`.
+//! The objective: an expression of the [`crate::expr`] language, minimised by the GA, e.g.
+//! `rms(wk(a1)) + 10*peak(ssws)`.
 
 use crate::expr::{Expr, ExprError};
 use serde::{Deserialize, Serialize};
 use std::fmt;
-
-pub const PAPER: &str = "1.5*peak(a1) + 1.0*peak(ssws) + 1.1*peak(a_se)";
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Objective {
@@ -63,7 +61,7 @@ mod tests {
 
     #[test]
     fn the_papers_objective_parses_and_prints() {
-        let o = Objective::parse(PAPER).unwrap();
+        let o = Objective::parse(crate::paper::OBJECTIVE).unwrap();
         assert_eq!(
             o.to_string(),
             "1.5*peak(a1) + 1*peak(ssws) + 1.1*peak(a_se)"

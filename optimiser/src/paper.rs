@@ -6,8 +6,11 @@
 
 use crate::excitation::{Excitation, Signal};
 use crate::expr::Window;
-use crate::objective::{self, Objective};
+use crate::objective::Objective;
 use crate::study::{Reference, Study};
+
+/// The paper's objective (its Table 3 weights), as seat.fmu's default studies give it.
+pub const OBJECTIVE: &str = "1.5*peak(a1) + 1.0*peak(ssws) + 1.1*peak(a_se)";
 
 /// One input's published results.
 #[derive(Clone, Copy, Debug)]
@@ -66,7 +69,7 @@ pub fn published(study: &Study) -> Option<&'static Published> {
     } else {
         return None;
     };
-    let own = Objective::parse(objective::PAPER).ok().as_ref() == Some(&study.objective)
+    let own = Objective::parse(OBJECTIVE).ok().as_ref() == Some(&study.objective)
         && study
             .params
             .iter()

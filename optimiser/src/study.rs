@@ -1,5 +1,6 @@
 //! A study: which parameters over which bounds, on which floor, scored how, with which GA
-//! settings and seed. The paper's two studies are the default.
+//! settings and seed. Its defaults come from the FMU's own default studies, when it has them
+//! (`resources/studies.toml`, read by the command line).
 
 pub use crate::constraint::Constraint;
 pub use crate::drive::{Binding, Drive, Setting};
@@ -21,7 +22,7 @@ impl ParamRange {
     /// `NAME=LO..HI`.
     pub fn parse(s: &str) -> Result<ParamRange, String> {
         let bad = |what: &str| {
-            format!("--param \"{s}\": {what}; expected NAME=LO..HI, e.g. k_se=5000..300000")
+            format!("--param \"{s}\": {what}; expected NAME=LO..HI, e.g. k=1000..80000")
         };
         let (name, range) = s.split_once('=').ok_or_else(|| bad("no '='"))?;
         let (lo, hi) = range
@@ -47,22 +48,6 @@ impl ParamRange {
             hi,
         })
     }
-}
-
-/// The default bounds: the paper's Table 2 with its lost digit restored.
-pub fn paper_params() -> Vec<ParamRange> {
-    vec![
-        ParamRange {
-            name: "k_se".into(),
-            lo: 5000.0,
-            hi: 300000.0,
-        },
-        ParamRange {
-            name: "c_se".into(),
-            lo: 50.0,
-            hi: 1000.0,
-        },
-    ]
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -91,7 +76,7 @@ pub struct Study {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub hv_reference: Option<Vec<f64>>,
     pub seed: u64,
-    /// A point to score beside the optimum (for the paper's studies, its published optimum).
+    /// A point to score beside the optimum (e.g. a published optimum).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reference: Option<Reference>,
 }
@@ -99,7 +84,7 @@ pub struct Study {
 /// A design scored beside the optimum found, e.g. a published one.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Reference {
-    /// What it is, e.g. "the paper's GA optimum".
+    /// What it is, e.g. "the given reference design".
     pub label: String,
     /// One value per optimised parameter, in their order.
     pub params: Vec<f64>,

@@ -139,7 +139,10 @@ pub fn assemble(name: &str, xml: &str, lib: &Path) -> PathBuf {
     );
     let mut entries = vec![("modelDescription.xml".to_string(), xml), (so, binary)];
     if let Ok(dir) = std::fs::read_dir(xml_path.parent().unwrap().join("resources")) {
-        let mut files: Vec<_> = dir.map(|e| e.unwrap().path()).filter(|p| p.is_file()).collect();
+        let mut files: Vec<_> = dir
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.is_file())
+            .collect();
         files.sort();
         for f in files {
             let name = format!("resources/{}", f.file_name().unwrap().to_string_lossy());

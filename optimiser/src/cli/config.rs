@@ -1,19 +1,21 @@
-//! The resolved configuration: flags and a study file merged (flags win), defaulted and
-//! checked into a [`Config`] before any work starts. Nothing here opens the FMU's
-//! instances or runs a simulation.
+//! The resolved configuration: flags, a study file and the FMU's own default studies merged
+//! (flags win, then the study file, then the FMU's; [`super::preset`]), defaulted and checked
+//! into a [`Config`] before any work starts. Nothing here opens the FMU's instances or runs a
+//! simulation.
 
 use super::flags::{held_in_file, Args, OneOrMany, StudyFile};
+use super::preset;
 use crate::constraint::Constraint;
 use crate::engine::EngineKind;
 use crate::excitation::Excitation;
 use crate::expr::Window;
 use crate::ga::Settings;
 use crate::limits::{self, Limits};
-use crate::objective::{self, Objective};
+use crate::objective::Objective;
 use crate::paper;
 use crate::run::InputError;
 use crate::simulation::Simulation;
-use crate::study::{paper_params, whole_steps, Binding, ParamRange, Reference, Setting, Study};
+use crate::study::{whole_steps, Binding, ParamRange, Reference, Setting, Study};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -71,23 +73,60 @@ impl Config {
             }
             None => StudyFile::default(),
         };
-        let fmu = args.fmu.or(file.fmu).ok_or_else(|| {
+        let fmu = args.fmu.or(file.fmu.clone()).ok_or_else(|| {
             input("no FMU given: pass --fmu FILE (e.g. --fmu target/fmu/seat.fmu), or fmu = \"FILE\" in the study file")
         })?;
+        let archive_limits = args.limits.limits().archive;
+        // The FMU's own default studies, beneath the study file and the flags.
+        let (file, default_inputs) = match preset::load(&fmu, &archive_limits).map_err(input)? {
+            Some(p) => preset::beneath(file, p),
+            None => (file, vec![]),
+        };
+        let default_inputs = default_inputs
+            .iter()
+            .map(|b| Binding::parse(b))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| input(format!("{}: {}: {e}", fmu.display(), preset::ENTRY)))?;
         let params = if !args.params.is_empty() {
             args.params
         } else {
             file.params.unwrap_or_default()
         };
-        let params = if params.is_empty() {
-            paper_params()
+        let objectives = if !args.objective.is_empty() {
+            Some(args.objective)
         } else {
-            params
-                .iter()
-                .map(|p| ParamRange::parse(p))
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(input)?
+            file.objective.map(OneOrMany::into_vec)
         };
+        // No study at all: say what the FMU offers one.
+        let missing: Vec<&str> = [
+            (params.is_empty(), "--param NAME=LO..HI (what to tune)"),
+            (objectives.is_none(), "--objective EXPR (what to minimise)"),
+        ]
+        .into_iter()
+        .filter_map(|(m, what)| m.then_some(what))
+        .collect();
+        if !missing.is_empty() {
+            return Err(input(format!(
+                "{}: no study: the command line gives no {} and the FMU carries no default \
+                 studies ({}); pass {}, or --study FILE.{}",
+                fmu.display(),
+                if missing.len() == 2 {
+                    "--param or --objective"
+                } else if params.is_empty() {
+                    "--param"
+                } else {
+                    "--objective"
+                },
+                preset::ENTRY,
+                missing.join(" and "),
+                preset::offer(&fmu, &archive_limits)
+            )));
+        }
+        let params = params
+            .iter()
+            .map(|p| ParamRange::parse(p))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(input)?;
         for (i, p) in params.iter().enumerate() {
             if params[..i].iter().any(|q| q.name == p.name) {
                 return Err(input(format!("--param {} is given twice", p.name)));
@@ -98,7 +137,7 @@ impl Config {
         } else {
             file.excitation
                 .map(OneOrMany::into_vec)
-                .unwrap_or_else(|| vec!["sine".into(), "step".into()])
+                .unwrap_or_else(|| vec!["none".into()])
         };
         let inputs = if !args.inputs.is_empty() {
             args.inputs
@@ -131,13 +170,7 @@ impl Config {
             .map(|s| Setting::parse(s))
             .collect::<Result<Vec<_>, _>>()
             .map_err(input)?;
-        let objectives = if !args.objective.is_empty() {
-            args.objective
-        } else {
-            file.objective
-                .map(OneOrMany::into_vec)
-                .unwrap_or_else(|| vec![objective::PAPER.into()])
-        };
+        let objectives = objectives.unwrap_or_default();
         if objectives.is_empty() {
             return Err(input("objective = []: expected at least one objective"));
         }
@@ -228,7 +261,6 @@ impl Config {
         if threads == 0 {
             return Err(input("--threads 0: expected at least 1"));
         }
-        let archive_limits = args.limits.limits().archive;
         let mut studies: Vec<Study> = vec![];
         for spec in &excitations {
             let excitation = Excitation::parse(spec).map_err(|e| input(e.to_string()))?;
@@ -268,11 +300,21 @@ impl Config {
                     to: stop_time,
                 },
             };
+            // The FMU's default bindings, for the inputs not bound otherwise, when there is
+            // a floor to bind them to.
+            let mut inputs = inputs.clone();
+            if excitation != Excitation::None {
+                for b in &default_inputs {
+                    if !inputs.iter().any(|i| i.input == b.input) {
+                        inputs.push(b.clone());
+                    }
+                }
+            }
             let mut study = Study {
                 name,
                 simulation: Simulation {
                     excitation,
-                    inputs: inputs.clone(),
+                    inputs,
                     set: held.clone(),
                     stop_time,
                     window,

@@ -26,8 +26,10 @@ Exit codes: 0 done; 1 results could not be written; 2 bad input (flags, study fi
 names); 3 every simulation of a study failed (the other studies' results are written).";
 const ABOUT: &str = "Finds the parameter values of an FMI 2.0 Co-Simulation FMU that minimise a \
 weighted comfort objective, with a genetic algorithm driving many FMU instances in parallel. \
-With only --fmu seat.fmu it runs the paper's two studies (sinusoidal and step floor) on the \
-seat's k_se, c_se and prints the optimum beside the passive seat and the paper's results.";
+Settings the command line and a study file leave open come from the FMU's own default \
+studies (resources/studies.toml), when it carries them: with only --fmu seat.fmu it runs the \
+seat's two (the paper's sinusoidal and step floors). An FMU without them needs --param and \
+--objective, and is refused with its parameters and outputs listed.";
 
 #[derive(Parser, Debug, Default)]
 #[command(name = "optimiser", version, about = ABOUT, after_help = AFTER_HELP)]
@@ -40,7 +42,7 @@ pub struct Args {
     #[arg(help_heading = STUDY, long, value_name = "FILE")]
     pub study: Option<PathBuf>,
     /// A parameter to optimise and its bounds; repeat for each.
-    /// [default: k_se=5000..300000 and c_se=50..1000]
+    /// [default: the FMU's default studies' (resources/studies.toml)]
     #[arg(help_heading = STUDY, long = "param", value_name = "NAME=LO..HI")]
     pub params: Vec<String>,
     /// The floor motion, one study each: sine, hump (keys a, d, v), step (keys height,
@@ -48,14 +50,15 @@ pub struct Args {
     /// classes A-H, or gd=Gd(n0) in m³ instead of class; speed m/s, default 20; seed,
     /// default 1); csv:FILE with columns time, x_b[, v_b, a_b] (the study is named after the
     /// file and its window defaults to the file's length); none, for an FMU that needs no
-    /// floor. Repeat for several studies. [default: the paper's two, sine and step]
+    /// floor. Repeat for several studies. [default: the FMU's default studies', else none]
     #[arg(help_heading = STUDY, long, value_name = "SPEC")]
     pub excitation: Vec<String>,
     /// Binds an FMU input to the floor: NAME=SIGNAL, SIGNAL x (displacement, m), v
     /// (velocity, m/s), a (acceleration, m/s²) or a number (held constant), e.g. z_r=x.
     /// Repeat for each. An input left unbound keeps its start value. With
     /// canInterpolateInputs each bound input also gets its slope over every step.
-    /// [default: x_b=x and v_b=v, for each of them the FMU has]
+    /// [default: the FMU's default studies' bindings, for the inputs not bound here, when
+    /// there is a floor; else none]
     #[arg(help_heading = STUDY, long = "input", value_name = "NAME=SIGNAL")]
     pub inputs: Vec<String>,
     /// Holds a parameter (tunable or fixed) at a value for the study, set before
@@ -70,7 +73,7 @@ pub struct Args {
     /// displacement, velocity, acceleration), or one weighted by ISO 2631-1: wk(y), wd(y),
     /// wf(y). A metric takes its own window with from=T, to=T (s), e.g.
     /// "rms(wk(a1), from=0.5) + 10*peak(ssws)".
-    /// [default: 1.5*peak(a1) + 1.0*peak(ssws) + 1.1*peak(a_se)]
+    /// [default: the FMU's default studies']
     /// Give it several times for several objectives: the study then looks for their Pareto
     /// front with NSGA-II and writes OUT/NAME-pareto.csv.
     #[arg(help_heading = STUDY, long, value_name = "EXPR")]

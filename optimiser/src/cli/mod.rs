@@ -12,6 +12,7 @@ pub mod app;
 pub mod config;
 pub mod error;
 pub mod flags;
+pub mod preset;
 
 pub use app::main;
 pub use config::{Config, SIM_TIMEOUT};

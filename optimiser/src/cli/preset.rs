@@ -7,6 +7,7 @@
 //! setting. An FMU without them, asked for no study, is refused with the parameters it offers
 //! to tune and the outputs an objective may use ([`offer`]).
 
+use super::flags::{OneOrMany, StudyFile};
 use crate::fmu::{ArchiveLimits, Causality, Fmu};
 use std::io::Read;
 use std::path::Path;
@@ -50,8 +51,8 @@ pub fn read(fmu: &Path, limits: &ArchiveLimits) -> Result<Option<String>, String
 }
 
 /// What the FMU offers a study: its Real parameters (with their start values and units) and
-/// its Real outputs and calculated parameters, one list each, for a message that asks for
-/// `--param` and `--objective`.
+/// its Real outputs and calculated parameters, one indented line each, for a message that
+/// asks for `--param` and `--objective`.
 pub fn offer(fmu: &Path, limits: &ArchiveLimits) -> String {
     let fmu = match Fmu::open_with(fmu, limits) {
         Ok(f) => f,
@@ -64,7 +65,11 @@ pub fn offer(fmu: &Path, limits: &ArchiveLimits) -> String {
             .iter()
             .filter(|v| v.is_real && keep(v.causality))
             .map(|v| {
-                let unit = v.unit.as_deref().map(|u| format!(" {u}")).unwrap_or_default();
+                let unit = v
+                    .unit
+                    .as_deref()
+                    .map(|u| format!(" {u}"))
+                    .unwrap_or_default();
                 match (with_start, v.start) {
                     (true, Some(s)) => format!("{} (start {s}{unit})", v.name),
                     _ => v.name.clone(),
@@ -78,11 +83,55 @@ pub fn offer(fmu: &Path, limits: &ArchiveLimits) -> String {
         }
     };
     format!(
-        "its Real parameters: {}; its Real outputs: {}",
+        "\n  its Real parameters, for --param: {}\n  its Real outputs and calculated parameters, for --objective: {}",
         list(&|c| c == Causality::Parameter, true),
         list(
             &|c| matches!(c, Causality::Output | Causality::CalculatedParameter),
             false
         ),
     )
+}
+
+/// The FMU's default studies as a study file, `None` when it has none. A preset names no FMU
+/// (it is inside one) and no output folder (that is the user's).
+pub fn load(fmu: &Path, limits: &ArchiveLimits) -> Result<Option<StudyFile>, String> {
+    let Some(text) = read(fmu, limits)? else {
+        return Ok(None);
+    };
+    let bad = |what: String| format!("{}: {ENTRY}: {what}", fmu.display());
+    let preset: StudyFile =
+        toml::from_str(&text).map_err(|e| bad(e.to_string().trim_end().into()))?;
+    if preset.fmu.is_some() || preset.out.is_some() {
+        return Err(bad(
+            "names an FMU or an output folder; a preset gives only the study's settings".into(),
+        ));
+    }
+    Ok(Some(preset))
+}
+
+/// `file` over `preset`, setting by setting (a setting of the study file wins, a table such
+/// as `[ga]` as a whole), and the preset's input bindings apart: they are defaults, each
+/// binding an input that neither the flags nor the study file bind, and only when the study
+/// has a floor.
+pub fn beneath(file: StudyFile, preset: StudyFile) -> (StudyFile, Vec<String>) {
+    let defaults = preset.input.map(OneOrMany::into_vec).unwrap_or_default();
+    let merged = StudyFile {
+        fmu: file.fmu,
+        params: file.params.or(preset.params),
+        excitation: file.excitation.or(preset.excitation),
+        input: file.input,
+        set: file.set.or(preset.set),
+        objective: file.objective.or(preset.objective),
+        constraint: file.constraint.or(preset.constraint),
+        nsga2: file.nsga2.or(preset.nsga2),
+        hv_reference: file.hv_reference.or(preset.hv_reference),
+        window: file.window.or(preset.window),
+        stop_time: file.stop_time.or(preset.stop_time),
+        step: file.step.or(preset.step),
+        seed: file.seed.or(preset.seed),
+        threads: file.threads.or(preset.threads),
+        out: file.out,
+        ga: file.ga.or(preset.ga),
+    };
+    (merged, defaults)
 }
