@@ -818,7 +818,7 @@ mod tests {
 
     /// The two refusals that rest on which signals follow the floor: an input bound to the
     /// floor when `--excitation none` has none, and a moving floor that drives no input of
-    /// the FMU. Constants are always fine, and so are the seat's defaults.
+    /// the FMU. Constants are always fine; nothing is bound that the study does not bind.
     #[test]
     fn a_floor_binding_without_a_floor_and_a_floor_that_drives_nothing_are_refused() {
         use crate::drive::{Binding, Drive};
@@ -839,13 +839,19 @@ mod tests {
             assert!(msg.contains("--excitation none has no floor"), "{msg}");
             assert!(bindings(&seat, &d, &[], "seat.fmu").is_err(), "{signal}");
         }
-        // No floor: constants only, and no default binding.
+        // No floor: constants only.
         let d = drive(vec![bind("x_b=0.01")], false);
         let got = bindings(&seat, &d, &[], "seat.fmu").unwrap();
         assert_eq!(got.len(), 1, "{got:?}");
         assert_eq!(got[0].0.signal, Signal::Const(0.01));
-        // A floor, and the defaults bind x_b and v_b.
-        let got = bindings(&seat, &drive(vec![], true), &[], "seat.fmu").unwrap();
+        // A floor and no binding: nothing is bound by name, so the floor drives nothing.
+        let msg = bindings(&seat, &drive(vec![], true), &[], "seat.fmu")
+            .unwrap_err()
+            .to_string();
+        assert!(msg.contains("the floor drives no input"), "{msg}");
+        // Bound as the seat's default studies bind them.
+        let d = drive(vec![bind("x_b=x"), bind("v_b=v")], true);
+        let got = bindings(&seat, &d, &[], "seat.fmu").unwrap();
         let signals: Vec<Signal> = got.iter().map(|(b, _)| b.signal).collect();
         assert_eq!(signals, [Signal::X, Signal::V]);
         // A floor whose every input is held at a number drives nothing.

@@ -106,6 +106,9 @@ impl Config {
         .filter_map(|(m, what)| m.then_some(what))
         .collect();
         if !missing.is_empty() {
+            // An FMU that cannot be opened is refused for that, as it would be later.
+            let offer = preset::offer(&fmu, &archive_limits)
+                .map_err(|e| input(format!("{}: {e}{}", fmu.display(), limits::hint(&e))))?;
             return Err(input(format!(
                 "{}: no study: the command line gives no {} and the FMU carries no default \
                  studies ({}); pass {}, or --study FILE.{}",
@@ -119,7 +122,7 @@ impl Config {
                 },
                 preset::ENTRY,
                 missing.join(" and "),
-                preset::offer(&fmu, &archive_limits)
+                offer
             )));
         }
         let params = params

@@ -8,7 +8,7 @@
 //! to tune and the outputs an objective may use ([`offer`]).
 
 use super::flags::{OneOrMany, StudyFile};
-use crate::fmu::{ArchiveLimits, Causality, Fmu};
+use crate::fmu::{ArchiveLimits, Causality, Fmu, FmuError};
 use std::io::Read;
 use std::path::Path;
 
@@ -25,11 +25,15 @@ pub fn read(fmu: &Path, limits: &ArchiveLimits) -> Result<Option<String>, String
     if crate::fmu::is_ssp(fmu) {
         return Ok(None);
     }
-    let file = std::fs::File::open(fmu).map_err(|e| format!("{}: {e}", fmu.display()))?;
-    let mut zip = zip::ZipArchive::new(std::io::BufReader::new(file))
-        .map_err(|e| format!("{}: not an FMU archive: {e}", fmu.display()))?;
+    // An FMU that cannot be opened or read as an archive is left to the unpacking, which
+    // names what is wrong with it; here it just has no preset.
+    let Ok(file) = std::fs::File::open(fmu) else {
+        return Ok(None);
+    };
+    let Ok(mut zip) = zip::ZipArchive::new(std::io::BufReader::new(file)) else {
+        return Ok(None);
+    };
     if zip.len() > limits.entries {
-        // Left to the unpacking, which names the cap.
         return Ok(None);
     }
     let Ok(entry) = zip.by_name(ENTRY) else {
@@ -53,11 +57,8 @@ pub fn read(fmu: &Path, limits: &ArchiveLimits) -> Result<Option<String>, String
 /// What the FMU offers a study: its Real parameters (with their start values and units) and
 /// its Real outputs and calculated parameters, one indented line each, for a message that
 /// asks for `--param` and `--objective`.
-pub fn offer(fmu: &Path, limits: &ArchiveLimits) -> String {
-    let fmu = match Fmu::open_with(fmu, limits) {
-        Ok(f) => f,
-        Err(e) => return format!("(its variables cannot be read: {e})"),
-    };
+pub fn offer(fmu: &Path, limits: &ArchiveLimits) -> Result<String, FmuError> {
+    let fmu = Fmu::open_with(fmu, limits)?;
     let md = &fmu.description;
     let list = |keep: &dyn Fn(Causality) -> bool, with_start: bool| -> String {
         let names: Vec<String> = md
@@ -82,14 +83,14 @@ pub fn offer(fmu: &Path, limits: &ArchiveLimits) -> String {
             names.join(", ")
         }
     };
-    format!(
+    Ok(format!(
         "\n  its Real parameters, for --param: {}\n  its Real outputs and calculated parameters, for --objective: {}",
         list(&|c| c == Causality::Parameter, true),
         list(
             &|c| matches!(c, Causality::Output | Causality::CalculatedParameter),
             false
         ),
-    )
+    ))
 }
 
 /// The FMU's default studies as a study file, `None` when it has none. A preset names no FMU
