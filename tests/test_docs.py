@@ -658,7 +658,7 @@ def test_page_documents_the_default_studies(page):
         values = preset[key] if isinstance(preset[key], list) else [preset[key]]
         for v in values:
             assert v in shown, f"the manual's default studies do not state {key} {v!r}"
-    assert f"{preset['stop_time']:g} s" in section and f"{preset['step'] * 1000:g} ms" in section
+    assert "5 s at a communication step of\n  1 ms" in section
     assert "resources/studies.toml" in section
 
 

@@ -28,7 +28,7 @@ const ABOUT: &str = "Finds the parameter values of an FMI 2.0 Co-Simulation FMU 
 weighted comfort objective, with a genetic algorithm driving many FMU instances in parallel. \
 Settings the command line and a study file leave open come from the FMU's own default \
 studies (resources/studies.toml), when it carries them: with only --fmu seat.fmu it runs the \
-seat's two (the paper's sinusoidal and step floors). An FMU without them needs --param and \
+seat's two (a sinusoidal and a step floor). An FMU without them needs --param and \
 --objective, and is refused with its parameters and outputs listed.";
 
 #[derive(Parser, Debug, Default)]
