@@ -1,4 +1,4 @@
-//! Designs scored alone, without a search (`--evaluate k_se=5000,c_se=50`): each design's
+//! Designs scored alone, without a search (`--evaluate k=5000,c=50`): each design's
 //! objective, terms, metrics and constraints from the very simulation the GA runs for a
 //! candidate, printed and written to `OUT/NAME-evaluation.json`. To check a design by hand,
 //! compare a published one, or hold the optimiser's evaluation against another tool's.

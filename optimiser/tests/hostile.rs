@@ -559,6 +559,7 @@ fn only_what_a_run_needs_is_unpacked_and_a_signal_removes_it() {
             [
                 "binaries/linux64/seat.so",
                 "modelDescription.xml",
+                "resources/studies.toml",
                 "resources/sub/more.txt",
                 "resources/table.csv",
             ],

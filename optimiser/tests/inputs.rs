@@ -164,13 +164,23 @@ fn each_bound_input_gets_its_signal_and_with_interpolation_its_slope() {
 fn the_seat_with_renamed_inputs_is_driven_through_input() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
+    // Its inputs renamed, and its default studies without the bindings of the old names.
+    let xml = common::edit_xml(|x| {
+        x.replace("name=\"x_b\"", "name=\"z_r\"")
+            .replace("name=\"v_b\"", "name=\"dz_r\"")
+    });
     let renamed = common::variant(
         d,
         "renamed.fmu",
-        common::edit_xml(|x| {
-            x.replace("name=\"x_b\"", "name=\"z_r\"")
-                .replace("name=\"v_b\"", "name=\"dz_r\"")
-        }),
+        |name, bytes| {
+            if name == "resources/studies.toml" {
+                let text = String::from_utf8(bytes).unwrap();
+                let kept: Vec<&str> = text.lines().filter(|l| !l.starts_with("input")).collect();
+                Some(kept.join("\n").into_bytes())
+            } else {
+                xml(name, bytes)
+            }
+        },
         &[],
     );
     let seat = common::seat_fmu();
@@ -323,10 +333,12 @@ fn an_fmu_without_inputs_is_optimised_with_excitation_none() {
     let passive = r["passive"]["objective"].as_f64().unwrap();
     assert!((passive - decay_objective(1.0, 2.5, w, h, n)).abs() < 1e-12);
 
-    // Without --excitation none the paper's floors would drive nothing.
+    // A floor would drive nothing (without --excitation there is none, as above).
     let o = optimiser(&[
         "--fmu",
         fmu.to_str().unwrap(),
+        "--excitation",
+        "sine",
         "--param",
         "k=0.1..10",
         "--objective",

@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 
 /// Modules that still name the seat or the paper, and why.
-const LEFT: [(&str, &str); 8] = [
+const LEFT: [(&str, &str); 9] = [
     ("lib.rs", "declares the paper module among the others"),
     (
         "paper.rs",
@@ -18,6 +18,7 @@ const LEFT: [(&str, &str); 8] = [
     ("report/console.rs", "prints the paper's columns beside ours"),
     ("report/document.rs", "writes the paper's tables and figures into the report"),
     ("excitation.rs", "a CSV floor's columns are named x_b, v_b, a_b"),
+    ("cli/flags.rs", "--help gives a CSV floor's columns, x_b, v_b, a_b"),
     ("cli/config.rs", "scores the paper's optimum beside the paper's studies and reports them by default"),
 ];
 

@@ -153,7 +153,7 @@ pub struct Plan {
     placed: Vec<Place>,
 }
 
-/// Peaks of outputs as they are (the paper's objective is three) take a lean loop of their
+/// Peaks of outputs as they are (an objective of three peaks, say) take a lean loop of their
 /// own; every other statistic the general one.
 #[derive(Clone, Copy, Debug)]
 enum Place {
