@@ -78,7 +78,7 @@ pub enum Scored {
 pub struct Evaluation {
     pub study: Study,
     pub fmu: FmuInfo,
-    /// The FMU's inputs as driven, e.g. `x_b=x`.
+    /// The FMU's inputs as driven, e.g. `z_r=x`.
     pub inputs: Vec<Binding>,
     pub designs: Vec<Scored>,
 }

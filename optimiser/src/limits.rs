@@ -23,8 +23,8 @@ pub const MAX_REPORT_GRID: usize = 1000;
 pub const MAX_THREADS: usize = 1024;
 /// Threads per core at most: more only wait their turn, each with its FMU instance.
 pub const THREADS_PER_CORE: usize = 64;
-/// `--max-memory`'s default: far above what a study of any sensible size needs (the paper's
-/// needs a few MiB), and the same on every machine, so a study file accepted on one is
+/// `--max-memory`'s default: far above what a study of any sensible size needs (seat.fmu's
+/// default studies need a few MiB), and the same on every machine, so a study file accepted on one is
 /// accepted on all.
 pub const DEFAULT_MAX_MEMORY: u64 = 4 << 30;
 

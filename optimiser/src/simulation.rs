@@ -14,9 +14,8 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Simulation {
     pub excitation: Excitation,
-    /// FMU inputs bound explicitly; `x_b = x` and `v_b = v` are added for an FMU that has
-    /// those inputs (unless bound here or the excitation is `none`), and any other input keeps
-    /// its start value.
+    /// The FMU inputs bound (by the flags, a study file or the FMU's default studies); any
+    /// other input keeps its start value.
     pub inputs: Vec<Binding>,
     /// Parameters held at a value, set before initialisation.
     pub set: Vec<Setting>,

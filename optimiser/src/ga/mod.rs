@@ -22,13 +22,13 @@ use rng::{Rng, RngState};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
-/// GA settings; defaults are the paper's Table 2 in MATLAB terms.
+/// GA settings; the defaults are MATLAB `ga`'s settings of the seat's reference study.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Settings {
     pub population: usize,
     pub generations: usize,
-    /// Survivors per generation; the paper's generation gap 0.9 of 50 leaves 5.
+    /// Survivors per generation; a generation gap of 0.9 of 50 leaves 5.
     pub elite: usize,
     /// Share of the non-elite children made by crossover (the rest by mutation).
     pub crossover_fraction: f64,

@@ -5,8 +5,8 @@
 //! whose variables are `component.variable`. The [`master`] steps it.
 //!
 //! Inputs fed by a connection are not inputs of the system (they show as locals, observable:
-//! `seat.x_b`); a component's unconnected inputs are, and a study may bind them to the floor
-//! (`--input seat.x_b=x`) or leave them at their start values.
+//! `seat.u`); a component's unconnected inputs are, and a study may bind them to the floor
+//! (`--input seat.u=x`) or leave them at their start values.
 
 pub mod master;
 pub mod ssd;
