@@ -143,7 +143,9 @@ impl<M: Model> Instance<M> {
     /// Back to the state `fmi2Instantiate` left: start values, logging as it was asked for.
     /// FMU states the master holds stay valid (the standard lets it restore one after a reset).
     pub fn reset(&mut self) -> Outcome {
-        self.model = fresh()?;
+        self.model
+            .reset()
+            .map_err(|e| Failure::error(format!("the model cannot start: {e}")))?;
         self.phase = Phase::Instantiated;
         self.clock.start_time = 0.0;
         self.clock.time = 0.0;

@@ -44,6 +44,14 @@ pub trait Model: Clone + Send + Sized + 'static {
     /// The model at its start values (`fmi2Instantiate`, `fmi2Reset`).
     fn new() -> Outcome<Self>;
 
+    /// Back to [`Model::new`]'s values (`fmi2Reset`). A model may keep what does not depend
+    /// on the run (e.g. a table computed once for its parameters) where `new` would compute it
+    /// again.
+    fn reset(&mut self) -> Outcome {
+        *self = Self::new()?;
+        Ok(())
+    }
+
     /// Sets every value or none (the layer's checks are listed above; the model adds its own).
     fn set_real(&mut self, vrs: &[u32], values: &[f64], stage: Stage) -> Outcome;
 

@@ -62,6 +62,16 @@ fn start_params() -> Outcome<Params> {
     Ok(p)
 }
 
+/// The inputs at their start values, the car at rest.
+fn start_inputs(car: &mut QuarterCar) {
+    for v in description::DESCRIPTION.variables {
+        if let (Some(j), Some(s)) = (input_index(v.vr), v.start) {
+            car.set_input(j, s);
+        }
+    }
+    car.settle();
+}
+
 impl Model for VehicleModel {
     const DESCRIPTION: &'static fmi_export::Description = description::DESCRIPTION;
     const STATE_LEN: usize = STATE_LEN;
@@ -70,13 +80,17 @@ impl Model for VehicleModel {
     fn new() -> Outcome<Self> {
         let mut car = QuarterCar::new(start_params()?)
             .map_err(|e| format!("the model description's start values: {e}"))?;
-        for v in description::DESCRIPTION.variables {
-            if let (Some(j), Some(s)) = (input_index(v.vr), v.start) {
-                car.set_input(j, s);
-            }
-        }
-        car.settle();
+        start_inputs(&mut car);
         Ok(VehicleModel { car })
+    }
+
+    /// As `new`, keeping the road and the heights recorded of it (computed once per instance).
+    fn reset(&mut self) -> Outcome {
+        self.car
+            .restart(start_params()?)
+            .map_err(|e| format!("the model description's start values: {e}"))?;
+        start_inputs(&mut self.car);
+        Ok(())
     }
 
     /// Inputs staged, parameters in a copy: all values are applied or none.

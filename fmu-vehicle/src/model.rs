@@ -13,9 +13,10 @@
 //! + B₁ u̇` (`B₁` carries the tyre damper's `c_t ż_r`).
 #![forbid(unsafe_code)]
 
-use crate::road::{Phasors, Road, Turn, BINS, CLASSES, RESYNC};
+use crate::road::{Phasors, Road, Tape, Turn, BINS, CLASSES, RESYNC};
 use nalgebra::{SMatrix, SVector};
 use std::fmt;
+use std::sync::Arc;
 
 /// The seat's matrix exponential (scaling and squaring with Padé approximants, bounded,
 /// returns errors rather than panicking), shared by source: the vehicle cannot link the seat's
@@ -160,6 +161,11 @@ impl Params {
     fn road(&self) -> Option<Road> {
         Road::new(self.gd0(), self.road_speed, self.road_seed as u64)
     }
+
+    /// What the internal road depends on.
+    fn road_key(&self) -> (f64, f64, f64) {
+        (self.gd0(), self.road_speed, self.road_seed)
+    }
 }
 
 /// The continuous system `ż = A z + B₀ u + B₁ u̇`.
@@ -235,9 +241,15 @@ pub struct QuarterCar {
     params: Params,
     system: System,
     road: Road,
-    /// The internal road's phasors now, and room for the next step's.
+    /// The internal road's phasors now (unless `stale`), and room for the next step's.
     phasors: Phasors,
     scratch: Phasors,
+    /// The road's heights as recorded by this instance (shared with its FMU states), the
+    /// point of it the run is at (`None`: off its path, e.g. after another step size), and
+    /// whether `phasors` lag behind that point (a run reading the tape does not turn them).
+    tape: Option<Arc<Tape>>,
+    at: Option<usize>,
+    stale: bool,
     /// Step maps and the road's turns, by step size.
     cache: Vec<(Discrete, Turn)>,
     /// `[x_s, x_u, ẋ_s, ẋ_u]` (m, m/s).
@@ -267,6 +279,9 @@ impl QuarterCar {
             scratch: phasors.clone(),
             phasors,
             road,
+            tape: None,
+            at: Some(0),
+            stale: false,
             cache: Vec::with_capacity(CACHE),
             z: StateVec::zeros(),
             t: 0.0,
@@ -288,6 +303,31 @@ impl QuarterCar {
         &self.road
     }
 
+    /// As [`QuarterCar::new`]`(params)`, keeping the road and the heights this instance
+    /// recorded of it when the road is the same (`fmi2Reset`): later runs read them.
+    pub fn restart(&mut self, params: Params) -> Result<(), ParamError> {
+        params.validate()?;
+        if params.road_key() != self.params.road_key() {
+            *self = QuarterCar::new(params)?;
+            return Ok(());
+        }
+        if params != self.params {
+            self.system = System::new(&params);
+            self.cache.clear();
+        }
+        self.params = params;
+        self.z = StateVec::zeros();
+        self.t = 0.0;
+        (self.f, self.df, self.zr_in, self.dzr_in) = (params.f_static, 0.0, 0.0, 0.0);
+        self.at = Some(0);
+        self.stale = self.tape.is_some();
+        if !self.stale {
+            self.phasors = self.road.phasors(0.0);
+        }
+        self.update_road();
+        Ok(())
+    }
+
     /// Replaces the parameters (all checked first); the step maps are recomputed on the next
     /// step, the road when its parameters changed.
     pub fn set_params(&mut self, p: Params) -> Result<(), ParamError> {
@@ -295,18 +335,15 @@ impl QuarterCar {
         if p == self.params {
             return Ok(());
         }
-        if (p.gd0(), p.road_speed, p.road_seed)
-            != (
-                self.params.gd0(),
-                self.params.road_speed,
-                self.params.road_seed,
-            )
-        {
+        if p.road_key() != self.params.road_key() {
             self.road = p
                 .road()
                 .ok_or_else(|| ParamError("the road's parameters are out of range".into()))?;
             self.phasors = self.road.phasors(self.t);
             self.scratch = self.phasors.clone();
+            self.tape = None;
+            self.stale = false;
+            self.at = (self.t == 0.0).then_some(0);
         }
         self.params = p;
         self.system = System::new(&p);
@@ -318,9 +355,25 @@ impl QuarterCar {
     fn update_road(&mut self) {
         self.zr = if self.params.external_road() {
             self.zr_in
+        } else if let (true, Some(k), Some(tape)) = (self.stale, self.at, &self.tape) {
+            tape.height(k).unwrap_or(f64::NAN)
         } else {
             self.road.height_of(&self.phasors)
         };
+    }
+
+    /// The phasors brought up to the point the run is at, if a tape was read instead.
+    fn catch_up(&mut self) {
+        if let (true, Some(k), Some(tape)) = (self.stale, self.at, &self.tape) {
+            let turn = self.road.turn(tape.h);
+            self.road.replay(tape, k, &turn, &mut self.phasors);
+        }
+        self.stale = false;
+    }
+
+    /// The memory this instance holds for the heights of its road (bytes).
+    pub fn tape_bytes(&self) -> usize {
+        self.tape.as_ref().map_or(0, |t| t.bytes())
     }
 
     /// Input 0 `F_seat` (N), 1 `z_r_in` (m); its rate goes back to zero.
@@ -373,10 +426,29 @@ impl QuarterCar {
                 self.cache.len() - 1
             }
         };
-        let (d, turn) = &self.cache[pos];
         let t1 = self.t + h;
-        let (zr1, dzr) = if self.params.external_road() {
+        // On the tape's path (steps of the tape's h from the start, or a first step): the
+        // point this step reaches, and its height if recorded.
+        let external = self.params.external_road();
+        let same = (self.tape.as_ref()).is_some_and(|tape| tape.h.to_bits() == h.to_bits());
+        let next = match self.at {
+            _ if external => None,
+            Some(k) if same => Some(k + 1),
+            Some(0) => Some(1),
+            _ => None,
+        };
+        let taped = match (next, &self.tape) {
+            (Some(k), Some(tape)) if same => tape.height(k),
+            _ => None,
+        };
+        if !external && taped.is_none() {
+            self.catch_up();
+        }
+        let (d, turn) = &self.cache[pos];
+        let (zr1, dzr) = if external {
             (self.zr_in + self.dzr_in * h, self.dzr_in)
+        } else if let Some(z1) = taped {
+            (z1, (z1 - self.zr) / h)
         } else {
             self.road
                 .advance(&self.phasors, turn, t1, &mut self.scratch);
@@ -396,11 +468,28 @@ impl QuarterCar {
         self.z = z;
         self.t = t1;
         self.f = f1;
-        if self.params.external_road() {
+        if external {
             self.zr_in = zr1;
+        } else if taped.is_some() {
+            self.stale = true;
         } else {
             std::mem::swap(&mut self.phasors, &mut self.scratch);
+            if let Some(k) = next {
+                if self
+                    .tape
+                    .as_ref()
+                    .is_none_or(|tape| tape.h.to_bits() != h.to_bits())
+                {
+                    // The first step from the start: a new tape for this step size.
+                    self.tape = Some(Arc::new(Tape::new(h, self.zr)));
+                }
+                let tape = self.tape.as_mut().expect("made above");
+                if tape.wants(k) {
+                    Arc::make_mut(tape).record(k, zr1, t1);
+                }
+            }
         }
+        self.at = next;
         self.zr = zr1;
         Ok(())
     }
@@ -437,6 +526,14 @@ impl QuarterCar {
     /// `[z (4), t, F_seat, Ḟ_seat, z_r_in, ż_r_in, steps since the road's resync, the road's
     /// phasors (cos, then sin)]`: what a restored instance needs to continue bit for bit.
     pub fn save(&self, out: &mut [f64]) {
+        let mut caught_up;
+        let phasors = if self.stale {
+            caught_up = self.clone();
+            caught_up.catch_up();
+            &caught_up.phasors
+        } else {
+            &self.phasors
+        };
         let z = &self.z;
         let head = [
             z[0],
@@ -448,12 +545,9 @@ impl QuarterCar {
             self.df,
             self.zr_in,
             self.dzr_in,
-            self.phasors.steps as f64,
+            phasors.steps as f64,
         ];
-        let values = head
-            .iter()
-            .chain(&self.phasors.cos)
-            .chain(&self.phasors.sin);
+        let values = head.iter().chain(&phasors.cos).chain(&phasors.sin);
         for (o, v) in out.iter_mut().zip(values) {
             *o = *v;
         }
@@ -482,6 +576,7 @@ impl QuarterCar {
         self.phasors.cos.copy_from_slice(cos);
         self.phasors.sin.copy_from_slice(sin);
         self.phasors.steps = steps as u32;
+        (self.at, self.stale) = (None, false);
         self.update_road();
         Ok(())
     }
@@ -587,6 +682,78 @@ mod tests {
             assert!((car.z_r() - want).abs() < 1e-12, "{k}");
         }
         assert!(car.x_floor() != 0.0);
+    }
+
+    /// Runs after a restart read the heights the first run recorded: every step's state and
+    /// road height and a saved state mid-run are those of a fresh car turning its phasors, bit
+    /// for bit, for a run as long, a longer one (past the tape, across resyncs), another step
+    /// size, and a switch of step size mid-run.
+    #[test]
+    fn a_restarted_car_reads_its_tape_and_gives_the_same_bits() {
+        let p = Params {
+            road_external: 0.0,
+            ..params()
+        };
+        let run = |car: &mut QuarterCar, steps: &[(usize, f64)]| {
+            let mut out = vec![];
+            car.set_input(0, -700.0);
+            car.settle();
+            for (i, &(n, h)) in steps.iter().enumerate() {
+                for k in 0..n {
+                    car.set_input(0, -700.0 + 40.0 * ((i * 7 + k) as f64 * 0.37).sin());
+                    car.step(h).unwrap();
+                    out.push((*car.state(), car.z_r().to_bits(), car.a_floor()));
+                }
+                out.push((StateVec::repeat(car.t), 0, 0.0));
+                let mut saved = vec![0.0; STATE_LEN];
+                car.save(&mut saved);
+                out.push((
+                    StateVec::from_row_slice(&saved[..4]),
+                    saved[9] as u64,
+                    saved[30],
+                ));
+                assert!(saved[10..].iter().all(|v| v.abs() <= 1.0));
+            }
+            out
+        };
+        let mut taped = QuarterCar::new(p).unwrap();
+        let cases: [&[(usize, f64)]; 5] = [
+            &[(1500, 1e-3)],
+            &[(700, 1e-3), (800, 1e-3)],
+            &[(2500, 1e-3), (10, 1e-3)],
+            &[(300, 2e-3)],
+            &[(1200, 1e-3), (50, 2.5e-4), (30, 1e-3)],
+        ];
+        for steps in cases {
+            taped.restart(p).unwrap();
+            let want = run(&mut QuarterCar::new(p).unwrap(), steps);
+            assert_eq!(run(&mut taped, steps), want, "{steps:?}");
+        }
+        // One tape an instance: the 2 ms run replaced the 1 ms one, and the last run's first
+        // step size made the tape now, up to its switch.
+        assert_eq!(taped.tape.as_ref().unwrap().h, 1e-3);
+        assert_eq!(taped.tape.as_ref().unwrap().len(), 1201);
+        assert!(taped.tape_bytes() >= 8 * 1201);
+        // An FMU state taken while reading shares the tape and continues alike.
+        taped.restart(p).unwrap();
+        for _ in 0..400 {
+            taped.step(1e-3).unwrap();
+        }
+        let mut copy = taped.clone();
+        for _ in 0..1000 {
+            taped.step(1e-3).unwrap();
+            copy.step(1e-3).unwrap();
+        }
+        assert_eq!(taped.save_vec(), copy.save_vec());
+        // Another road starts a new tape.
+        let q = Params {
+            road_seed: 2.0,
+            ..p
+        };
+        taped.restart(q).unwrap();
+        let want = run(&mut QuarterCar::new(q).unwrap(), &[(1100, 1e-3)]);
+        assert_eq!(run(&mut taped, &[(1100, 1e-3)]), want);
+        assert_eq!(taped.tape.as_ref().unwrap().len(), 1101);
     }
 
     /// A saved state continues bit for bit; a damaged one is refused and changes nothing.

@@ -8,6 +8,11 @@
 //! a complex multiplication) and recomputes the phasors from the time every [`RESYNC`] steps;
 //! the heights then agree with [`Road::height`] to 1e-10 of the road's rms (tested; most of that
 //! is the rounding of the direct evaluation's own argument `ω t + φ`).
+//!
+//! **Once per instance.** The heights depend only on the road (class, speed, seed) and the
+//! step, so an instance records them on its first run ([`Tape`]) and reads them back on every
+//! run after `fmi2Reset`: the same bits as turning the phasors again, at the cost of a load a
+//! step. A tape holds at most [`TAPE_MAX`] heights (8 bytes each; see [`Tape::bytes`]).
 
 pub use iso8608::{band_power, CLASSES, N0, N_HI, N_LO};
 use std::f64::consts::PI;
@@ -175,6 +180,100 @@ impl Road {
     }
 }
 
+/// The most heights a [`Tape`] holds: 2²⁰ (8 MiB), over 17 minutes at 1 ms. Past it the
+/// phasors are turned as without a tape.
+pub const TAPE_MAX: usize = 1 << 20;
+
+/// The heights of one road at the communication points `t_k` of a run from `t = 0` in steps
+/// of `h`, as [`Road::advance`] and [`Road::height_of`] made them (`t_k` the running sum of
+/// the steps, as the model keeps its time), and the times at which the phasors were
+/// recomputed, from which [`Road::replay`] rebuilds the phasors at any recorded point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tape {
+    /// The step (s).
+    pub h: f64,
+    /// `heights[k]`: the height (m) at `t_k`; `heights[0]` at `t = 0`.
+    heights: Vec<f64>,
+    /// `resyncs[j]`: `t_k` (s) at `k = (j + 1)·RESYNC`.
+    resyncs: Vec<f64>,
+}
+
+impl Tape {
+    /// A tape for steps of `h` (s) holding the height at `t = 0`.
+    pub fn new(h: f64, z0: f64) -> Tape {
+        Tape {
+            h,
+            heights: vec![z0],
+            resyncs: vec![],
+        }
+    }
+
+    /// The height at point `k`, if recorded.
+    #[inline]
+    pub fn height(&self, k: usize) -> Option<f64> {
+        self.heights.get(k).copied()
+    }
+
+    pub fn len(&self) -> usize {
+        self.heights.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.heights.is_empty()
+    }
+
+    /// Whether point `k` would be recorded now: the next one, and room for it.
+    pub fn wants(&self, k: usize) -> bool {
+        k == self.heights.len() && k < TAPE_MAX
+    }
+
+    /// Records height `z` (m) at point `k` reached at time `t` (s), when [`Tape::wants`] it.
+    pub fn record(&mut self, k: usize, z: f64, t: f64) {
+        if !self.wants(k) {
+            return;
+        }
+        self.heights.push(z);
+        if k % RESYNC as usize == 0 {
+            self.resyncs.push(t);
+        }
+    }
+
+    /// The memory the tape holds (bytes): 8 a height and 8 a resync.
+    pub fn bytes(&self) -> usize {
+        std::mem::size_of::<Tape>() + 8 * (self.heights.capacity() + self.resyncs.capacity())
+    }
+}
+
+impl Road {
+    /// Into `out`, the phasors at recorded point `k` of `tape` bit for bit as turning them
+    /// from `t = 0` by `turn` (the turn over `tape.h`) made them: recomputed at the last
+    /// resync before `k`, then turned the steps since (fewer than [`RESYNC`]).
+    pub fn replay(&self, tape: &Tape, k: usize, turn: &Turn, out: &mut Phasors) {
+        let steps = k % RESYNC as usize;
+        let r = k - steps;
+        let t = if r == 0 {
+            0.0
+        } else {
+            tape.resyncs[r / RESYNC as usize - 1]
+        };
+        out.cos.resize(BINS, 0.0);
+        out.sin.resize(BINS, 0.0);
+        self.sync(t, out);
+        for _ in 0..steps {
+            for (((c, s), tc), ts) in out
+                .cos
+                .iter_mut()
+                .zip(&mut out.sin)
+                .zip(&turn.cos)
+                .zip(&turn.sin)
+            {
+                (*c, *s) = (*c * tc - *s * ts, *s * tc + *c * ts);
+            }
+        }
+        out.steps = steps as u32;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -217,6 +316,40 @@ mod tests {
         }
         assert!(worst < 1e-10 * rms, "{worst:e} of rms {rms:e}");
         assert!(worst > 0.0, "the turns were not used");
+    }
+
+    /// A tape records what the turned phasors gave, and a replay at any recorded point gives
+    /// the phasors the run had there, bit for bit, on both sides of the resyncs.
+    #[test]
+    fn a_replay_rebuilds_the_phasors_of_the_run() {
+        let r = Road::new(1024e-6, 17.0, 5).unwrap();
+        let h = 1e-3;
+        let turn = r.turn(h);
+        let mut p = r.phasors(0.0);
+        let mut next = p.clone();
+        let mut tape = Tape::new(h, r.height_of(&p));
+        let mut runs = vec![p.clone()];
+        let mut t = 0.0;
+        for k in 1..=2600 {
+            t += h;
+            r.advance(&p, &turn, t, &mut next);
+            std::mem::swap(&mut p, &mut next);
+            tape.record(k, r.height_of(&p), t);
+            runs.push(p.clone());
+        }
+        assert_eq!(tape.len(), 2601);
+        let mut out = r.phasors(1.0);
+        for k in [0, 1, 2, 999, 1000, 1001, 1999, 2000, 2001, 2600] {
+            r.replay(&tape, k, &turn, &mut out);
+            assert_eq!(out, runs[k], "{k}");
+            assert_eq!(
+                tape.height(k).unwrap().to_bits(),
+                r.height_of(&runs[k]).to_bits()
+            );
+        }
+        tape.record(5000, 1.0, 5.0);
+        assert_eq!(tape.len(), 2601, "only the next point is recorded");
+        assert!(tape.bytes() >= 8 * 2601 && tape.bytes() < 8 * 2601 * 2 + 200);
     }
 
     #[test]
