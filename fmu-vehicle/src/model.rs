@@ -319,6 +319,9 @@ impl QuarterCar {
         self.z = StateVec::zeros();
         self.t = 0.0;
         (self.f, self.df, self.zr_in, self.dzr_in) = (params.f_static, 0.0, 0.0, 0.0);
+        if let Some(tape) = self.tape.as_mut().and_then(Arc::get_mut) {
+            tape.shrink();
+        }
         self.at = Some(0);
         self.stale = self.tape.is_some();
         if !self.stale {
@@ -374,6 +377,16 @@ impl QuarterCar {
     /// The memory this instance holds for the heights of its road (bytes).
     pub fn tape_bytes(&self) -> usize {
         self.tape.as_ref().map_or(0, |t| t.bytes())
+    }
+
+    /// The memory this instance holds (bytes): itself, its road, phasors, tape and step maps.
+    pub fn bytes(&self) -> usize {
+        std::mem::size_of::<QuarterCar>()
+            + 8 * 4 * BINS
+            + 2 * 8 * (self.phasors.cos.capacity() + self.phasors.sin.capacity())
+            + self.tape_bytes()
+            + self.cache.capacity() * std::mem::size_of::<(Discrete, Turn)>()
+            + self.cache.len() * 2 * 8 * BINS
     }
 
     /// Input 0 `F_seat` (N), 1 `z_r_in` (m); its rate goes back to zero.

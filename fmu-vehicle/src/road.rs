@@ -238,6 +238,12 @@ impl Tape {
         }
     }
 
+    /// Gives back the room reserved beyond what is recorded.
+    pub fn shrink(&mut self) {
+        self.heights.shrink_to_fit();
+        self.resyncs.shrink_to_fit();
+    }
+
     /// The memory the tape holds (bytes): 8 a height and 8 a resync.
     pub fn bytes(&self) -> usize {
         std::mem::size_of::<Tape>() + 8 * (self.heights.capacity() + self.resyncs.capacity())
