@@ -17,6 +17,10 @@
 //! first order in the step. Inputs a study binds to the floor (the components' unconnected
 //! inputs) are set as for a single FMU; their derivatives go to the components that can
 //! interpolate, and the others hold them.
+//!
+//! Every exchange is one `fmi2SetReal`/`fmi2GetReal` a component: the connections are
+//! grouped by component at start-up, and so is each list of system value references a study
+//! sets or reads (on its first use; a study uses the same few lists at every step).
 
 use super::{Link, System};
 use crate::fmu::{CallError, UnitInstance};
@@ -33,10 +37,30 @@ struct Ports {
     out_values: Vec<f64>,
 }
 
+/// A list of system value references split by component.
+struct Grouped {
+    vrs: Vec<u32>,
+    parts: Vec<Part>,
+}
+
+/// The part of a [`Grouped`] list in one component: its value references, where each stands
+/// in the list, and scratch for the values and orders passed.
+struct Part {
+    c: usize,
+    vrs: Vec<u32>,
+    at: Vec<usize>,
+    values: Vec<f64>,
+    orders: Vec<i32>,
+}
+
+/// Lists kept grouped; a study uses four or five.
+const GROUPS: usize = 16;
+
 pub struct SystemInstance<'a> {
     system: &'a System,
     units: Vec<UnitInstance<'a>>,
     ports: Vec<Ports>,
+    groups: Vec<Grouped>,
     /// The value each connection carries, as last read from its output.
     carried: Vec<f64>,
     /// Whether `carried` has been read since the start (or the last reset).
@@ -105,6 +129,7 @@ impl<'a> SystemInstance<'a> {
             system,
             units,
             ports,
+            groups: Vec::new(),
             carried: vec![0.0; system.links.len()],
             exchanged: false,
         };
@@ -221,31 +246,74 @@ impl<'a> SystemInstance<'a> {
             .ok_or_else(|| unknown(call, vr))
     }
 
+    /// The index in `groups` of `vrs` split by component, split now if new.
+    fn group(&mut self, call: &'static str, vrs: &[u32]) -> Result<usize, CallError> {
+        if let Some(i) = self.groups.iter().position(|g| g.vrs == vrs) {
+            return Ok(i);
+        }
+        let mut parts: Vec<Part> = Vec::new();
+        for (i, &vr) in vrs.iter().enumerate() {
+            let (c, r) = self.at(call, vr)?;
+            let part = match parts.iter().position(|p| p.c == c) {
+                Some(p) => &mut parts[p],
+                None => {
+                    parts.push(Part {
+                        c,
+                        vrs: vec![],
+                        at: vec![],
+                        values: vec![],
+                        orders: vec![],
+                    });
+                    parts.last_mut().expect("pushed")
+                }
+            };
+            part.vrs.push(r);
+            part.at.push(i);
+            part.values.push(0.0);
+            part.orders.push(0);
+        }
+        if self.groups.len() == GROUPS {
+            self.groups.remove(0);
+        }
+        self.groups.push(Grouped {
+            vrs: vrs.to_vec(),
+            parts,
+        });
+        Ok(self.groups.len() - 1)
+    }
+
+    /// One `fmi2SetReal` a component.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), CallError> {
         assert_eq!(vrs.len(), values.len());
-        for (&vr, &v) in vrs.iter().zip(values) {
-            let (c, r) = self.at("fmi2SetReal", vr)?;
-            self.units[c]
-                .set_real(&[r], &[v])
-                .map_err(|e| within(&self.system.components[c].name, e))?;
+        let g = self.group("fmi2SetReal", vrs)?;
+        for p in &mut self.groups[g].parts {
+            for (v, &i) in p.values.iter_mut().zip(&p.at) {
+                *v = values[i];
+            }
+            self.units[p.c]
+                .set_real(&p.vrs, &p.values)
+                .map_err(|e| within(&self.system.components[p.c].name, e))?;
         }
         Ok(())
     }
 
+    /// One `fmi2GetReal` a component.
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), CallError> {
         assert_eq!(vrs.len(), values.len());
-        for (&vr, v) in vrs.iter().zip(values) {
-            let (c, r) = self.at("fmi2GetReal", vr)?;
-            let mut one = [0.0];
-            self.units[c]
-                .get_real(&[r], &mut one)
-                .map_err(|e| within(&self.system.components[c].name, e))?;
-            *v = one[0];
+        let g = self.group("fmi2GetReal", vrs)?;
+        for p in &mut self.groups[g].parts {
+            self.units[p.c]
+                .get_real(&p.vrs, &mut p.values)
+                .map_err(|e| within(&self.system.components[p.c].name, e))?;
+            for (v, &i) in p.values.iter().zip(&p.at) {
+                values[i] = *v;
+            }
         }
         Ok(())
     }
 
-    /// Derivatives for the components that can interpolate their inputs; the others hold.
+    /// Derivatives for the components that can interpolate their inputs (one
+    /// `fmi2SetRealInputDerivatives` each); the others hold.
     pub fn set_input_derivatives(
         &mut self,
         vrs: &[u32],
@@ -253,14 +321,18 @@ impl<'a> SystemInstance<'a> {
         values: &[f64],
     ) -> Result<(), CallError> {
         assert!(vrs.len() == orders.len() && vrs.len() == values.len());
-        for ((&vr, &o), &v) in vrs.iter().zip(orders).zip(values) {
-            let (c, r) = self.at("fmi2SetRealInputDerivatives", vr)?;
-            let comp = &self.system.components[c];
-            if comp.unit.description.can_interpolate_inputs {
-                self.units[c]
-                    .set_input_derivatives(&[r], &[o], &[v])
-                    .map_err(|e| within(&comp.name, e))?;
+        let g = self.group("fmi2SetRealInputDerivatives", vrs)?;
+        for p in &mut self.groups[g].parts {
+            let comp = &self.system.components[p.c];
+            if !comp.unit.description.can_interpolate_inputs {
+                continue;
             }
+            for ((v, o), &i) in p.values.iter_mut().zip(&mut p.orders).zip(&p.at) {
+                (*v, *o) = (values[i], orders[i]);
+            }
+            self.units[p.c]
+                .set_input_derivatives(&p.vrs, &p.orders, &p.values)
+                .map_err(|e| within(&comp.name, e))?;
         }
         Ok(())
     }
