@@ -308,6 +308,25 @@ impl<M: Model> Instance<M> {
                 "this FMU does not interpolate inputs (canInterpolateInputs=\"false\")",
             ));
         }
+        // A master's every step: inputs, orders from 1, finite values. The first doubt leaves
+        // for the checks below, which name what is wrong.
+        let fine = vrs
+            .iter()
+            .zip(orders)
+            .zip(values)
+            .all(|((&vr, &order), &value)| {
+                order >= 1
+                    && value.is_finite()
+                    && M::DESCRIPTION
+                        .variable(vr)
+                        .is_some_and(|v| v.causality == Causality::Input)
+            });
+        if fine && vrs.len() == orders.len() && vrs.len() == values.len() {
+            return self
+                .model
+                .set_input_derivatives(vrs, orders, values)
+                .map_err(model_error);
+        }
         all_of::<M>(vrs, Causality::Input, "only inputs have input derivatives")?;
         for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {
             let name = M::DESCRIPTION.variable(vr).map_or("?", |v| v.name);

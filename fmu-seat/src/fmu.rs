@@ -69,6 +69,34 @@ fn input_index(vr: u32) -> Option<usize> {
 const STATE_LEN: usize = NSTATE + 2 * NINPUT;
 
 impl SeatModel {
+    /// Input derivatives, all or none, each refusal named.
+    #[inline(never)]
+    fn set_input_derivatives_staged(
+        &mut self,
+        vrs: &[u32],
+        orders: &[i32],
+        values: &[f64],
+    ) -> Outcome {
+        let mut staged = [None; NINPUT];
+        for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {
+            let j = input(vr, "only inputs have input derivatives")?;
+            if order != 1 {
+                let name = description::variable(vr).map_or("?", |v| v.name);
+                return Err(format!(
+                    "derivative order {order} for {name}: this FMU interpolates inputs to \
+                     first order, so expected order 1"
+                ));
+            }
+            staged[j] = Some(value);
+        }
+        for (j, v) in staged.into_iter().enumerate() {
+            if let Some(v) = v {
+                self.seat.set_input_derivative(j, v);
+            }
+        }
+        Ok(())
+    }
+
     /// Inputs and parameters, all or none.
     #[inline(never)]
     fn set_staged(&mut self, vrs: &[u32], values: &[f64]) -> Outcome {
@@ -172,25 +200,23 @@ impl Model for SeatModel {
         self.seat.step(h).map_err(|e| step_error(&self.seat, e))
     }
 
+    #[inline(always)]
     fn set_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> Outcome {
-        let mut staged = [None; NINPUT];
+        // A master's every step: first-order derivatives of x_b and v_b, set in one pass,
+        // undone if anything else is asked for (then staged, all or none, with its message).
+        let du = *self.seat.input_derivatives();
+        let mut fine = true;
         for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {
-            let j = input(vr, "only inputs have input derivatives")?;
-            if order != 1 {
-                let name = description::variable(vr).map_or("?", |v| v.name);
-                return Err(format!(
-                    "derivative order {order} for {name}: this FMU interpolates inputs to \
-                     first order, so expected order 1"
-                ));
-            }
-            staged[j] = Some(value);
-        }
-        for (j, v) in staged.into_iter().enumerate() {
-            if let Some(v) = v {
-                self.seat.set_input_derivative(j, v);
+            match input_index(vr) {
+                Some(j) if order == 1 => self.seat.set_input_derivative(j, value),
+                _ => fine = false,
             }
         }
-        Ok(())
+        if fine {
+            return Ok(());
+        }
+        self.seat.restore_inputs(*self.seat.inputs(), du);
+        self.set_input_derivatives_staged(vrs, orders, values)
     }
 
     fn get_output_derivatives(&self, vrs: &[u32], orders: &[i32], values: &mut [f64]) -> Outcome {
