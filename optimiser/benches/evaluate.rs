@@ -5,7 +5,8 @@
 //! default, fault isolation; evaluations per second = 50 / time); the whole paper study (sine
 //! and step, 50 × 100) as `optimiser --fmu seat.fmu --in-process` runs it; one evaluation
 //! of the system vehicle-seat.ssp (the SSD's 10 s at 1 ms, the vehicle's own road, both
-//! components stepped by the optimiser's master, `rms(wk(seat.a1))`).
+//! components stepped by the optimiser's master, `rms(wk(seat.a1))`); the NSGA-II study of the
+//! seat that scripts/bench-peers.sh runs against pymoo (10 × 5, two objectives, 1 thread).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use optimiser::cli::{Args, Config};
@@ -113,6 +114,23 @@ fn bench(c: &mut Criterion) {
             })
         },
     );
+    group.finish();
+
+    // The NSGA-II study scripts/bench-peers.sh runs against pymoo: the seat, two objectives.
+    let nsga = Config::from_args(Args {
+        fmu: Some(seat_fmu()),
+        excitation: vec!["sine".into()],
+        objective: vec!["rms(wk(a1))".into(), "peak(ssws)".into()],
+        population: Some(10),
+        generations: Some(5),
+        ..Default::default()
+    })
+    .unwrap();
+    let mut group = c.benchmark_group("nsga-ii");
+    group.sample_size(10);
+    group.bench_function("seat, rms(wk(a1)) and peak(ssws), 10 x 5, 1 thread", |b| {
+        b.iter(|| black_box(run_study(fmu.clone(), &nsga.studies[0], 1, false, |_| {}).unwrap()))
+    });
     group.finish();
 
     let mut group = c.benchmark_group("paper study");
