@@ -420,3 +420,62 @@ def test_fmu_states_continue_bit_for_bit(built, tmp_path):
     slave.freeFMUstate(restored)
     slave.terminate()
     slave.freeInstance()
+
+
+def test_a_reset_vehicle_reads_its_road_back_bit_for_bit(built, tmp_path):
+    """The road is recorded on an instance's first run and read back after fmi2Reset: through
+    the C API, every run after a reset (as long, longer than the first, with a state taken
+    and restored mid-run) gives the bits of a fresh instance, which turns its phasors."""
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave
+
+    md = read_model_description(str(VEHICLE))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    out = [vr[n] for n in NAMES]
+    unzipped = extract(str(VEHICLE), str(tmp_path))
+
+    def instance(name):
+        s = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="vehicle",
+                      instanceName=name)
+        s.instantiate()
+        return s
+
+    def run(slave, n, h=1e-3, reset=False, restore_at=None):
+        if reset:
+            slave.reset()
+        slave.setupExperiment(startTime=0.0)
+        slave.setReal([vr["road_class"], vr["road_seed"]], [5.0, 31.0])
+        slave.enterInitializationMode()
+        slave.exitInitializationMode()
+        ys, state = [], None
+        for k in range(n):
+            t = k * h
+            slave.setReal([vr["F_seat"]], [PV["F_static"] + 40.0 * np.sin(5.0 * t)])
+            slave.doStep(t, h)
+            ys.append(slave.getReal(out))
+            if k == restore_at:
+                state = slave.getFMUstate()
+        if state is not None:
+            # Back to the state and on again: as the run went.
+            slave.setFMUstate(state)
+            again = []
+            for k in range(restore_at + 1, n):
+                t = k * h
+                slave.setReal([vr["F_seat"]], [PV["F_static"] + 40.0 * np.sin(5.0 * t)])
+                slave.doStep(t, h)
+                again.append(slave.getReal(out))
+            assert np.array_equal(np.array(again), np.array(ys[restore_at + 1:]))
+            slave.freeFMUstate(state)
+        return np.array(ys)
+
+    taped = instance("taped")
+    first = run(taped, 1500)
+    for n, restore in [(1500, None), (2600, None), (1500, 1234)]:
+        fresh = instance(f"fresh{n}")
+        want = run(fresh, n)
+        fresh.terminate()
+        fresh.freeInstance()
+        got = run(taped, n, reset=True, restore_at=restore)
+        assert np.array_equal(got, want), n
+    assert np.array_equal(first, want[:1500])
+    assert np.abs(first[:, NAMES.index("z_r")]).max() > 1e-3

@@ -211,6 +211,8 @@ pub struct QuarterCar {
     tape: Option<Arc<Tape>>,
     at: Option<usize>,
     stale: bool,
+    /// The road in use before the last change of the road's parameters, and its tape.
+    spare: Option<(Road, Option<Arc<Tape>>)>,
     /// Step maps and the road's turns, by step size.
     cache: Vec<(Discrete, Turn)>,
     /// `[x_s, x_u, ẋ_s, ẋ_u]` (m, m/s).
@@ -243,6 +245,7 @@ impl QuarterCar {
             tape: None,
             at: Some(0),
             stale: false,
+            spare: None,
             cache: Vec::with_capacity(CACHE),
             z: StateVec::zeros(),
             t: 0.0,
@@ -269,8 +272,7 @@ impl QuarterCar {
     pub fn restart(&mut self, params: Params) -> Result<(), ParamError> {
         params.validate()?;
         if params.road_key() != self.params.road_key() {
-            *self = QuarterCar::new(params)?;
-            return Ok(());
+            self.switch_road(&params)?;
         }
         if params != self.params {
             self.system = System::new(&params);
@@ -300,19 +302,38 @@ impl QuarterCar {
             return Ok(());
         }
         if p.road_key() != self.params.road_key() {
-            self.road = p
-                .road()
-                .ok_or_else(|| ParamError("the road's parameters are out of range".into()))?;
-            self.phasors = self.road.phasors(self.t);
-            self.scratch = self.phasors.clone();
-            self.tape = None;
-            self.stale = false;
+            self.switch_road(&p)?;
             self.at = (self.t == 0.0).then_some(0);
+            self.stale = self.at.is_some() && self.tape.is_some();
+            if !self.stale {
+                self.phasors = self.road.phasors(self.t);
+            }
         }
         self.params = p;
         self.system = System::new(&p);
         self.cache.clear();
         self.update_road();
+        Ok(())
+    }
+
+    /// The road of `p` in place of the current one, which is kept aside with its tape: the
+    /// one kept before is taken back if it is `p`'s (a master that sets the road's
+    /// parameters after every `fmi2Reset` goes between the start values' road and its own).
+    fn switch_road(&mut self, p: &Params) -> Result<(), ParamError> {
+        let wanted =
+            |r: &Road| (r.gd0, r.speed, r.seed) == (p.gd0(), p.road_speed, p.road_seed as u64);
+        let (road, tape) = match self.spare.take() {
+            Some((road, tape)) if wanted(&road) => (road, tape),
+            _ => (
+                p.road()
+                    .ok_or_else(|| ParamError("the road's parameters are out of range".into()))?,
+                None,
+            ),
+        };
+        let old_road = std::mem::replace(&mut self.road, road);
+        let old_tape = std::mem::replace(&mut self.tape, tape);
+        self.spare = Some((old_road, old_tape));
+        self.cache.clear();
         Ok(())
     }
 
@@ -346,6 +367,9 @@ impl QuarterCar {
             + 8 * 4 * BINS
             + 2 * 8 * (self.phasors.cos.capacity() + self.phasors.sin.capacity())
             + self.tape_bytes()
+            + self.spare.as_ref().map_or(0, |(_, tape)| {
+                8 * 4 * BINS + tape.as_ref().map_or(0, |t| t.bytes())
+            })
             + self.cache.capacity() * std::mem::size_of::<(Discrete, Turn)>()
             + self.cache.len() * 2 * 8 * BINS
     }
@@ -728,6 +752,16 @@ mod tests {
         let want = run(&mut QuarterCar::new(q).unwrap(), &[(1100, 1e-3)]);
         assert_eq!(run(&mut taped, &[(1100, 1e-3)]), want);
         assert_eq!(taped.tape.as_ref().unwrap().len(), 1101);
+        // A master that sets the road after every reset (an SSD's binding): both roads and
+        // their tapes are kept, and each run reads its road's.
+        for _ in 0..2 {
+            taped.restart(p).unwrap();
+            assert_eq!(taped.tape.as_ref().unwrap().len(), 1401);
+            taped.set_params(q).unwrap();
+            assert_eq!(run(&mut taped, &[(1100, 1e-3)]), want);
+            assert!(taped.stale, "the heights were read from q's tape");
+        }
+        assert!(taped.bytes() > 8 * (1401 + 1101));
     }
 
     /// A saved state continues bit for bit; a damaged one is refused and changes nothing.
