@@ -1,9 +1,10 @@
 //! Where a study's simulations run, behind one interface: an [`Engine`] makes a [`Pool`] for
 //! a study, and a pool scores batches of candidates, outcomes in candidate order. The GA and
 //! NSGA-II see only the pool. Implementations: [`ThreadEngine`] (threads of this process,
-//! `--engine threads`) and [`ProcessEngine`] (local worker processes, `--engine processes`,
-//! the default). Another engine (MPI ranks, say) implements [`Engine`] and is chosen in
-//! [`EngineKind`]; nothing above this module changes.
+//! `--engine threads`), [`ProcessEngine`] (local worker processes, `--engine processes`,
+//! the default) and, with the cargo feature `mpi`, `MpiEngine` (MPI ranks, each with its
+//! own local worker processes, `--engine mpi`). Another engine implements [`Engine`] and is
+//! chosen in [`EngineKind`]; nothing above this module changes.
 
 use crate::evaluate::{self, Outcome, Problem};
 use crate::resolved::ResolvedStudy;
@@ -33,6 +34,9 @@ pub enum EngineKind {
     Threads,
     /// Worker processes: an FMU that crashes or hangs costs only its candidate.
     Processes,
+    /// MPI ranks under mpirun or srun, each simulating in its own worker processes (built
+    /// with the cargo feature `mpi`).
+    Mpi,
 }
 
 /// Threads of this process, each with its own FMU instance.
@@ -77,5 +81,55 @@ impl Engine for ProcessEngine {
 impl Pool for Processes {
     fn evaluate(&mut self, batch: &[Vec<f64>]) -> Vec<Outcome> {
         Processes::evaluate(self, batch)
+    }
+}
+
+/// MPI ranks (rank 0 included), each simulating in `workers` local worker processes.
+#[cfg(feature = "mpi")]
+#[derive(Clone, Debug)]
+pub struct MpiEngine {
+    pub launch: Launch,
+    /// Local worker processes per rank.
+    pub workers: usize,
+    /// Ranks in the job.
+    pub ranks: usize,
+    /// Send the FMU's bytes to the ranks rather than have them open its path.
+    pub send_fmu: bool,
+}
+
+#[cfg(feature = "mpi")]
+impl Engine for MpiEngine {
+    fn workers(&self) -> usize {
+        self.ranks * self.workers
+    }
+
+    fn pool(&self, _problem: Arc<Problem>, study: &ResolvedStudy) -> Box<dyn Pool> {
+        match crate::worker::mpi::Ranks::new(
+            self.launch.clone(),
+            study,
+            self.workers,
+            self.send_fmu,
+        ) {
+            Ok(r) => Box::new(r),
+            Err(why) => Box::new(Refusing(why)),
+        }
+    }
+}
+
+#[cfg(feature = "mpi")]
+impl Pool for crate::worker::mpi::Ranks {
+    fn evaluate(&mut self, batch: &[Vec<f64>]) -> Vec<Outcome> {
+        crate::worker::mpi::Ranks::evaluate(self, batch)
+    }
+}
+
+/// A pool that cannot simulate: every candidate fails with why.
+#[cfg(feature = "mpi")]
+struct Refusing(String);
+
+#[cfg(feature = "mpi")]
+impl Pool for Refusing {
+    fn evaluate(&mut self, batch: &[Vec<f64>]) -> Vec<Outcome> {
+        vec![Err(self.0.clone()); batch.len()]
     }
 }

@@ -164,6 +164,18 @@ pub fn ok(out: &Output) {
 /// `tests/fmus/faulty.c` compiled to `dir/name` with fault `mode` for LO <= p < HI (the modes:
 /// the `FAULT` cases in faulty.c).
 pub fn faulty_library(dir: &Path, name: &str, mode: u32, lo: f64, hi: f64) -> PathBuf {
+    faulty_library_with(dir, name, mode, lo, hi, &[])
+}
+
+/// As [`faulty_library`], with more `-D` definitions (`SLEEP_NS=20000000L`, say).
+pub fn faulty_library_with(
+    dir: &Path,
+    name: &str,
+    mode: u32,
+    lo: f64,
+    hi: f64,
+    defines: &[&str],
+) -> PathBuf {
     let src = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fmus");
     let so = dir.join(name);
     let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
@@ -172,6 +184,7 @@ pub fn faulty_library(dir: &Path, name: &str, mode: u32, lo: f64, hi: f64) -> Pa
         .arg(format!("-DFAULT={mode}"))
         .arg(format!("-DLO={lo:?}"))
         .arg(format!("-DHI={hi:?}"))
+        .args(defines.iter().map(|d| format!("-D{d}")))
         .arg("-I")
         .arg(fmi2_headers())
         .arg(src.join("faulty.c"))
@@ -186,4 +199,20 @@ pub fn faulty_library(dir: &Path, name: &str, mode: u32, lo: f64, hi: f64) -> Pa
         String::from_utf8_lossy(&out.stderr)
     );
     so
+}
+
+/// faulty.fmu around the library `so` (from [`faulty_library`]), as `path`.
+pub fn faulty_fmu_of(so: &Path, path: &Path) -> PathBuf {
+    let mut z = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
+    let opts = zip::write::SimpleFileOptions::default();
+    z.start_file("modelDescription.xml", opts).unwrap();
+    z.write_all(
+        &std::fs::read(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fmus/faulty.xml"))
+            .unwrap(),
+    )
+    .unwrap();
+    z.start_file("binaries/linux64/faulty.so", opts).unwrap();
+    z.write_all(&std::fs::read(so).unwrap()).unwrap();
+    z.finish().unwrap();
+    path.to_path_buf()
 }

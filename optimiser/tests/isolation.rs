@@ -21,20 +21,7 @@ const INF: u32 = 7;
 /// faulty.fmu compiled with `mode` for LO <= p < HI.
 fn faulty_fmu(dir: &Path, mode: u32, lo: f64, hi: f64) -> PathBuf {
     let so = common::faulty_library(dir, &format!("faulty-{mode}-{lo}-{hi}.so"), mode, lo, hi);
-    let path = dir.join(format!("faulty-{mode}-{lo}-{hi}.fmu"));
-    let mut z = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
-    let opts = zip::write::SimpleFileOptions::default();
-    use std::io::Write;
-    z.start_file("modelDescription.xml", opts).unwrap();
-    z.write_all(
-        &std::fs::read(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fmus/faulty.xml"))
-            .unwrap(),
-    )
-    .unwrap();
-    z.start_file("binaries/linux64/faulty.so", opts).unwrap();
-    z.write_all(&std::fs::read(&so).unwrap()).unwrap();
-    z.finish().unwrap();
-    path
+    common::faulty_fmu_of(&so, &dir.join(format!("faulty-{mode}-{lo}-{hi}.fmu")))
 }
 
 fn optimiser(fmu: &Path, out: &Path, extra: &[&str]) -> Output {

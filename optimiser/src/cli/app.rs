@@ -61,14 +61,48 @@ fn the_run(args: Args) -> Result<(Args, checkpoint::Run, Option<PathBuf>), Error
         ))
     })?;
     let argv = std::iter::once(OsString::from("optimiser")).chain(run.args.iter().cloned());
-    let parsed = Args::try_parse_from(argv).map_err(|e| {
+    let mut parsed = Args::try_parse_from(argv).map_err(|e| {
         Error::input(format!(
             "--resume {}: its command line no longer parses: {}",
             dir.display(),
             e.to_string().trim_end()
         ))
     })?;
+    if let Some(given) = &args.resume_engine {
+        parsed = parsed.with_engine_of(given);
+    }
     Ok((parsed, run, Some(dir)))
+}
+
+/// The engine a command line asks for; with `--resume`, the one given beside it, else the
+/// resumed run's own (when its run.json can be read here).
+fn engine_of(args: &Args) -> Option<EngineKind> {
+    use clap::Parser;
+    let of = |a: &Args| {
+        if a.in_process {
+            Some(EngineKind::Threads)
+        } else {
+            a.engine
+        }
+    };
+    let Some(dir) = &args.resume else {
+        return of(args);
+    };
+    if let Some(given) = args.resume_engine.as_deref().and_then(of) {
+        return Some(given);
+    }
+    let run = checkpoint::load_run(dir).ok()?;
+    let argv = std::iter::once(OsString::from("optimiser")).chain(run.args);
+    of(&Args::try_parse_from(argv).ok()?)
+}
+
+/// Ranks in the MPI job this process was started in by mpirun or srun (from the variables
+/// they set), when more than one.
+fn launched_as_ranks() -> Option<usize> {
+    ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE"]
+        .iter()
+        .find_map(|v| std::env::var(v).ok()?.parse::<usize>().ok())
+        .filter(|&n| n > 1)
 }
 
 /// Runs every study, or serves as a worker process (`--worker`). Returns the exit code.
@@ -76,16 +110,70 @@ pub fn main(args: Args) -> u8 {
     if args.worker {
         return worker::serve();
     }
-    match run(args) {
+    let engine = engine_of(&args);
+    if engine == Some(EngineKind::Mpi) {
+        return mpi_main(args);
+    }
+    if let Some(n) = launched_as_ranks() {
+        // N copies of a whole run would write the same files over each other.
+        return Error::input(format!(
+            "started as one of {n} MPI tasks without --engine mpi: pass --engine mpi to share \
+             the study out, or start one process"
+        ))
+        .report();
+    }
+    match run(args, None) {
         Ok(code) => code,
         Err(e) => e.report(),
     }
 }
 
+/// `--engine mpi`: rank 0 runs the studies, every other rank simulates what it is sent.
+#[cfg(feature = "mpi")]
+fn mpi_main(args: Args) -> u8 {
+    use mpi::traits::Communicator;
+    let Some((universe, _)) = mpi::initialize_with_threading(mpi::Threading::Funneled) else {
+        return Error::failed("MPI is already initialised").report();
+    };
+    let world = universe.world();
+    if world.rank() > 0 {
+        if let Err(e) = crate::signals::install() {
+            eprintln!("optimiser: warning: a signal will leave temporary folders: {e}");
+        }
+        return worker::mpi::serve(&world);
+    }
+    let ranks = world.size() as usize;
+    // Every other rank waits for rank 0's word, whatever ends this run.
+    struct Stop(mpi::topology::SimpleCommunicator);
+    impl Drop for Stop {
+        fn drop(&mut self) {
+            worker::mpi::stop(&self.0);
+        }
+    }
+    let stop = Stop(world);
+    let code = match run(args, Some(ranks)) {
+        Ok(code) => code,
+        Err(e) => e.report(),
+    };
+    drop(stop);
+    drop(universe);
+    code
+}
+
+#[cfg(not(feature = "mpi"))]
+fn mpi_main(_args: Args) -> u8 {
+    Error::input(
+        "--engine mpi: this optimiser was built without MPI; build it with \
+         `cargo build --release -p optimiser --features mpi` (needs OpenMPI's libopenmpi-dev)",
+    )
+    .report()
+}
+
 /// Runs every study. Each study's results (stdout, JSON, CSV) are written as soon as its
 /// search ends; the objective map and the report come after them. A study whose every
 /// simulation failed is reported and the others go on: then the exit code is 3.
-fn run(args: Args) -> Result<u8, Error> {
+/// `ranks`: the MPI job's size when this is its rank 0.
+fn run(args: Args, ranks: Option<usize>) -> Result<u8, Error> {
     if let Err(e) = crate::signals::install() {
         eprintln!("optimiser: warning: a signal will leave temporary folders: {e}");
     }
@@ -155,6 +243,7 @@ fn run(args: Args) -> Result<u8, Error> {
         EngineKind::Threads => Arc::new(ThreadEngine {
             threads: config.threads,
         }),
+        EngineKind::Mpi => mpi_engine(&config, ranks)?,
     };
     let command = command_line(&run.args);
     let mut code = EXIT_OK;
@@ -287,6 +376,25 @@ fn run(args: Args) -> Result<u8, Error> {
         }
     }
     Ok(code)
+}
+
+#[cfg(feature = "mpi")]
+fn mpi_engine(config: &Config, ranks: Option<usize>) -> Result<Arc<dyn Engine>, Error> {
+    let launch = Launch::this_process(config.fmu_log, config.sim_timeout)
+        .map_err(|e| Error::failed(format!("cannot start worker processes: {e}")))?;
+    Ok(Arc::new(crate::engine::MpiEngine {
+        launch,
+        workers: config.threads,
+        ranks: ranks.ok_or_else(|| Error::input("--engine mpi: MPI was not started"))?,
+        send_fmu: config.mpi_send_fmu,
+    }))
+}
+
+#[cfg(not(feature = "mpi"))]
+fn mpi_engine(_config: &Config, _ranks: Option<usize>) -> Result<Arc<dyn Engine>, Error> {
+    Err(Error::input(
+        "--engine mpi: this optimiser was built without MPI",
+    ))
 }
 
 /// `--evaluate`: scores the designs on `study`, prints and writes them.

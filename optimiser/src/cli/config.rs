@@ -40,6 +40,8 @@ pub struct Config {
     pub sim_timeout: Option<Duration>,
     /// Where the simulations run (`--engine`, `--in-process`).
     pub engine: EngineKind,
+    /// `--mpi-send-fmu`: the FMU's bytes go to the MPI ranks.
+    pub mpi_send_fmu: bool,
 }
 
 /// `--reference NAME=VALUE,...`: a value for each optimised parameter, put in their order.
@@ -347,6 +349,7 @@ impl Config {
             progress: !args.no_progress && std::io::stderr().is_terminal(),
             fmu_log: args.fmu_log,
             limits: args.limits.limits(),
+            mpi_send_fmu: args.mpi_send_fmu,
         })
     }
 }

@@ -188,24 +188,90 @@ pub struct Args {
     #[arg(help_heading = RELIABILITY, long, value_name = "S")]
     pub sim_timeout: Option<f64>,
     /// Where the simulations run: processes (worker processes: an FMU that crashes or hangs
-    /// costs only its candidate) or threads (threads of this process: no protection, so an
-    /// FMU that crashes ends the run and one that hangs is not timed out).
-    /// [default: processes]
+    /// costs only its candidate), threads (threads of this process: no protection, so an
+    /// FMU that crashes ends the run and one that hangs is not timed out) or mpi (under
+    /// mpirun or srun: every rank simulates in --threads worker processes of its own, rank 0
+    /// runs the search and writes the files; needs a build with the cargo feature mpi).
+    /// With --resume, the engine to go on with. [default: processes]
     #[arg(long, value_enum, value_name = "ENGINE", help_heading = ENGINE)]
     pub engine: Option<EngineKind>,
     /// Simulate on threads of this process instead of worker processes: the same as
     /// --engine threads.
     #[arg(long, conflicts_with = "engine", help_heading = ENGINE)]
     pub in_process: bool,
+    /// With --engine mpi: send the FMU's bytes to the other ranks, for nodes that cannot
+    /// read its path (no shared file system); they check its SHA-256 as always.
+    #[arg(long, help_heading = ENGINE)]
+    pub mpi_send_fmu: bool,
     /// Continue the run whose results are in DIR, with the command line it was started
     /// with (DIR/run.json): each unfinished study goes on from its last complete generation
     /// and ends exactly as it would have; finished studies are not run again. Takes no
-    /// other flag.
+    /// other flag but --engine, --threads and --mpi-send-fmu, which change where the
+    /// simulations run, never the result.
     #[arg(help_heading = RELIABILITY, long, value_name = "DIR", exclusive = true)]
     pub resume: Option<PathBuf>,
     /// Serve as a worker process (the protocol on stdin and stdout).
     #[arg(long, hide = true, exclusive = true)]
     pub worker: bool,
+    /// The engine flags given beside --resume ([`Args::from_command_line`]).
+    #[arg(skip)]
+    pub resume_engine: Option<Box<Args>>,
+}
+
+/// The flags that may go beside `--resume`: they say where the simulations run, never what
+/// they give. Each with whether it takes a value.
+const ENGINE_FLAGS: [(&str, bool); 4] = [
+    ("--engine", true),
+    ("--threads", true),
+    ("--mpi-send-fmu", false),
+    ("--in-process", false),
+];
+
+impl Args {
+    /// Parses a command line (`argv[0]` first). Beside `--resume DIR` only the engine flags
+    /// are accepted; they are kept in [`Args::resume_engine`] for the resumed run.
+    pub fn from_command_line(argv: Vec<std::ffi::OsString>) -> Result<Args, clap::Error> {
+        let resuming = argv
+            .iter()
+            .any(|a| a == "--resume" || a.to_string_lossy().starts_with("--resume="));
+        if !resuming {
+            return Args::try_parse_from(argv);
+        }
+        let (mut rest, mut engine) = (vec![], vec![argv[0].clone()]);
+        let mut it = argv.into_iter().skip(1);
+        while let Some(a) = it.next() {
+            let text = a.to_string_lossy().into_owned();
+            let flag = ENGINE_FLAGS
+                .iter()
+                .find(|(f, _)| text == *f || text.starts_with(&format!("{f}=")));
+            match flag {
+                Some((f, true)) if text == *f => {
+                    engine.push(a);
+                    engine.extend(it.next());
+                }
+                Some(_) => engine.push(a),
+                None => rest.push(a),
+            }
+        }
+        let mut args = Args::try_parse_from(std::iter::once(engine[0].clone()).chain(rest))?;
+        if engine.len() > 1 {
+            args.resume_engine = Some(Box::new(Args::try_parse_from(engine)?));
+        }
+        Ok(args)
+    }
+
+    /// This run's engine flags replaced by those of `given` (given beside `--resume`).
+    pub fn with_engine_of(mut self, given: &Args) -> Args {
+        if given.engine.is_some() || given.in_process {
+            self.engine = given.engine;
+            self.in_process = given.in_process;
+        }
+        if given.threads.is_some() {
+            self.threads = given.threads;
+        }
+        self.mpi_send_fmu = given.mpi_send_fmu;
+        self
+    }
 }
 
 /// A study file: the flags' settings, by name.

@@ -12,6 +12,8 @@
 //!
 //! [`crate::engine`] puts these processes and the in-process threads behind one interface.
 
+#[cfg(feature = "mpi")]
+pub mod mpi;
 pub mod process;
 pub mod protocol;
 

@@ -5,7 +5,8 @@
    Compiled with -DFAULT=<mode> -DLO=<lo> -DHI=<hi>: while LO <= p < HI, fmi2DoStep
      0  behaves (no fault)          1  dereferences NULL (SIGSEGV)
      2  calls abort() (SIGABRT)     3  sleeps for ever (a hang)
-     4  returns fmi2Error           5  sleeps 0.2 s once per simulation (slow, not hung)
+     4  returns fmi2Error           5  sleeps SLEEP_NS (0.2 s unless given) once per
+                                       simulation (slow, not hung)
      6  calls exit(3)               7  sets y = +inf (the well-behaved twin of any fault:
                                        the optimiser scores a non-finite output +inf). */
 #include <math.h>
@@ -22,6 +23,9 @@
 #endif
 #ifndef HI
 #define HI 0.0
+#endif
+#ifndef SLEEP_NS
+#define SLEEP_NS 200000000L
 #endif
 
 #include "fmi2Functions.h"
@@ -101,7 +105,7 @@ FMI2_Export fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2B
       return fmi2Error;
     case 5:
       if (!m->slept) {
-        struct timespec ts = {0, 200000000L};
+        struct timespec ts = {SLEEP_NS / 1000000000L, SLEEP_NS % 1000000000L};
         nanosleep(&ts, NULL);
         m->slept = 1;
       }

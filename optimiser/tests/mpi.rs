@@ -1,0 +1,277 @@
+//! `--engine mpi` under `mpirun --oversubscribe` (built with `--features mpi`): the same seed
+//! gives the same bits on threads, worker processes and 1, 2 and 4 ranks (the JSON but for
+//! its time and worker count, the generations CSV but for its time column, the Pareto CSV
+//! whole), with the FMU's path or its bytes sent; an FMU that crashes on a rank costs its
+//! candidate only; a rank killed with SIGKILL ends the job naming the rank, and `--resume`
+//! without MPI finishes bit-identical to a run left alone.
+#![cfg(feature = "mpi")]
+
+mod common;
+use common::ok;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+/// `mpirun --oversubscribe -n RANKS optimiser ARGS --engine mpi`, allowed as root (CI).
+fn mpirun(ranks: usize) -> Command {
+    let mut c = Command::new("mpirun");
+    c.env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        // Containers often forbid the cross-memory attach OpenMPI would use between ranks.
+        .env("OMPI_MCA_btl_vader_single_copy_mechanism", "none")
+        .args(["--oversubscribe", "-n", &ranks.to_string()])
+        .arg(env!("CARGO_BIN_EXE_optimiser"));
+    c
+}
+
+fn local() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_optimiser"))
+}
+
+fn run(mut c: Command) -> Output {
+    c.output().unwrap()
+}
+
+/// What must not depend on the engine: a study's JSON but for its time and its count of
+/// simulations at once, its generations CSV but for the time column, its Pareto CSV.
+fn results(out: &Path, study: &str) -> (serde_json::Value, Vec<String>, Option<String>) {
+    let read = |suffix: &str| std::fs::read_to_string(out.join(format!("{study}{suffix}")));
+    let mut json: serde_json::Value = serde_json::from_str(&read(".json").unwrap()).unwrap();
+    let o = json.as_object_mut().unwrap();
+    o.remove("time");
+    o.remove("threads");
+    let rows = read("-generations.csv")
+        .map(|csv| {
+            csv.lines()
+                .map(|l| l.rsplit_once(',').unwrap().0.to_string())
+                .collect()
+        })
+        .unwrap_or_default();
+    (json, rows, read("-pareto.csv").ok())
+}
+
+#[test]
+fn the_same_seed_gives_the_same_bits_on_threads_processes_and_1_2_4_ranks() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = common::seat_fmu();
+    let study = |out: &Path| -> Vec<String> {
+        [
+            "--fmu",
+            fmu.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--excitation",
+            "sine",
+            "--stop-time",
+            "1",
+            "--objective",
+            "rms(wk(a1))",
+            "--objective",
+            "peak(ssws)",
+            "--constraint",
+            "peak(sag) <= 0.05",
+            "--population",
+            "12",
+            "--generations",
+            "3",
+            "--seed",
+            "29",
+            "--no-report",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
+    };
+    let base = dir.path().join("threads");
+    let mut c = local();
+    c.args(study(&base))
+        .args(["--engine", "threads", "--threads", "2"]);
+    ok(&run(c));
+    let want = results(&base, "sine");
+    assert!(want.2.as_ref().is_some_and(|p| p.lines().count() > 1));
+    assert_eq!(want.1.len(), 5, "a header and generations 0..=3");
+
+    let out = dir.path().join("processes");
+    let mut c = local();
+    c.args(study(&out)).args(["--threads", "3"]);
+    ok(&run(c));
+    assert_eq!(results(&out, "sine"), want, "3 worker processes");
+
+    for (ranks, extra) in [(1, vec![]), (2, vec!["--mpi-send-fmu"]), (4, vec![])] {
+        let out = dir.path().join(format!("mpi-{ranks}"));
+        let mut c = mpirun(ranks);
+        c.args(study(&out))
+            .args(["--engine", "mpi", "--threads", "1"])
+            .args(&extra);
+        let o = run(c);
+        ok(&o);
+        assert_eq!(results(&out, "sine"), want, "{ranks} ranks {extra:?}");
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("sine.json")).unwrap()).unwrap();
+        assert_eq!(
+            json["threads"], ranks,
+            "simulations at once: a worker per rank"
+        );
+        // Only rank 0 writes: the folder holds one run's files.
+        let mut files: Vec<String> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        files.sort();
+        assert_eq!(
+            files,
+            [
+                "run.json",
+                "sine-generations.csv",
+                "sine-pareto.csv",
+                "sine.json"
+            ],
+            "{ranks} ranks"
+        );
+    }
+
+    // N copies of a plain run under mpirun are refused rather than left to overwrite each
+    // other's files.
+    let out = dir.path().join("refused");
+    let mut c = mpirun(2);
+    c.args(study(&out));
+    let o = run(c);
+    assert_ne!(o.status.code(), Some(0));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("without --engine mpi"), "{err}");
+    assert!(!out.join("sine.json").exists());
+}
+
+/// faulty.fmu with `mode` for LO <= p < HI, and `defines`.
+fn faulty(dir: &Path, mode: u32, lo: f64, hi: f64, defines: &[&str]) -> PathBuf {
+    let name = format!("faulty-{mode}-{lo}-{hi}-{}", defines.join("-"));
+    let so = common::faulty_library_with(dir, &format!("{name}.so"), mode, lo, hi, defines);
+    common::faulty_fmu_of(&so, &dir.join(format!("{name}.fmu")))
+}
+
+fn faulty_study(fmu: &Path, out: &Path, generations: usize) -> Vec<String> {
+    [
+        "--fmu",
+        fmu.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--param",
+        "p=0..1",
+        "--objective",
+        "1*peak(y)",
+        "--excitation",
+        "sine",
+        "--stop-time",
+        "0.1",
+        "--step",
+        "0.01",
+        "--population",
+        "10",
+        "--generations",
+        &generations.to_string(),
+        "--seed",
+        "17",
+        "--no-report",
+        "--threads",
+        "1",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect()
+}
+
+#[test]
+fn a_crash_on_a_rank_costs_its_candidate_and_a_killed_rank_ends_the_job_for_resume() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // A segfault on a rank: the candidates in [0, 0.5) fail with the reason, exactly as the
+    // well-behaved twin that scores them +inf, run on threads.
+    let segv = faulty(d, 1, 0.0, 0.5, &[]);
+    let twin = faulty(d, 7, 0.0, 0.5, &[]);
+    let (a, b) = (d.join("segv"), d.join("twin"));
+    let mut c = mpirun(2);
+    c.args(faulty_study(&segv, &a, 4)).args(["--engine", "mpi"]);
+    ok(&run(c));
+    let mut c = local();
+    c.args(faulty_study(&twin, &b, 4))
+        .args(["--engine", "threads"]);
+    ok(&run(c));
+    let (ra, rb) = (results(&a, "sine"), results(&b, "sine"));
+    assert_eq!(ra.1, rb.1, "the generations CSV");
+    for key in ["optimum", "generations", "evaluations", "simulations"] {
+        assert_eq!(ra.0[key], rb.0[key], "{key}");
+    }
+    assert!(ra.0["failures"].as_u64().unwrap() > 0);
+    let examples = ra.0["failure_examples"].to_string();
+    assert!(examples.contains("worker killed by SIGSEGV"), "{examples}");
+
+    // Every simulation sleeps 20 ms: rank 1 is killed once a checkpoint is written.
+    let slow = faulty(d, 5, 0.0, 2.0, &["SLEEP_NS=20000000L"]);
+    let whole = d.join("whole");
+    let mut c = local();
+    c.args(faulty_study(&slow, &whole, 14))
+        .args(["--engine", "threads"]);
+    ok(&run(c));
+
+    let cut = d.join("cut");
+    let log = d.join("mpirun.log");
+    let mut c = mpirun(2);
+    c.args(faulty_study(&slow, &cut, 14))
+        .args(["--engine", "mpi"])
+        .stdout(Stdio::null())
+        .stderr(std::fs::File::create(&log).unwrap());
+    let mut job = c.spawn().unwrap();
+    let ck = cut.join("sine.checkpoint.json");
+    let start = Instant::now();
+    let rank1 = loop {
+        let text = std::fs::read_to_string(&log).unwrap_or_default();
+        let pid = text
+            .split("MPI rank 1 of 2 (pid ")
+            .nth(1)
+            .and_then(|t| t.split(')').next())
+            .and_then(|p| p.parse::<i32>().ok());
+        let generation = std::fs::read_to_string(&ck)
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .and_then(|v| v["generation"].as_u64());
+        if let (Some(pid), Some(g)) = (pid, generation) {
+            if g >= 2 {
+                break pid;
+            }
+        }
+        assert!(job.try_wait().unwrap().is_none(), "ended before the kill");
+        assert!(start.elapsed() < Duration::from_secs(120), "no checkpoint");
+        std::thread::sleep(Duration::from_millis(2));
+    };
+    // SAFETY: kill on a pid read from the job's log.
+    assert_eq!(unsafe { libc::kill(rank1, libc::SIGKILL) }, 0);
+    let killed = Instant::now();
+    let status = loop {
+        if let Some(s) = job.try_wait().unwrap() {
+            break s;
+        }
+        assert!(
+            killed.elapsed() < Duration::from_secs(30),
+            "the job still runs 30 s after a rank was killed"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    assert!(!status.success());
+    let text = std::fs::read_to_string(&log).unwrap();
+    assert!(
+        text.contains("rank 1") && text.contains("signal 9"),
+        "the lost rank is not named:\n{text}"
+    );
+    assert!(
+        !cut.join("sine.json").exists(),
+        "killed after the study ended"
+    );
+    // The last checkpoint is whole, and --resume on local worker processes finishes it.
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&ck).unwrap()).unwrap();
+    assert!(v["generation"].as_u64().unwrap() < 14);
+    let mut c = local();
+    c.args(["--resume", cut.to_str().unwrap(), "--engine", "processes"]);
+    ok(&run(c));
+    assert_eq!(results(&cut, "sine"), results(&whole, "sine"));
+}
