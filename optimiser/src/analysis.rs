@@ -16,8 +16,10 @@ use crate::excitation::Floor;
 use crate::expr::ast::{Exc, Source};
 use crate::fmu::{Causality, Fmu, Instance};
 use crate::paper;
+use crate::expr::ast::{MetricKind, Node, Op};
 use crate::results::{
-    Comfort, Group, HeatMap, Histories, Peak, Rated, StudyResult, Traces, Weighted, WeightedSignal,
+    Comfort, FrontTraces, Group, HeatMap, Histories, Peak, Rated, StudyResult, Traces, Weighted,
+    WeightedSignal,
 };
 use crate::run;
 use crate::worker::Engine;
@@ -29,6 +31,10 @@ const PANELS: usize = 12;
 /// Outputs traced at most for a study that is not the paper's (the objective's first): the
 /// histories are held in memory, two columns of every communication point per output.
 pub const TRACED: usize = 48;
+
+/// Designs of a Pareto front spread along it whose histories report.html holds, besides the
+/// front's extremes and its compromise.
+pub const FRONT_TRACED: usize = 20;
 
 /// Simulates the passive design (when the study has one) and the optimum, recording the
 /// outputs the report draws at every communication point.
@@ -104,16 +110,46 @@ pub fn histories(fmu: &Arc<Fmu>, r: &StudyResult) -> Result<Histories, String> {
     let mut inst = Instance::new(fmu, "analysis", false).map_err(|e| e.to_string())?;
     let x: Vec<f64> = r.optimum.params.iter().map(|p| p.value).collect();
     let optimum = problem.trace(&mut inst, &x, &names)?;
-    let passive = match &r.passive {
+    let mut at = |p: Option<&crate::results::Point>, names: &[String]| match p {
         Some(p) => {
             inst.reset().map_err(|e| e.to_string())?;
             let x: Vec<f64> = p.params.iter().map(|p| p.value).collect();
-            Some(problem.trace(&mut inst, &x, &names)?)
+            problem.trace(&mut inst, &x, names).map(Some)
         }
-        None => None,
+        None => Ok(None),
     };
+    let passive = at(r.passive.as_ref(), &names)?;
+    let reference = at(r.reference.as_ref(), &names)?;
     let f = &problem.floor;
-    let t = (0..f.x.len()).map(|k| k as f64 * f.h).collect();
+    let t: Vec<f64> = (0..f.x.len()).map(|k| k as f64 * f.h).collect();
+    // The outputs a front's trade-off is about: those of the objectives and constraints.
+    let front = if study.is_pareto() && !r.front.is_empty() {
+        let mut outs: Vec<String> = vec![];
+        let exprs = study
+            .objectives()
+            .into_iter()
+            .map(|o| o.expr.variables())
+            .chain(study.constraints.iter().map(|c| c.expr.variables()));
+        for n in exprs.flatten() {
+            if !outs.contains(&n) && has(&n) {
+                outs.push(n);
+            }
+        }
+        let designs = front_designs(r);
+        let mut columns = vec![];
+        for &d in &designs {
+            columns.push(at(Some(&r.front[d]), &outs)?.unwrap_or_default());
+        }
+        Some(FrontTraces {
+            designs,
+            t: t.clone(),
+            units: self::units(fmu, &outs),
+            names: outs,
+            columns,
+        })
+    } else {
+        None
+    };
     let traces = Traces {
         t,
         names,
@@ -121,6 +157,7 @@ pub fn histories(fmu: &Arc<Fmu>, r: &StudyResult) -> Result<Histories, String> {
         labels,
         passive,
         optimum,
+        reference,
     };
     let weighted = (!weighted.is_empty())
         .then(|| weigh(&weighted, &traces, f))
@@ -131,7 +168,90 @@ pub fn histories(fmu: &Arc<Fmu>, r: &StudyResult) -> Result<Histories, String> {
         missing,
         untraced,
         weighted,
+        front,
     })
+}
+
+/// Which designs of the front (indices, ascending) get histories: the lowest of each
+/// objective, the compromise (the optimum shown) and [`FRONT_TRACED`] spread evenly along the
+/// front in the order of the first objective.
+pub fn front_designs(r: &StudyResult) -> Vec<usize> {
+    let n = r.front.len();
+    if n == 0 {
+        return vec![];
+    }
+    let mut order: Vec<usize> = (0..n).collect();
+    let key = |i: usize, k: usize| r.front[i].objectives.get(k).map_or(0.0, |o| o.value);
+    order.sort_by(|&a, &b| key(a, 0).total_cmp(&key(b, 0)));
+    let mut picked: Vec<usize> = (0..FRONT_TRACED.min(n))
+        .map(|i| {
+            let at = if FRONT_TRACED.min(n) > 1 {
+                (i * (n - 1) + (FRONT_TRACED.min(n) - 1) / 2) / (FRONT_TRACED.min(n) - 1)
+            } else {
+                0
+            };
+            order[at]
+        })
+        .collect();
+    let m = r.front[0].objectives.len();
+    for k in 0..m {
+        if let Some(best) = (0..n).min_by(|&a, &b| key(a, k).total_cmp(&key(b, k))) {
+            picked.push(best);
+        }
+    }
+    if let Some(c) = compromise(r) {
+        picked.push(c);
+    }
+    picked.sort_unstable();
+    picked.dedup();
+    picked
+}
+
+/// The index of the optimum shown (the compromise) in the front, when it is on it.
+pub fn compromise(r: &StudyResult) -> Option<usize> {
+    let same = |p: &crate::results::Point| {
+        p.params
+            .iter()
+            .zip(&r.optimum.params)
+            .all(|(a, b)| a.value == b.value)
+    };
+    r.front.iter().position(same)
+}
+
+/// The unit of an expression's value from its signals' units (`unit` gives an FMU
+/// variable's, "" for none): a peak, rms or MTVV keeps its signal's, a VDV of an
+/// acceleration is in m/s^1.75, a crest factor has none ("1"), SEAT is in %; a weighted sum
+/// of terms of one unit has it. `None` when the terms' units differ or cannot be told.
+pub fn unit_of(node: &Node, unit: &dyn Fn(&str) -> String) -> Option<String> {
+    match node {
+        Node::Metric(m) => {
+            let u = match &m.signal.source {
+                Source::Var(n) => unit(n),
+                Source::Exc(Exc::X) => "m".into(),
+                Source::Exc(Exc::V) => "m/s".into(),
+                Source::Exc(Exc::A) => "m/s2".into(),
+            };
+            match m.kind {
+                MetricKind::Peak | MetricKind::Rms | MetricKind::Mtvv => {
+                    (!u.is_empty()).then_some(u)
+                }
+                MetricKind::Vdv => acceleration(&u).then(|| "m/s1.75".into()),
+                MetricKind::Crest => Some("1".into()),
+                MetricKind::Seat => Some("%".into()),
+            }
+        }
+        Node::Neg(a) => unit_of(a, unit),
+        Node::Bin(Op::Mul, a, b) => match (a.as_ref(), b.as_ref()) {
+            (Node::Num(_), x) | (x, Node::Num(_)) => unit_of(x, unit),
+            _ => None,
+        },
+        Node::Bin(Op::Div, a, b) if matches!(b.as_ref(), Node::Num(_)) => unit_of(a, unit),
+        Node::Bin(Op::Add | Op::Sub, a, b) => {
+            let (x, y) = (unit_of(a, unit)?, unit_of(b, unit)?);
+            (x == y).then_some(x)
+        }
+        _ => None,
+    }
 }
 
 fn description(fmu: &Fmu, name: &str) -> String {
@@ -158,6 +278,7 @@ fn weigh(
             labels: vec![],
             passive: tr.passive.as_ref().map(|_| vec![]),
             optimum: vec![],
+            reference: None,
         },
     };
     for sig in signals {

@@ -157,6 +157,8 @@ pub struct Traces {
     /// One column per name; `None` when the study has no passive point.
     pub passive: Option<Vec<Vec<f64>>>,
     pub optimum: Vec<Vec<f64>>,
+    /// At the study's reference point, when it has one (drawn in report.html only).
+    pub reference: Option<Vec<Vec<f64>>>,
 }
 
 impl Traces {
@@ -168,8 +170,17 @@ impl Traces {
             t: self.t[..n].to_vec(),
             passive: self.passive.as_ref().map(cut),
             optimum: cut(&self.optimum),
+            reference: self.reference.as_ref().map(cut),
             ..self.clone()
         }
+    }
+
+    /// An output's unit as the model description gives it ("" when unknown or not traced).
+    pub fn unit(&self, name: &str) -> &str {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .map_or("", |j| self.units[j].as_str())
     }
 
     pub fn label<'a>(&'a self, name: &'a str) -> &'a str {
@@ -237,6 +248,24 @@ pub struct Histories {
     pub untraced: usize,
     /// The objective's weighted signals; `None` when it has none.
     pub weighted: Option<Weighted>,
+    /// Some designs of the Pareto front, for picking in report.html; `None` for one objective
+    /// or an empty front.
+    pub front: Option<FrontTraces>,
+}
+
+/// Time histories of some designs of a Pareto front: its extremes (the lowest of each
+/// objective), its compromise and up to [`FRONT_TRACED`](crate::analysis::FRONT_TRACED)
+/// spread evenly along it (by the first objective), for the outputs the objectives and
+/// constraints read.
+#[derive(Clone, Debug)]
+pub struct FrontTraces {
+    /// Indices into [`StudyResult::front`], ascending.
+    pub designs: Vec<usize>,
+    pub t: Vec<f64>,
+    pub names: Vec<String>,
+    pub units: Vec<String>,
+    /// `columns[d][j]`: design `designs[d]`, output `names[j]`, at every communication point.
+    pub columns: Vec<Vec<Vec<f64>>>,
 }
 
 #[derive(Clone, Debug, Serialize)]

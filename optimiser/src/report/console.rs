@@ -52,11 +52,7 @@ pub fn print(r: &StudyResult, out: &mut impl Write) -> io::Result<()> {
             .collect();
         writeln!(out, "held:      {}", held.join(", "))?;
     }
-    writeln!(
-        out,
-        "window:    0 to {} s, communication step {} s",
-        s.stop_time, s.step
-    )?;
+    writeln!(out, "window:    {}", super::document::window(s))?;
     writeln!(
         out,
         "FMU:       {} ({}, GUID {})",

@@ -4,11 +4,13 @@
 //! it weights any), and the figures. For the paper's studies, its Tables 4 and 6 with ours beside them and which of
 //! our numbers differ from its own and by how much.
 
-use super::figures::{self, Mark, Shape};
+use super::figures::{self, Mark};
+use super::style;
 use crate::atomic;
 use crate::comfort::Reaction;
 use crate::paper::{self, Published};
-use crate::results::{Analysis, Named, Point, Rated, StudyResult};
+use crate::results::{Analysis, Named, Point, Rated, StudyResult, Traces};
+use crate::study::Study;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -76,22 +78,141 @@ pub fn write_report(
     } else {
         writeln!(md, "# Optimisation report\n").unwrap();
     }
-    writeln!(md, "Made by `{command}`.\n").unwrap();
+    let title = md.trim_start_matches("# ").trim().to_string();
+    let mut intro = format!("Made by `{command}`.\n\n");
     if let Some((r, _)) = studies.first() {
         writeln!(
-            md,
+            intro,
             "FMU: `{}` (model `{}`, GUID `{}`).\n",
             r.fmu.path, r.fmu.model_name, r.fmu.guid
         )
         .unwrap();
     }
-    for (r, an) in studies {
-        written.extend(study(dir, &mut md, r, an)?);
+    md.push_str(&intro);
+    writeln!(
+        md,
+        "The same report to explore (zoom, hover, pick designs of a front): [report.html](report.html), one file that opens offline in any current browser.\n"
+    )
+    .unwrap();
+    let texts: Vec<(String, String)> = studies.iter().map(|(r, an)| study_text(r, an)).collect();
+    for ((r, an), text) in studies.iter().zip(&texts) {
+        written.extend(study(dir, &mut md, r, an, text)?);
     }
     let path = dir.join("report.md");
     atomic::write_bytes(&path, md.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))?;
     written.push(path);
+    written.push(super::html::write(dir, &title, &intro, studies, &texts)?);
     Ok(written)
+}
+
+/// How the study was set up and run, as `report.md`'s list gives it (and report.html's).
+pub(super) fn setup(r: &StudyResult) -> Vec<String> {
+    let s = &r.study;
+    let mut out = vec![format!("floor: {}", s.excitation.describe())];
+    out.push(window(s));
+    for (i, o) in s.objectives().iter().enumerate() {
+        if s.is_pareto() {
+            out.push(format!("objective {}: `{o}`", i + 1));
+        } else {
+            out.push(format!("objective: `{o}`"));
+        }
+    }
+    for c in &s.constraints {
+        out.push(format!("subject to: `{c}`"));
+    }
+    let bounds: Vec<String> = s
+        .params
+        .iter()
+        .map(|p| format!("`{}` in [{}, {}]", p.name, p.lo, p.hi))
+        .collect();
+    out.push(format!("parameters: {}", bounds.join(", ")));
+    out.push(algorithm(s));
+    out.push(format!(
+        "run: {} after {} generations; {} candidates, {} simulations, {} failed; {:.2} s on {} threads",
+        r.termination, r.generations, r.evaluations, r.simulations, r.failures, r.time, r.threads
+    ));
+    out
+}
+
+/// The simulated time and the metrics' window, as run.
+pub(super) fn window(s: &Study) -> String {
+    let w = &s.window;
+    format!(
+        "simulated 0 to {} s, communication step {} s; metrics over {} to {} s",
+        s.stop_time, s.step, w.from, w.to
+    )
+}
+
+/// The algorithm's settings: NSGA-II's for several objectives, else the GA's.
+pub(super) fn algorithm(s: &Study) -> String {
+    let g = &s.ga;
+    match &s.nsga2 {
+        Some(ops) => format!(
+            "NSGA-II: population {}, {} generations, SBX crossover (eta {}, probability {}), polynomial mutation (eta {}, probability {}); seed {}",
+            g.population,
+            g.generations,
+            ops.crossover_eta,
+            ops.crossover_probability,
+            ops.mutation_eta,
+            ops.mutation_probability
+                .map_or(format!("1/{}", s.params.len()), |p| p.to_string()),
+            s.seed
+        ),
+        None => format!(
+            "GA: population {}, {} generations, elite {}, crossover fraction {} (heuristic, ratio {}), uniform mutation rate {}, stall {} generations at {:e}; seed {}",
+            g.population, g.generations, g.elite, g.crossover_fraction, g.crossover_ratio, g.mutation_rate, g.stall_generations, g.tolerance, s.seed
+        ),
+    }
+}
+
+/// An expression as an axis title, with its unit from the model description (as the traced
+/// outputs carry it): `rms(wk(a1)) (m/s²)`; "(mixed units)" for terms of several units.
+pub(super) fn axis(e: &crate::expr::Expr, traces: Option<&Traces>) -> String {
+    let unit = |n: &str| traces.map(|t| t.unit(n).to_string()).unwrap_or_default();
+    match crate::analysis::unit_of(&e.root, &unit) {
+        Some(u) if u == "1" => format!("{e} (ratio)"),
+        Some(u) => format!("{e} ({})", figures::unit(&u)),
+        None => format!("{e} (mixed units)"),
+    }
+}
+
+/// " (infeasible)" for a point that violates a constraint, for labels and table heads.
+pub(super) fn infeasible(p: &Point) -> &'static str {
+    if p.feasible {
+        ""
+    } else {
+        " (infeasible)"
+    }
+}
+
+/// A study's text sections in Markdown (its heading, set-up, tables), and the notes after
+/// its figures (differences from the paper, outputs left out).
+pub(super) fn study_text(r: &StudyResult, an: &Analysis) -> (String, String) {
+    let mut md = String::new();
+    let differences = sections(&mut md, r, an);
+    let mut notes = String::new();
+    if let Some(pb) = paper::published(&r.study) {
+        paper_differences(&mut notes, r, pb, differences);
+    }
+    // Outputs the figures would show but the FMU lacks.
+    if let Some(h) = an.histories.as_ref().filter(|h| !h.missing.is_empty()) {
+        writeln!(
+            notes,
+            "The FMU has no output {}, so the figures and tables leave them out.\n",
+            h.missing.join(", ")
+        )
+        .unwrap();
+    }
+    if let Some(h) = an.histories.as_ref().filter(|h| h.untraced > 0) {
+        writeln!(
+            notes,
+            "The FMU has {} more outputs, not traced: the tables and figures show the first {}.\n",
+            h.untraced,
+            h.traces.names.len()
+        )
+        .unwrap();
+    }
+    (md, notes)
 }
 
 fn study(
@@ -99,47 +220,23 @@ fn study(
     md: &mut String,
     r: &StudyResult,
     an: &Analysis,
+    text: &(String, String),
 ) -> Result<Vec<PathBuf>, String> {
+    md.push_str(&text.0);
+    let files = figures(dir, md, r, an)?;
+    md.push_str(&text.1);
+    Ok(files)
+}
+
+/// The heading, set-up and tables; returns the notable differences from the paper.
+fn sections(md: &mut String, r: &StudyResult, an: &Analysis) -> Vec<String> {
     let s = &r.study;
-    let g = &s.ga;
-    let name = &s.name;
     let published = paper::published(s);
-    writeln!(md, "## Study `{name}`\n").unwrap();
-    writeln!(md, "- floor: {}", s.excitation.describe()).unwrap();
-    writeln!(
-        md,
-        "- window: 0 to {} s, communication step {} s",
-        s.stop_time, s.step
-    )
-    .unwrap();
-    for (i, o) in s.objectives().iter().enumerate() {
-        if s.is_pareto() {
-            writeln!(md, "- objective {}: `{o}`", i + 1).unwrap();
-        } else {
-            writeln!(md, "- objective: `{o}`").unwrap();
-        }
+    writeln!(md, "## Study `{}`\n", s.name).unwrap();
+    for line in setup(r) {
+        writeln!(md, "- {line}").unwrap();
     }
-    for c in &s.constraints {
-        writeln!(md, "- subject to: `{c}`").unwrap();
-    }
-    let bounds: Vec<String> = s
-        .params
-        .iter()
-        .map(|p| format!("`{}` in [{}, {}]", p.name, p.lo, p.hi))
-        .collect();
-    writeln!(md, "- parameters: {}", bounds.join(", ")).unwrap();
-    writeln!(
-        md,
-        "- GA: population {}, {} generations, elite {}, crossover fraction {} (heuristic, ratio {}), uniform mutation rate {}, stall {} generations at {:e}; seed {}",
-        g.population, g.generations, g.elite, g.crossover_fraction, g.crossover_ratio, g.mutation_rate, g.stall_generations, g.tolerance, s.seed
-    )
-    .unwrap();
-    writeln!(
-        md,
-        "- run: {} after {} generations; {} candidates, {} simulations, {} failed; {:.2} s on {} threads\n",
-        r.termination, r.generations, r.evaluations, r.simulations, r.failures, r.time, r.threads
-    )
-    .unwrap();
+    writeln!(md).unwrap();
 
     match published {
         Some(pb) => paper_settings(md, r, pb),
@@ -171,8 +268,14 @@ fn study(
     if !s.objective.expr.weighted_signals().is_empty() {
         comfort(md, r, an);
     }
+    differences
+}
 
-    // Figures.
+/// The figures, written beside report.md and embedded in it; returns the files written.
+fn figures(dir: &Path, md: &mut String, r: &StudyResult, an: &Analysis) -> Result<Vec<PathBuf>, String> {
+    let s = &r.study;
+    let name = &s.name;
+    let published = paper::published(s);
     let mut files = vec![];
     let stem = |what: &str| dir.join(format!("{name}-{what}"));
     let mut figure = |md: &mut String, paths: Vec<PathBuf>, caption: &str| {
@@ -263,28 +366,37 @@ fn study(
             marks.push(Mark {
                 label: "compromise (shown as the optimum)".into(),
                 at,
-                shape: Shape::Cross,
+                role: style::OPTIMUM,
             });
         }
-        if let Some(at) = r.passive.as_ref().and_then(two) {
-            marks.push(Mark {
-                label: passive.into(),
-                at,
-                shape: Shape::Triangle,
-            });
+        if let Some(p) = &r.passive {
+            if let Some(at) = two(p) {
+                marks.push(Mark {
+                    label: format!("{passive}{}", infeasible(p)),
+                    at,
+                    role: style::PASSIVE,
+                });
+            }
         }
-        if let (Some(at), Some(rf)) = (r.reference.as_ref().and_then(two), &s.reference) {
-            marks.push(Mark {
-                label: rf.label.clone(),
-                at,
-                shape: Shape::Circle,
-            });
+        if let (Some(p), Some(rf)) = (&r.reference, &s.reference) {
+            if let Some(at) = two(p) {
+                marks.push(Mark {
+                    label: format!("{}{}", rf.label, infeasible(p)),
+                    at,
+                    role: style::REFERENCE,
+                });
+            }
         }
         let (a, b) = (objectives[0].to_string(), objectives[1].to_string());
+        let traces = an.histories.as_ref().map(|h| &h.traces);
+        let (ax, bx) = (
+            axis(&objectives[0].expr, traces),
+            axis(&objectives[1].expr, traces),
+        );
         let drawn = figures::front(
             &stem("front"),
             &format!("Pareto front, {floor} floor"),
-            [&a, &b],
+            [&ax, &bx],
             &points,
             &marks,
         )?;
@@ -302,7 +414,7 @@ fn study(
                 r.optimum.params[0].value, r.optimum.params[1].value
             ),
             at: at(&r.optimum),
-            shape: Shape::Cross,
+            role: style::OPTIMUM,
         }];
         if let (Some(p), Some(rf)) = (&r.reference, &s.reference) {
             let (x, y) = at(p);
@@ -311,17 +423,17 @@ fn study(
                 None => rf.label.as_str(),
             };
             marks.push(Mark {
-                label: format!("{label} ({x}, {y})"),
+                label: format!("{label} ({x}, {y}){}", infeasible(p)),
                 at: (x, y),
-                shape: Shape::Circle,
+                role: style::REFERENCE,
             });
         }
         if let Some(p) = &r.passive {
             let (x, y) = at(p);
             marks.push(Mark {
-                label: format!("{passive} ({x}, {y})"),
+                label: format!("{passive} ({x}, {y}){}", infeasible(p)),
                 at: (x, y),
-                shape: Shape::Triangle,
+                role: style::PASSIVE,
             });
         }
         let map = figures::objective_map(
@@ -339,28 +451,6 @@ fn study(
             "; grey where a constraint is violated"
         };
         figure(md, map, &format!("The objective on a {}×{} grid, computed with the FMU; the white frame is the bounds{shaded}", heat.x.len(), heat.y.len()));
-    }
-
-    if let Some(pb) = published {
-        paper_differences(md, r, pb, differences);
-    }
-    // Outputs the figures would show but the FMU lacks.
-    if let Some(h) = an.histories.as_ref().filter(|h| !h.missing.is_empty()) {
-        writeln!(
-            md,
-            "The FMU has no output {}, so the figures and tables leave them out.\n",
-            h.missing.join(", ")
-        )
-        .unwrap();
-    }
-    if let Some(h) = an.histories.as_ref().filter(|h| h.untraced > 0) {
-        writeln!(
-            md,
-            "The FMU has {} more outputs, not traced: the tables and figures show the first {}.\n",
-            h.untraced,
-            h.traces.names.len()
-        )
-        .unwrap();
     }
     Ok(files)
 }
@@ -435,9 +525,11 @@ fn objective(md: &mut String, r: &StudyResult) {
     let passive = r.passive.as_ref();
     writeln!(md, "### Objective\n").unwrap();
     writeln!(md, "Each metric's raw value:\n").unwrap();
-    write!(md, "| metric | passive | optimum | reduction |").unwrap();
+    let pas_head = format!("passive{}", passive.map_or("", infeasible));
+    let ref_head = format!("{at}{}", reference.map_or("", infeasible));
+    write!(md, "| metric | {pas_head} | optimum{} | reduction |", infeasible(&r.optimum)).unwrap();
     if reference.is_some() {
-        write!(md, " {at} |").unwrap();
+        write!(md, " {ref_head} |").unwrap();
     }
     writeln!(md).unwrap();
     writeln!(
@@ -467,9 +559,9 @@ fn objective(md: &mut String, r: &StudyResult) {
         "\nThe terms, weighted (weight × value), and their sum, the objective:\n"
     )
     .unwrap();
-    write!(md, "| term | weighted, passive | weighted, optimum |").unwrap();
+    write!(md, "| term | weighted, {pas_head} | weighted, optimum |").unwrap();
     if reference.is_some() {
-        write!(md, " weighted, {at} |").unwrap();
+        write!(md, " weighted, {ref_head} |").unwrap();
     }
     writeln!(md).unwrap();
     writeln!(

@@ -14,9 +14,10 @@ use std::sync::Once;
 
 type Drawn = Result<(), Box<dyn Error>>;
 
-const PASSIVE: RGBColor = RGBColor(205, 70, 40);
-const OPTIMUM: RGBColor = RGBColor(30, 95, 200);
+use super::style::{self, Role, Shape};
+
 const FONT: &str = "sans-serif";
+
 
 fn fonts() {
     static ONCE: Once = Once::new();
@@ -120,7 +121,6 @@ pub fn windowed(
     )
 }
 
-const OUTSIDE: RGBColor = RGBColor(232, 232, 232);
 
 fn draw_histories<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
@@ -138,14 +138,18 @@ where
     let rows = cols.len().div_ceil(2);
     let panels = root.split_evenly((rows, 2));
     let t_end = *tr.t.last().unwrap_or(&1.0);
+    let t_start = tr.t.first().copied().unwrap_or(0.0).min(t_end);
+    let t_end = if t_end > t_start { t_end } else { t_start + 1.0 };
+    let shade = style::rgb(style::OUTSIDE);
+    let (passive_c, optimum_c) = (style::PASSIVE.rgb(), style::OPTIMUM.rgb());
     for (p, &j) in panels.iter().zip(cols) {
         let name = &tr.names[j];
         let series: Vec<(&str, RGBColor, &Vec<f64>)> = tr
             .passive
             .as_ref()
-            .map(|c| (passive, PASSIVE, &c[j]))
+            .map(|c| (passive, passive_c, &c[j]))
             .into_iter()
-            .chain([("optimum", OPTIMUM, &tr.optimum[j])])
+            .chain([("optimum", optimum_c, &tr.optimum[j])])
             .collect();
         let lo = series
             .iter()
@@ -163,9 +167,9 @@ where
             .margin(8)
             .x_label_area_size(38)
             .y_label_area_size(70)
-            .build_cartesian_2d(0.0..t_end, y0..y1)?;
+            .build_cartesian_2d(t_start..t_end, y0..y1)?;
         if let Some((from, to)) = window {
-            let outside: Vec<(f64, f64)> = [(0.0, from), (to, t_end)]
+            let outside: Vec<(f64, f64)> = [(t_start, from), (to, t_end)]
                 .into_iter()
                 .filter(|(a, b)| b > a)
                 .collect();
@@ -174,11 +178,11 @@ where
                     .draw_series(
                         outside
                             .into_iter()
-                            .map(|(a, b)| Rectangle::new([(a, y0), (b, y1)], OUTSIDE.filled())),
+                            .map(|(a, b)| Rectangle::new([(a, y0), (b, y1)], shade.filled())),
                     )?
                     .label("outside the window")
                     .legend(|(x, y)| {
-                        Rectangle::new([(x, y - 6), (x + 24, y + 6)], OUTSIDE.filled())
+                        Rectangle::new([(x, y - 6), (x + 24, y + 6)], shade.filled())
                     });
             }
         }
@@ -197,11 +201,19 @@ where
             .light_line_style(TRANSPARENT)
             .bold_line_style(RGBColor(225, 225, 225))
             .draw()?;
+        // One column of the plot a pixel wide: each keeps its samples' lowest and highest
+        // (a min/max envelope), so the curve is the same in the SVG and the PNG and every
+        // peak stays. Dense curves are drawn 1 px wide: plotters' bitmap backend draws wider
+        // lines as polygons whose joins overshoot at the envelope's hairpins, far outside
+        // the axes.
+        let columns = (chart.plotting_area().get_pixel_range().0.len()).max(1);
+        let dense = tr.t.len() > columns;
+        let width = if dense { 1 } else { 2 };
         for (lbl, color, values) in &series {
             chart
                 .draw_series(LineSeries::new(
-                    envelope(&tr.t, values, 700),
-                    color.stroke_width(2),
+                    envelope(&tr.t, values, columns),
+                    color.stroke_width(width),
                 ))?
                 .label(*lbl)
                 .legend(move |(x, y)| {
@@ -221,7 +233,7 @@ where
 
 /// At most `2·buckets` points that keep each bucket's lowest and highest sample, in time
 /// order: the curve drawn is the same at a panel's resolution, and every peak stays.
-fn envelope(t: &[f64], y: &[f64], buckets: usize) -> Vec<(f64, f64)> {
+pub(super) fn envelope(t: &[f64], y: &[f64], buckets: usize) -> Vec<(f64, f64)> {
     let per = y.len().div_ceil(buckets).max(1);
     let mut out = Vec::with_capacity(2 * buckets);
     for (ts, ys) in t.chunks(per).zip(y.chunks(per)) {
@@ -258,6 +270,7 @@ where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE)?;
+    let optimum = style::OPTIMUM.rgb();
     let finite = |v: f64| v.is_finite() && v > 0.0;
     let values: Vec<f64> = records
         .iter()
@@ -271,27 +284,19 @@ where
     } else {
         (lo / 2.0, lo * 2.0)
     };
-    // From a power of ten, so the log axis labels the low end too.
-    let lo = 10f64.powf(lo.log10().floor());
     let last = records.last().unwrap().generation.max(1);
+    let ticks = log_ticks(lo, hi);
     let mut chart = ChartBuilder::on(root)
         .caption(title, (FONT, 24).into_font().style(FontStyle::Bold))
         .margin(14)
         .x_label_area_size(45)
         .y_label_area_size(80)
-        .build_cartesian_2d(0..last, (lo..hi).log_scale())?;
+        .build_cartesian_2d(0..last, (lo..hi).log_scale().with_key_points(ticks))?;
     chart
         .configure_mesh()
         .x_desc("generation")
-        .y_desc("objective")
-        .y_labels(12)
-        .y_label_formatter(&|v| {
-            if *v < 10.0 {
-                format!("{v:.2}")
-            } else {
-                format!("{v:.0}")
-            }
-        })
+        .y_desc("objective (log scale)")
+        .y_label_formatter(&|v| tick(*v))
         .label_style((FONT, 15))
         .axis_desc_style((FONT, 16))
         .light_line_style(TRANSPARENT)
@@ -316,9 +321,9 @@ where
             )
         });
     chart
-        .draw_series(LineSeries::new(line(|r| r.best), OPTIMUM.stroke_width(3)))?
+        .draw_series(LineSeries::new(line(|r| r.best), optimum.stroke_width(3)))?
         .label("best")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], OPTIMUM.stroke_width(3)));
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], optimum.stroke_width(3)));
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperRight)
@@ -329,18 +334,86 @@ where
     Ok(())
 }
 
-/// A marked point of the objective map.
+/// A marked design of the objective map or the front, drawn as its [`Role`] says.
 pub struct Mark {
     pub label: String,
     pub at: (f64, f64),
-    pub shape: Shape,
+    pub role: Role,
 }
 
-#[derive(Clone, Copy)]
-pub enum Shape {
-    Cross,
-    Circle,
-    Triangle,
+/// Draws each mark in its role's shape and colour, with its legend entry.
+fn draw_marks<DB: DrawingBackend, X, Y>(
+    chart: &mut ChartContext<DB, Cartesian2d<X, Y>>,
+    marks: &[Mark],
+) -> Drawn
+where
+    DB::ErrorType: 'static,
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    for m in marks {
+        let c = m.role.rgb();
+        let s = match m.role.shape {
+            Shape::Cross => chart
+                .draw_series(std::iter::once(Cross::new(m.at, 11, c.stroke_width(4))))?
+                .legend(move |(x, y)| Cross::new((x + 10, y), 7, c.stroke_width(3))),
+            Shape::Circle => chart
+                .draw_series(std::iter::once(Circle::new(m.at, 10, c.stroke_width(3))))?
+                .legend(move |(x, y)| Circle::new((x + 10, y), 7, c.stroke_width(3))),
+            Shape::Triangle => chart
+                .draw_series(std::iter::once(TriangleMarker::new(m.at, 11, c.filled())))?
+                .legend(move |(x, y)| TriangleMarker::new((x + 10, y), 7, c.filled())),
+        };
+        s.label(m.label.clone());
+    }
+    Ok(())
+}
+
+/// Ticks for a log axis from `lo` to `hi` that always include labelled values: the 1-2-5
+/// steps of each decade, all nine digits when that gives fewer than three, and evenly spaced
+/// ticks when the span is narrower still.
+fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let within = |mult: &[f64]| -> Vec<f64> {
+        let (e0, e1) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+        (e0..=e1)
+            .flat_map(|e| mult.iter().map(move |m| m * 10f64.powi(e)))
+            .filter(|v| *v >= lo && *v <= hi)
+            .collect()
+    };
+    for mult in [&[1.0][..], &[1.0, 2.0, 5.0], &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]] {
+        let t = within(mult);
+        if t.len() >= 3 {
+            return t;
+        }
+    }
+    // Less than a digit's step: a nice linear step.
+    let raw = (hi - lo) / 5.0;
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|s| *s >= raw)
+        .unwrap_or(raw);
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    (first..=last).map(|k| k as f64 * step).collect()
+}
+
+/// A tick's label: four significant digits at most, no trailing zeros.
+fn tick(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let e = v.abs().log10().floor() as i32;
+    if !(-3..6).contains(&e) {
+        return format!("{v:.2e}");
+    }
+    let s = format!("{v:.*}", (3 - e).max(0) as usize);
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
 }
 
 /// The objective over the grid (log colour scale), the bounds, and the marks.
@@ -444,31 +517,7 @@ where
         )))?
         .label("bounds")
         .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], BLACK.stroke_width(2)));
-    for m in marks {
-        let (x, y) = m.at;
-        let s = match m.shape {
-            Shape::Cross => chart
-                .draw_series(std::iter::once(Cross::new((x, y), 11, RED.stroke_width(4))))?
-                .legend(|(x, y)| Cross::new((x + 10, y), 7, RED.stroke_width(3))),
-            Shape::Circle => chart
-                .draw_series(std::iter::once(Circle::new(
-                    (x, y),
-                    10,
-                    WHITE.stroke_width(3),
-                )))?
-                .legend(|(x, y)| Circle::new((x + 10, y), 7, BLACK.stroke_width(3))),
-            Shape::Triangle => chart
-                .draw_series(std::iter::once(TriangleMarker::new(
-                    (x, y),
-                    11,
-                    RGBColor(255, 150, 0).filled(),
-                )))?
-                .legend(|(x, y)| {
-                    TriangleMarker::new((x + 10, y), 7, RGBColor(255, 150, 0).filled())
-                }),
-        };
-        s.label(m.label.clone());
-    }
+    draw_marks(&mut chart, marks)?;
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperRight)
@@ -485,19 +534,15 @@ where
         .margin_right(20)
         .y_label_area_size(0)
         .right_y_label_area_size(72)
-        .build_cartesian_2d(0.0..1.0, (zmin..zmax).log_scale())?;
+        .build_cartesian_2d(
+            0.0..1.0,
+            (zmin..zmax).log_scale().with_key_points(log_ticks(zmin, zmax)),
+        )?;
     cb.configure_mesh()
         .disable_mesh()
         .disable_x_axis()
-        .y_labels(12)
-        .y_label_formatter(&|v| {
-            if *v < 10.0 {
-                format!("{v:.1}")
-            } else {
-                format!("{v:.0}")
-            }
-        })
-        .y_desc("objective")
+        .y_label_formatter(&|v| tick(*v))
+        .y_desc("objective (log scale)")
         .label_style((FONT, 13))
         .axis_desc_style((FONT, 14))
         .draw()?;
@@ -540,6 +585,7 @@ where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE)?;
+    let front = style::FRONT.rgb();
     let all: Vec<(f64, f64)> = points
         .iter()
         .copied()
@@ -568,32 +614,10 @@ where
         .bold_line_style(RGBColor(225, 225, 225))
         .draw()?;
     chart
-        .draw_series(points.iter().map(|&p| Circle::new(p, 4, OPTIMUM.filled())))?
+        .draw_series(points.iter().map(|&p| Circle::new(p, 4, front.filled())))?
         .label(format!("Pareto front ({} designs)", points.len()))
-        .legend(|(x, y)| Circle::new((x + 10, y), 4, OPTIMUM.filled()));
-    for m in marks {
-        let (x, y) = m.at;
-        let s = match m.shape {
-            Shape::Cross => chart
-                .draw_series(std::iter::once(Cross::new(
-                    (x, y),
-                    10,
-                    BLACK.stroke_width(3),
-                )))?
-                .legend(|(x, y)| Cross::new((x + 10, y), 7, BLACK.stroke_width(3))),
-            Shape::Circle => chart
-                .draw_series(std::iter::once(Circle::new((x, y), 9, RED.stroke_width(3))))?
-                .legend(|(x, y)| Circle::new((x + 10, y), 7, RED.stroke_width(3))),
-            Shape::Triangle => chart
-                .draw_series(std::iter::once(TriangleMarker::new(
-                    (x, y),
-                    11,
-                    PASSIVE.filled(),
-                )))?
-                .legend(|(x, y)| TriangleMarker::new((x + 10, y), 7, PASSIVE.filled())),
-        };
-        s.label(m.label.clone());
-    }
+        .legend(move |(x, y)| Circle::new((x + 10, y), 4, front.filled()));
+    draw_marks(&mut chart, marks)?;
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperRight)

@@ -7,6 +7,8 @@ mod console;
 mod document;
 mod figures;
 mod files;
+mod html;
+pub mod style;
 
 pub use console::print;
 pub use document::write_report;
