@@ -352,7 +352,7 @@ where
     Y: Ranged<ValueType = f64>,
 {
     for m in marks {
-        let c = m.role.rgb();
+        let c = m.role.marker_rgb();
         let s = match m.role.shape {
             Shape::Cross => chart
                 .draw_series(std::iter::once(Cross::new(m.at, 11, c.stroke_width(4))))?

@@ -17,14 +17,20 @@ pub enum Shape {
 /// How one kind of design is drawn.
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct Role {
-    /// Curves and marker fill, `#RRGGBB`.
+    /// Curves, `#RRGGBB`.
     pub color: &'static str,
+    /// The marker's colour.
+    pub marker: &'static str,
     pub shape: Shape,
 }
 
 impl Role {
     pub fn rgb(&self) -> RGBColor {
         rgb(self.color)
+    }
+
+    pub fn marker_rgb(&self) -> RGBColor {
+        rgb(self.marker)
     }
 }
 
@@ -41,26 +47,31 @@ pub fn rgb(hex: &str) -> RGBColor {
 /// The optimum (for a front, its compromise).
 pub const OPTIMUM: Role = Role {
     color: "#1E5FC8",
+    marker: "#E31A1C",
     shape: Shape::Cross,
 };
 /// The passive design (the FMU's start values).
 pub const PASSIVE: Role = Role {
     color: "#CD4628",
+    marker: "#FF8C00",
     shape: Shape::Triangle,
 };
 /// The study's reference design (for the paper's studies, its published optimum).
 pub const REFERENCE: Role = Role {
     color: "#B0209C",
+    marker: "#B0209C",
     shape: Shape::Circle,
 };
 /// A design of the Pareto front picked in report.html.
 pub const PICKED: Role = Role {
     color: "#1A9850",
+    marker: "#1A9850",
     shape: Shape::Circle,
 };
 /// The Pareto front's points.
 pub const FRONT: Role = Role {
     color: "#1E5FC8",
+    marker: "#1E5FC8",
     shape: Shape::Circle,
 };
 /// The infeasible region of the objective map (drawn over the objective, partly opaque).

@@ -128,8 +128,8 @@
     return {
       label: label,
       facets: [{ scale: 'x', auto: false }, { scale: 'y', auto: false }],
-      stroke: role.color,
-      fill: hollow ? null : role.color,
+      stroke: role.marker,
+      fill: hollow ? null : role.marker,
       width: role.shape === 'cross' ? 3 : 1.5,
       paths: marker(role.shape, size),
       points: { show: false },
@@ -215,7 +215,7 @@
     const series = [
       null,
       scatterSeries('front', ST.front, 7),
-      scatterSeries('histories held', { color: '#000000', shape: 'circle' }, 13, true),
+      scatterSeries('histories held', { marker: '#000000', shape: 'circle' }, 13, true),
       scatterSeries('compromise', ST.optimum, 16),
       scatterSeries('picked', ST.picked, 12),
     ];
@@ -325,6 +325,14 @@
       note.textContent = 'Design ' + (tr.designs[picked] + 1) + ' against the compromise.' + (tr.bucket > 1 ? ' Each ' + tr.bucket + ' samples are kept as their lowest and highest.' : '');
     };
     pick.addEventListener('change', draw);
+    st.showPickedOutput = (name) => {
+      const j = tr.names.indexOf(name);
+      if (j >= 0) {
+        pick.value = j;
+        draw();
+      }
+      return j >= 0;
+    };
     return (d) => {
       picked = d;
       st.pickedDesign = tr.designs[d];
