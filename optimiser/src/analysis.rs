@@ -14,9 +14,9 @@ use crate::comfort::{reactions, Weighting};
 use crate::evaluate::Problem;
 use crate::excitation::Floor;
 use crate::expr::ast::{Exc, Source};
+use crate::expr::ast::{MetricKind, Node, Op};
 use crate::fmu::{Causality, Fmu, Instance};
 use crate::paper;
-use crate::expr::ast::{MetricKind, Node, Op};
 use crate::results::{
     Comfort, FrontTraces, Group, HeatMap, Histories, Peak, Rated, StudyResult, Traces, Weighted,
     WeightedSignal,

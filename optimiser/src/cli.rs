@@ -895,7 +895,11 @@ pub fn main(args: Args) -> u8 {
                 };
             done.push((result, Analysis { histories, heat }));
             match report::write_report(dir, &done, &command) {
-                Ok(_) => eprintln!("optimiser: wrote {} and {}", dir.join("report.md").display(), dir.join("report.html").display()),
+                Ok(_) => eprintln!(
+                    "optimiser: wrote {} and {}",
+                    dir.join("report.md").display(),
+                    dir.join("report.html").display()
+                ),
                 Err(e) => return fail(EXIT_FAILED, &format!("cannot write the report: {e}")),
             }
         }

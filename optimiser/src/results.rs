@@ -164,14 +164,22 @@ pub struct Traces {
 impl Traces {
     /// The same histories up to time `until` (s).
     pub fn until(&self, until: f64) -> Traces {
-        let n = self.t.partition_point(|&t| t <= until + 1e-12);
-        let cut = |c: &Vec<Vec<f64>>| c.iter().map(|v| v[..n].to_vec()).collect();
+        self.between(f64::NEG_INFINITY, until)
+    }
+
+    /// The same histories from time `from` to `to` (s).
+    pub fn between(&self, from: f64, to: f64) -> Traces {
+        let a = self.t.partition_point(|&t| t < from - 1e-12);
+        let n = self.t.partition_point(|&t| t <= to + 1e-12).max(a);
+        let cut = |c: &Vec<Vec<f64>>| c.iter().map(|v| v[a..n].to_vec()).collect();
         Traces {
-            t: self.t[..n].to_vec(),
+            t: self.t[a..n].to_vec(),
             passive: self.passive.as_ref().map(cut),
             optimum: cut(&self.optimum),
             reference: self.reference.as_ref().map(cut),
-            ..self.clone()
+            names: self.names.clone(),
+            units: self.units.clone(),
+            labels: self.labels.clone(),
         }
     }
 

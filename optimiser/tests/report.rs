@@ -567,3 +567,427 @@ fn a_weighted_objective_reports_its_comfort_against_iso_2631_1() {
         .count();
     assert_eq!(shaded, 2);
 }
+
+/// The data report.html embeds (its `report-data` script), parsed.
+fn html_data(html: &str) -> serde_json::Value {
+    let start = html
+        .find("<script id=\"report-data\" type=\"application/json\">")
+        .expect("report.html embeds its data");
+    let rest = &html[start..];
+    let body = &rest[rest.find('>').unwrap() + 1..rest.find("</script>").unwrap()];
+    serde_json::from_str(&body.replace("<\\/", "</")).unwrap()
+}
+
+/// A history as report.html stores it, decoded (quantised steps, delta-coded).
+fn decoded(v: &serde_json::Value) -> Vec<f64> {
+    let s = v["s"].as_f64().unwrap();
+    let mut acc = 0i64;
+    v["d"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| {
+            acc += d.as_i64().unwrap();
+            acc as f64 * s
+        })
+        .collect()
+}
+
+fn value(list: &serde_json::Value, name: &str) -> Option<f64> {
+    list.as_array()?
+        .iter()
+        .find(|n| n["name"] == name)
+        .and_then(|n| n["value"].as_f64())
+}
+
+/// report.md's and report.html's numbers for study `name` are the JSON's: the metrics,
+/// passive and optimum; every peak; each constraint's value and margin at every point; the
+/// front's extent; and report.html's histories peak at the JSON's peaks.
+fn report_is_the_json(out: &Path, report: &Path, name: &str) {
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join(format!("{name}.json"))).unwrap())
+            .unwrap();
+    let md = std::fs::read_to_string(report.join("report.md")).unwrap();
+    assert!(md.contains("[report.html](report.html)"));
+    let part = md
+        .split(&format!("## Study `{name}`"))
+        .nth(1)
+        .unwrap_or_else(|| panic!("no study {name} in {md}"));
+    let part = part.split("\n## Study").next().unwrap();
+    let window = &json["study"]["window"];
+    assert!(
+        part.contains(&format!(
+            "metrics over {} to {} s",
+            window["from"].as_f64().unwrap(),
+            window["to"].as_f64().unwrap()
+        )),
+        "{part}"
+    );
+    for (i, o) in std::iter::once(&json["study"]["objective"])
+        .chain(
+            json["study"]["further_objectives"]
+                .as_array()
+                .into_iter()
+                .flatten(),
+        )
+        .enumerate()
+    {
+        assert!(
+            part.contains(&format!("`{}`", o.as_str().unwrap())),
+            "objective {i}"
+        );
+    }
+    let pareto = json["study"].get("nsga2").is_some();
+    assert_eq!(part.contains("- NSGA-II: population"), pareto);
+    assert_eq!(part.contains("- GA: population"), !pareto);
+    // Metrics, passive and optimum.
+    let rows = table(part, "### Objective");
+    let metrics = json["optimum"]["metrics"].as_array().unwrap();
+    assert_eq!(rows.len(), metrics.len());
+    for (row, m) in rows.iter().zip(metrics) {
+        let n = m["name"].as_str().unwrap();
+        assert_eq!(row[0], n);
+        assert!(same(&row[2], m["value"].as_f64().unwrap()), "{n}: {row:?}");
+        let p = value(&json["passive"]["metrics"], n).unwrap();
+        assert!(same(&row[1], p), "{n} passive: {row:?}");
+    }
+    // Peaks.
+    let peaks = json["peaks"].as_array().unwrap();
+    let rows = table(part, "### Peak responses");
+    assert_eq!(rows.len(), peaks.len());
+    for (row, p) in rows.iter().zip(peaks) {
+        assert_eq!(row[0], p["output"].as_str().unwrap());
+        assert!(same(&row[3], p["passive"].as_f64().unwrap()), "{row:?}");
+        assert!(same(&row[4], p["optimum"].as_f64().unwrap()), "{row:?}");
+    }
+    // Constraints: value and margin at the optimum, passive (and reference).
+    let constraints = json["study"]["constraints"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default();
+    if !constraints.is_empty() {
+        let rows = table(part, "### Constraints");
+        let points: Vec<&serde_json::Value> = ["optimum", "passive", "reference"]
+            .iter()
+            .filter_map(|k| json.get(*k))
+            .collect();
+        for (i, row) in rows.iter().take(constraints.len()).enumerate() {
+            for (k, p) in points.iter().enumerate() {
+                let c = &p["constraints"][i];
+                assert!(
+                    same(&row[1 + 2 * k], c["value"].as_f64().unwrap()),
+                    "{row:?}"
+                );
+                assert!(
+                    same(&row[2 + 2 * k], c["margin"].as_f64().unwrap()),
+                    "{row:?}"
+                );
+            }
+        }
+        let feasible = &rows[constraints.len()];
+        for (k, p) in points.iter().enumerate() {
+            assert_eq!(
+                feasible[1 + 2 * k].starts_with("yes"),
+                p["feasible"] == true
+            );
+        }
+    }
+    // The front's extent.
+    let front = json["front"].as_array().cloned().unwrap_or_default();
+    if pareto {
+        let rows = table(part, "### Pareto front");
+        for (k, row) in rows.iter().enumerate() {
+            let v: Vec<f64> = front
+                .iter()
+                .map(|p| p["objectives"][k]["value"].as_f64().unwrap())
+                .collect();
+            let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            assert!(same(&row[1], lo) && same(&row[2], hi), "{row:?}");
+        }
+    }
+    // report.html: the same text, and histories that peak at the JSON's peaks.
+    let html = std::fs::read_to_string(report.join("report.html")).unwrap();
+    assert!(!html.contains("<script src") && !html.contains("<link "));
+    let data = html_data(&html);
+    let study = data["studies"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == name)
+        .unwrap();
+    let h = &study["histories"];
+    for (j, p) in peaks.iter().enumerate() {
+        assert_eq!(h["names"][j], p["output"]);
+        for (col, key) in [("passive", "passive"), ("optimum", "optimum")] {
+            let y = decoded(&h[col][j]);
+            let peak = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let want = p[key].as_f64().unwrap();
+            assert!(
+                (peak - want).abs() <= 1e-12 * want,
+                "{} {col}: {peak} vs {want}",
+                p["output"]
+            );
+        }
+    }
+    if pareto {
+        let points = study["front"]["points"].as_array().unwrap();
+        assert_eq!(points.len(), front.len());
+        for (a, b) in points.iter().zip(&front) {
+            for (x, y) in a["params"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .zip(b["params"].as_array().unwrap())
+            {
+                assert_eq!(x.as_f64(), y["value"].as_f64());
+            }
+        }
+        // The front designs' histories peak at their scored peak(ssws).
+        let tr = &study["front"]["traced"];
+        let j = tr["names"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .position(|n| n.as_str().unwrap().ends_with("ssws"))
+            .unwrap();
+        for (d, cols) in tr["designs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(tr["columns"].as_array().unwrap())
+        {
+            let p = &front[d.as_u64().unwrap() as usize];
+            let y = decoded(&cols[j]);
+            let peak = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let want = p["metrics"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|m| {
+                    m["name"].as_str().unwrap().starts_with("peak(")
+                        && m["name"].as_str().unwrap().ends_with("ssws)")
+                })
+                .unwrap()["value"]
+                .as_f64()
+                .unwrap();
+            assert!(
+                (peak - want).abs() <= 1e-9 * want,
+                "design {d}: {peak} vs {want}"
+            );
+        }
+    }
+}
+
+fn study_with_report(args: &[&str]) -> (tempfile::TempDir, std::path::PathBuf, std::path::PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("results");
+    let report = dir.path().join("report");
+    let mut all: Vec<&str> = args.to_vec();
+    let (o, r) = (
+        out.to_str().unwrap().to_string(),
+        report.to_str().unwrap().to_string(),
+    );
+    all.extend(["--out", &o, "--report", &r, "--no-progress"]);
+    run(&all);
+    (dir, out, report)
+}
+
+#[test]
+fn a_constrained_study_s_report_gives_the_json_s_numbers() {
+    let fmu = common::seat_fmu();
+    let (_d, out, report) = study_with_report(&[
+        "--fmu",
+        fmu.to_str().unwrap(),
+        "--excitation",
+        "hump",
+        "--objective",
+        "rms(wk(a1))",
+        "--constraint",
+        "peak(ssws) <= 0.006",
+        "--window",
+        "0.2..",
+        "--stop-time",
+        "1.5",
+        "--population",
+        "8",
+        "--generations",
+        "3",
+        "--report-grid",
+        "3",
+    ]);
+    report_is_the_json(&out, &report, "hump");
+    let md = std::fs::read_to_string(report.join("report.md")).unwrap();
+    // The passive seat breaks the travel limit: marked so in the tables and figures.
+    assert!(md.contains("passive (infeasible)"), "{md}");
+    let svg = std::fs::read_to_string(report.join("hump-objective-map.svg")).unwrap();
+    assert!(svg.contains("(infeasible)"));
+}
+
+#[test]
+fn an_nsga2_study_s_report_gives_the_json_s_numbers() {
+    let fmu = common::seat_fmu();
+    let (_d, out, report) = study_with_report(&[
+        "--fmu",
+        fmu.to_str().unwrap(),
+        "--excitation",
+        "hump",
+        "--objective",
+        "rms(wk(a1))",
+        "--objective",
+        "peak(ssws)",
+        "--constraint",
+        "peak(ssws) <= 0.03",
+        "--stop-time",
+        "1",
+        "--population",
+        "8",
+        "--generations",
+        "3",
+        "--report-grid",
+        "3",
+    ]);
+    report_is_the_json(&out, &report, "hump");
+    let svg = std::fs::read_to_string(report.join("hump-front.svg")).unwrap();
+    assert!(svg.contains("rms(wk(a1)) (m/s²)") && svg.contains("peak(ssws) (m)"));
+}
+
+#[test]
+fn a_system_study_s_report_gives_the_json_s_numbers() {
+    let ssp = common::system_ssp();
+    let (_d, out, report) = study_with_report(&[
+        "--fmu",
+        ssp.to_str().unwrap(),
+        "--excitation",
+        "none",
+        "--param",
+        "seat.k_se=4000..80000",
+        "--param",
+        "seat.c_se=40..3000",
+        "--objective",
+        "rms(wk(seat.a1))",
+        "--constraint",
+        "peak(seat.ssws) <= 0.02",
+        "--stop-time",
+        "1",
+        "--population",
+        "6",
+        "--generations",
+        "2",
+        "--report-grid",
+        "2",
+    ]);
+    report_is_the_json(&out, &report, "none");
+}
+
+/// Pixels of exactly `rgb` in a decoded PNG, as (x, y).
+fn pixels_of(path: &Path, rgb: [u8; 3]) -> (Vec<(i64, i64)>, u32) {
+    let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let px = info.color_type.samples();
+    let w = info.width as usize;
+    let out = buf[..info.buffer_size()]
+        .chunks(px)
+        .enumerate()
+        .filter(|(_, p)| p[..3] == rgb)
+        .map(|(i, _)| ((i % w) as i64, (i / w) as i64))
+        .collect();
+    (out, info.height)
+}
+
+/// Each polyline of `color` in an SVG: its points' bounding box (x0, y0, x1, y1), and its
+/// point count.
+fn polylines(svg: &str, color: &str) -> Vec<((f64, f64, f64, f64), usize)> {
+    svg.split("<polyline")
+        .skip(1)
+        .map(|p| p.split("/>").next().unwrap_or(""))
+        .filter(|p| p.contains(&format!("stroke=\"{color}\"")))
+        .filter_map(|p| {
+            let pts: Vec<(f64, f64)> = p
+                .split("points=\"")
+                .nth(1)?
+                .split('"')
+                .next()?
+                .split_whitespace()
+                .filter_map(|xy| {
+                    let (x, y) = xy.split_once(',')?;
+                    Some((x.parse().ok()?, y.parse().ok()?))
+                })
+                .collect();
+            let b = pts.iter().fold(
+                (
+                    f64::INFINITY,
+                    f64::INFINITY,
+                    f64::NEG_INFINITY,
+                    f64::NEG_INFINITY,
+                ),
+                |b, &(x, y)| (b.0.min(x), b.1.min(y), b.2.max(x), b.3.max(y)),
+            );
+            Some((b, pts.len()))
+        })
+        .collect()
+}
+
+/// A long, rough history (a 6 s class D road at 1 ms, the passive seat's a_se jumping by tens
+/// of m/s² a step) drawn as PNG and SVG: every PNG pixel of a trace's colour lies where the
+/// SVG puts that colour's lines, and each panel's trace spans the same pixels in both. The
+/// bitmap backend's wide lines overshot at the envelope's hairpins, far past the axes.
+#[test]
+fn png_and_svg_histories_agree_and_no_trace_leaves_its_axes() {
+    let fmu = common::seat_fmu();
+    let (_d, _out, report) = study_with_report(&[
+        "--fmu",
+        fmu.to_str().unwrap(),
+        "--excitation",
+        "road:class=D,speed=25",
+        "--objective",
+        "rms(wk(a1))",
+        "--stop-time",
+        "6",
+        "--population",
+        "6",
+        "--generations",
+        "1",
+        "--report-grid",
+        "2",
+    ]);
+    let stem = report.join("road-D-outputs-m-s2");
+    let svg = std::fs::read_to_string(stem.with_extension("svg")).unwrap();
+    for (hex, rgb) in [("#CD4628", [205, 70, 40]), ("#1E5FC8", [30, 95, 200])] {
+        let lines = polylines(&svg, hex);
+        let data: Vec<_> = lines.iter().filter(|l| l.1 >= 100).collect();
+        assert_eq!(data.len(), 8, "{hex}: a curve in each of the 8 panels");
+        let (px, _) = pixels_of(&stem.with_extension("png"), rgb);
+        assert!(px.len() > 1000);
+        let near = |(x, y): (i64, i64), b: &(f64, f64, f64, f64), d: f64| {
+            x as f64 >= b.0 - d && x as f64 <= b.2 + d && y as f64 >= b.1 - d && y as f64 <= b.3 + d
+        };
+        let stray: Vec<_> = px
+            .iter()
+            .filter(|p| !lines.iter().any(|l| near(**p, &l.0, 2.0)))
+            .take(5)
+            .collect();
+        assert!(
+            stray.is_empty(),
+            "{hex}: PNG pixels where the SVG draws nothing: {stray:?}"
+        );
+        for (b, _) in data {
+            let mine: Vec<_> = px.iter().filter(|p| near(**p, b, 2.0)).collect();
+            let (x0, x1) = mine
+                .iter()
+                .fold((i64::MAX, i64::MIN), |m, p| (m.0.min(p.0), m.1.max(p.0)));
+            let (y0, y1) = mine
+                .iter()
+                .fold((i64::MAX, i64::MIN), |m, p| (m.0.min(p.1), m.1.max(p.1)));
+            for (png, svg) in [(x0, b.0), (y0, b.1), (x1, b.2), (y1, b.3)] {
+                assert!(
+                    (png as f64 - svg).abs() <= 2.0,
+                    "{hex}: PNG {:?} against SVG {b:?}",
+                    (x0, y0, x1, y1)
+                );
+            }
+        }
+    }
+}

@@ -165,6 +165,33 @@ pub(super) fn algorithm(s: &Study) -> String {
     }
 }
 
+/// Histories longer than this many samples get a second figure about their largest peak.
+const LONG: usize = 2000;
+
+/// For a long history: a window (from, to, s) a tenth of its length about the largest |value|
+/// of `names[0]` (passive or optimum, whichever is larger), and that peak's time.
+fn largest_peak(tr: &Traces, names: &[String]) -> Option<(f64, f64, f64)> {
+    if tr.t.len() <= LONG {
+        return None;
+    }
+    let j = tr.names.iter().position(|n| Some(n) == names.first())?;
+    let cols = tr.passive.iter().map(|p| &p[j]).chain([&tr.optimum[j]]);
+    let (mut k, mut best) = (0, -1.0);
+    for c in cols {
+        for (i, v) in c.iter().enumerate() {
+            if v.abs() > best {
+                (k, best) = (i, v.abs());
+            }
+        }
+    }
+    let (t0, t1) = (tr.t[0], tr.t[tr.t.len() - 1]);
+    let half = (t1 - t0) / 20.0;
+    let at = tr.t[k];
+    let from = (at - half).max(t0);
+    let to = (from + 2.0 * half).min(t1);
+    Some((to - 2.0 * half).max(t0)).map(|from| (from, to, at))
+}
+
 /// An expression as an axis title, with its unit from the model description (as the traced
 /// outputs carry it): `rms(wk(a1)) (m/s²)`; "(mixed units)" for terms of several units.
 pub(super) fn axis(e: &crate::expr::Expr, traces: Option<&Traces>) -> String {
@@ -272,7 +299,12 @@ fn sections(md: &mut String, r: &StudyResult, an: &Analysis) -> Vec<String> {
 }
 
 /// The figures, written beside report.md and embedded in it; returns the files written.
-fn figures(dir: &Path, md: &mut String, r: &StudyResult, an: &Analysis) -> Result<Vec<PathBuf>, String> {
+fn figures(
+    dir: &Path,
+    md: &mut String,
+    r: &StudyResult,
+    an: &Analysis,
+) -> Result<Vec<PathBuf>, String> {
     let s = &r.study;
     let name = &s.name;
     let published = paper::published(s);
@@ -308,6 +340,22 @@ fn figures(dir: &Path, md: &mut String, r: &StudyResult, an: &Analysis) -> Resul
                 &group.names,
             )?;
             figure(md, drawn, &group.caption);
+            let zoom = published.is_none().then(|| largest_peak(&h.traces, &group.names));
+            if let Some((from, to, at)) = zoom.flatten() {
+                // A long history is a band at a page's width: the largest peak drawn large.
+                let zoom = figures::histories(
+                    &stem(&format!("{}-peak", group.stem)),
+                    &format!("{}, {floor} floor, {from:.3} to {to:.3} s", group.title),
+                    passive,
+                    &h.traces.between(from, to),
+                    &group.names,
+                )?;
+                figure(
+                    md,
+                    zoom,
+                    &format!("The same from {from:.3} to {to:.3} s, about the largest peak of `{}` (at {at:.3} s)", group.names[0]),
+                );
+            }
             if i == 0 && matches!(floor, "step" | "hump") && s.stop_time > 0.5 {
                 // A transient: the first half second, where the peaks are, drawn large.
                 let start = figures::histories(
@@ -527,7 +575,12 @@ fn objective(md: &mut String, r: &StudyResult) {
     writeln!(md, "Each metric's raw value:\n").unwrap();
     let pas_head = format!("passive{}", passive.map_or("", infeasible));
     let ref_head = format!("{at}{}", reference.map_or("", infeasible));
-    write!(md, "| metric | {pas_head} | optimum{} | reduction |", infeasible(&r.optimum)).unwrap();
+    write!(
+        md,
+        "| metric | {pas_head} | optimum{} | reduction |",
+        infeasible(&r.optimum)
+    )
+    .unwrap();
     if reference.is_some() {
         write!(md, " {ref_head} |").unwrap();
     }

@@ -18,7 +18,6 @@ use super::style::{self, Role, Shape};
 
 const FONT: &str = "sans-serif";
 
-
 fn fonts() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
@@ -121,7 +120,6 @@ pub fn windowed(
     )
 }
 
-
 fn draw_histories<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
@@ -139,7 +137,11 @@ where
     let panels = root.split_evenly((rows, 2));
     let t_end = *tr.t.last().unwrap_or(&1.0);
     let t_start = tr.t.first().copied().unwrap_or(0.0).min(t_end);
-    let t_end = if t_end > t_start { t_end } else { t_start + 1.0 };
+    let t_end = if t_end > t_start {
+        t_end
+    } else {
+        t_start + 1.0
+    };
     let shade = style::rgb(style::OUTSIDE);
     let (passive_c, optimum_c) = (style::PASSIVE.rgb(), style::OPTIMUM.rgb());
     for (p, &j) in panels.iter().zip(cols) {
@@ -181,9 +183,7 @@ where
                             .map(|(a, b)| Rectangle::new([(a, y0), (b, y1)], shade.filled())),
                     )?
                     .label("outside the window")
-                    .legend(|(x, y)| {
-                        Rectangle::new([(x, y - 6), (x + 24, y + 6)], shade.filled())
-                    });
+                    .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 24, y + 6)], shade.filled()));
             }
         }
         chart
@@ -380,7 +380,11 @@ fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
             .filter(|v| *v >= lo && *v <= hi)
             .collect()
     };
-    for mult in [&[1.0][..], &[1.0, 2.0, 5.0], &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]] {
+    for mult in [
+        &[1.0][..],
+        &[1.0, 2.0, 5.0],
+        &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0],
+    ] {
         let t = within(mult);
         if t.len() >= 3 {
             return t;
@@ -536,7 +540,9 @@ where
         .right_y_label_area_size(72)
         .build_cartesian_2d(
             0.0..1.0,
-            (zmin..zmax).log_scale().with_key_points(log_ticks(zmin, zmax)),
+            (zmin..zmax)
+                .log_scale()
+                .with_key_points(log_ticks(zmin, zmax)),
         )?;
     cb.configure_mesh()
         .disable_mesh()

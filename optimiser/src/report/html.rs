@@ -145,18 +145,14 @@ fn extremes(y: &[f64], per: Option<usize>) -> Vec<f64> {
 fn times(t: &[f64], per: Option<usize>) -> Vec<f64> {
     match per {
         None => t.to_vec(),
-        Some(per) => t
-            .chunks(per)
-            .flat_map(|c| [c[0], c[c.len() / 2]])
-            .collect(),
+        Some(per) => t.chunks(per).flat_map(|c| [c[0], c[c.len() / 2]]).collect(),
     }
 }
 
 fn histories(tr: &Traces, reference_label: Option<&str>) -> Value {
     let per = kept(tr.t.len(), SAMPLES);
-    let cols = |c: &Vec<Vec<f64>>| -> Vec<Value> {
-        c.iter().map(|y| encode(&extremes(y, per))).collect()
-    };
+    let cols =
+        |c: &Vec<Vec<f64>>| -> Vec<Value> { c.iter().map(|y| encode(&extremes(y, per))).collect() };
     json!({
         "t": times(&tr.t, per),
         "bucket": per.unwrap_or(1),
@@ -306,7 +302,9 @@ mod tests {
 
     #[test]
     fn bucket_extremes_keep_every_bucket_s_lowest_and_highest() {
-        let y: Vec<f64> = (0..1003).map(|k| ((k * 7919) % 101) as f64 - 50.0).collect();
+        let y: Vec<f64> = (0..1003)
+            .map(|k| ((k * 7919) % 101) as f64 - 50.0)
+            .collect();
         let per = kept(y.len(), 100);
         assert_eq!(per, Some(21));
         let e = extremes(&y, per);
