@@ -578,16 +578,18 @@ fn html_data(html: &str) -> serde_json::Value {
     serde_json::from_str(&body.replace("<\\/", "</")).unwrap()
 }
 
-/// A history as report.html stores it, decoded (quantised steps, delta-coded).
+/// A history as report.html stores it, decoded (quantised steps, integer second
+/// differences).
 fn decoded(v: &serde_json::Value) -> Vec<f64> {
     let s = v["s"].as_f64().unwrap();
-    let mut acc = 0i64;
+    let (mut acc, mut slope) = (0i64, 0i64);
     v["d"]
         .as_array()
         .unwrap()
         .iter()
         .map(|d| {
-            acc += d.as_i64().unwrap();
+            slope += d.as_i64().unwrap();
+            acc += slope;
             acc as f64 * s
         })
         .collect()

@@ -340,7 +340,9 @@ fn figures(
                 &group.names,
             )?;
             figure(md, drawn, &group.caption);
-            let zoom = published.is_none().then(|| largest_peak(&h.traces, &group.names));
+            let zoom = published
+                .is_none()
+                .then(|| largest_peak(&h.traces, &group.names));
             if let Some((from, to, at)) = zoom.flatten() {
                 // A long history is a band at a page's width: the largest peak drawn large.
                 let zoom = figures::histories(

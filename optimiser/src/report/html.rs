@@ -6,8 +6,8 @@
 //! each design on hover and its histories on a click; the objective map; the convergence.
 //!
 //! Histories are stored exactly at their peaks: each series is quantised to a millionth of
-//! its largest |value| (so the largest sample decodes to the peak itself) and delta-coded as
-//! integers. A series longer than [`SAMPLES`] keeps each bucket's lowest and highest sample.
+//! its largest |value| (so the largest sample decodes to the peak itself) and coded as
+//! integers (second differences). A series longer than [`SAMPLES`] keeps each bucket's lowest and highest sample.
 
 use super::document;
 use super::style;
@@ -95,16 +95,18 @@ fn markdown(md: &str) -> String {
 }
 
 /// A history as report.html stores it: `s` the step of the quantisation (a millionth of the
-/// largest |value|), `d` the quantised values delta-coded.
+/// largest |value|), `d` the quantised values' second differences (small integers for a
+/// smooth signal; the first two are the first value and the first difference).
 fn encode(y: &[f64]) -> Value {
     let peak = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let s = peak / 1e6;
-    let mut last = 0i64;
+    let (mut last, mut slope) = (0i64, 0i64);
     let d: Vec<i64> = y
         .iter()
         .map(|v| {
             let q = if s > 0.0 { (v / s).round() as i64 } else { 0 };
-            let d = q - last;
+            let d = q - last - slope;
+            slope = q - last;
             last = q;
             d
         })
@@ -273,13 +275,14 @@ mod tests {
 
     fn decode(v: &Value) -> Vec<f64> {
         let s = v["s"].as_f64().unwrap();
-        let mut acc = 0i64;
+        let (mut acc, mut slope) = (0i64, 0i64);
         v["d"]
             .as_array()
             .unwrap()
             .iter()
             .map(|d| {
-                acc += d.as_i64().unwrap();
+                slope += d.as_i64().unwrap();
+                acc += slope;
                 acc as f64 * s
             })
             .collect()

@@ -8,10 +8,13 @@
 
   // ---- helpers ----
   function decode(e) {
+    // Quantised values, second differences (see html.rs).
     const out = new Array(e.d.length);
-    let acc = 0;
+    let acc = 0,
+      slope = 0;
     for (let i = 0; i < e.d.length; i++) {
-      acc += e.d[i];
+      slope += e.d[i];
+      acc += slope;
       out[i] = acc * e.s;
     }
     return out;
