@@ -143,7 +143,7 @@
   function historiesChart(box, st, h) {
     box.appendChild(el('h3', {}, 'Time histories'));
     box.appendChild(
-      el('p', { class: 'hint' }, 'Drag to zoom, mouse wheel to zoom about the cursor, shift-drag to pan, double click to show all. The values under the cursor are in the legend.' + (h.bucket > 1 ? ' Each ' + h.bucket + ' samples are kept as their lowest and highest.' : ''))
+      el('p', { class: 'hint' }, 'Drag to zoom, mouse wheel to zoom about the cursor, shift-drag to pan, double click to show all. The values under the cursor are in the legend.' + (h.bucket > 1 ? ' Kept as the lowest and highest of every ' + h.bucket + ' samples.' : ''))
     );
     const pick = el('select', { 'aria-label': 'output', class: 'output' });
     h.names.forEach((n, j) => pick.appendChild(el('option', { value: j }, n + ': ' + h.labels[j] + (h.units[j] ? ' [' + h.units[j] + ']' : ''))));
@@ -325,7 +325,7 @@
         holder
       );
       st.picked = u;
-      note.textContent = 'Design ' + (tr.designs[picked] + 1) + ' against the compromise.' + (tr.bucket > 1 ? ' Each ' + tr.bucket + ' samples are kept as their lowest and highest.' : '');
+      note.textContent = 'Design ' + (tr.designs[picked] + 1) + ' against the compromise.' + (tr.bucket > 1 ? ' Kept as the lowest and highest of every ' + tr.bucket + ' samples.' : '');
     };
     pick.addEventListener('change', draw);
     st.showPickedOutput = (name) => {
