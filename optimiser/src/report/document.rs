@@ -195,11 +195,16 @@ fn largest_peak(tr: &Traces, names: &[String]) -> Option<(f64, f64, f64)> {
 /// An expression as an axis title, with its unit from the model description (as the traced
 /// outputs carry it): `rms(wk(a1)) (m/s²)`; "(mixed units)" for terms of several units.
 pub(super) fn axis(e: &crate::expr::Expr, traces: Option<&Traces>) -> String {
+    format!("{e}{}", axis_unit(e, traces))
+}
+
+/// An expression's unit as an axis title ends: " (m/s²)", " (ratio)", " (mixed units)".
+pub(super) fn axis_unit(e: &crate::expr::Expr, traces: Option<&Traces>) -> String {
     let unit = |n: &str| traces.map(|t| t.unit(n).to_string()).unwrap_or_default();
     match crate::analysis::unit_of(&e.root, &unit) {
-        Some(u) if u == "1" => format!("{e} (ratio)"),
-        Some(u) => format!("{e} ({})", figures::unit(&u)),
-        None => format!("{e} (mixed units)"),
+        Some(u) if u == "1" => " (ratio)".into(),
+        Some(u) => format!(" ({})", figures::unit(&u)),
+        None => " (mixed units)".into(),
     }
 }
 
@@ -399,9 +404,12 @@ fn figures(
             ),
         );
     }
+    let traces = an.histories.as_ref().map(|h| &h.traces);
+    let unit = axis_unit(&s.objective.expr, traces);
     let conv = figures::convergence(
         &stem("convergence"),
         &format!("GA convergence, {floor} floor"),
+        &unit,
         &r.records,
     )?;
     figure(md, conv, "Best and mean objective per generation");

@@ -254,16 +254,23 @@ pub(super) fn envelope(t: &[f64], y: &[f64], buckets: usize) -> Vec<(f64, f64)> 
 }
 
 /// Best and mean objective per generation, on a log scale.
-pub fn convergence(stem: &Path, title: &str, records: &[Record]) -> Result<Vec<PathBuf>, String> {
+/// `unit`: the objective's, as an axis shows it ("" for none).
+pub fn convergence(
+    stem: &Path,
+    title: &str,
+    unit: &str,
+    records: &[Record],
+) -> Result<Vec<PathBuf>, String> {
     if records.is_empty() {
         return Ok(vec![]);
     }
-    render!(stem, (1000, 560), draw_convergence(title, records))
+    render!(stem, (1000, 560), draw_convergence(title, unit, records))
 }
 
 fn draw_convergence<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
+    unit: &str,
     records: &[Record],
 ) -> Drawn
 where
@@ -295,7 +302,7 @@ where
     chart
         .configure_mesh()
         .x_desc("generation")
-        .y_desc("objective (log scale)")
+        .y_desc(format!("objective{unit}, log scale"))
         .y_label_formatter(&|v| tick(*v))
         .label_style((FONT, 15))
         .axis_desc_style((FONT, 16))

@@ -259,6 +259,7 @@ fn study(r: &StudyResult, an: &Analysis) -> Value {
         "params": s.params.iter().map(|p| &p.name).collect::<Vec<_>>(),
         "param_units": s.params.iter().map(|p| traces.map(|t| t.unit(&p.name).to_string()).unwrap_or_default()).collect::<Vec<_>>(),
         "objective": s.objective.to_string(),
+        "objective_axis": document::axis(&s.objective.expr, traces),
         "window": [s.window.from, s.window.to],
         "marks": marks,
         "histories": traces.map(|t| histories(t, ref_label)),

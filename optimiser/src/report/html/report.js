@@ -460,7 +460,7 @@
       const log = spansDecade(c.best.concat(c.mean));
       data = [c.generation, c.best, c.mean];
       series = [{ label: 'generation' }, { label: 'best', stroke: ST.optimum.color, width: 2, scale: 'y', value: (u, v) => num(v, 6) }, { label: 'population mean', stroke: '#969696', width: 1.5, scale: 'y', value: (u, v) => num(v, 6) }];
-      axes = [{ label: 'generation' }, { label: 'objective' + (log ? ' (log scale)' : ''), scale: 'y', size: 80 }];
+      axes = [{ label: 'generation' }, { label: s.objective_axis + (log ? ', log scale' : ''), scale: 'y', size: 80 }];
       scales = { x: { time: false }, y: log ? { distr: 3 } : {} };
       if (c.feasible) {
         data.push(c.feasible);
