@@ -3,6 +3,7 @@
 //! (`--input NAME=SIGNAL`; by default `x_b = x`, `v_b = v`).
 
 use crate::road::{self, Road};
+use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
@@ -17,7 +18,9 @@ pub const STEP_RISE: f64 = 0.005;
 pub const ROAD_SPEED: f64 = 20.0;
 pub const ROAD_SEED: u64 = 1;
 
-#[derive(Clone, Debug, PartialEq)]
+/// Serialises as data (a CSV floor with its samples, a road by its generator), for the
+/// resolved study sent to workers ([`crate::resolved`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Excitation {
     /// No floor motion: for an FMU that needs none. No input may follow `x`, `v` or `a`.
     None,
@@ -801,5 +804,59 @@ mod tests {
         std::fs::write(&p, "time,x_b\n0,0\n").unwrap();
         let msg = Excitation::from_csv(&p).unwrap_err().to_string();
         assert!(msg.contains("expected at least two rows"), "{msg}");
+    }
+
+    #[test]
+    fn only_the_floors_own_signals_follow_it() {
+        for s in [Signal::X, Signal::V, Signal::A] {
+            assert!(s.is_floor(), "{s}");
+        }
+        for c in [0.0, -0.02, 1e3] {
+            assert!(!Signal::Const(c).is_floor(), "{c}");
+        }
+    }
+
+    /// The two refusals that rest on which signals follow the floor: an input bound to the
+    /// floor when `--excitation none` has none, and a moving floor that drives no input of
+    /// the FMU. Constants are always fine, and so are the seat's defaults.
+    #[test]
+    fn a_floor_binding_without_a_floor_and_a_floor_that_drives_nothing_are_refused() {
+        use crate::drive::{Binding, Drive};
+        use crate::evaluate::bindings;
+        use crate::fmu::ModelDescription;
+        let seat =
+            ModelDescription::parse(include_str!("../../modelDescription/modelDescription.xml"))
+                .unwrap();
+        let bind = |s: &str| Binding::parse(s).unwrap();
+        let drive = |inputs: Vec<Binding>, floor: bool| Drive {
+            inputs,
+            set: vec![],
+            floor,
+        };
+        for signal in ["x", "v", "a"] {
+            let d = drive(vec![bind(&format!("x_b={signal}"))], false);
+            let msg = d.check(&[]).unwrap_err();
+            assert!(msg.contains("--excitation none has no floor"), "{msg}");
+            assert!(bindings(&seat, &d, &[], "seat.fmu").is_err(), "{signal}");
+        }
+        // No floor: constants only, and no default binding.
+        let d = drive(vec![bind("x_b=0.01")], false);
+        let got = bindings(&seat, &d, &[], "seat.fmu").unwrap();
+        assert_eq!(got.len(), 1, "{got:?}");
+        assert_eq!(got[0].0.signal, Signal::Const(0.01));
+        // A floor, and the defaults bind x_b and v_b.
+        let got = bindings(&seat, &drive(vec![], true), &[], "seat.fmu").unwrap();
+        let signals: Vec<Signal> = got.iter().map(|(b, _)| b.signal).collect();
+        assert_eq!(signals, [Signal::X, Signal::V]);
+        // A floor whose every input is held at a number drives nothing.
+        let d = drive(vec![bind("x_b=0"), bind("v_b=0")], true);
+        let msg = bindings(&seat, &d, &[], "seat.fmu")
+            .unwrap_err()
+            .to_string();
+        assert!(msg.contains("the floor drives no input"), "{msg}");
+        assert!(msg.contains("x_b, v_b"), "the FMU's inputs listed: {msg}");
+        // One of them following the floor is enough.
+        let d = drive(vec![bind("x_b=0"), bind("v_b=v")], true);
+        assert!(bindings(&seat, &d, &[], "seat.fmu").is_ok());
     }
 }

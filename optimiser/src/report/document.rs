@@ -108,7 +108,7 @@ pub fn write_report(
 /// How the study was set up and run, as `report.md`'s list gives it (and report.html's).
 pub(super) fn setup(r: &StudyResult) -> Vec<String> {
     let s = &r.study;
-    let mut out = vec![format!("floor: {}", s.excitation.describe())];
+    let mut out = vec![format!("floor: {}", s.simulation.excitation.describe())];
     out.push(window(s));
     for (i, o) in s.objectives().iter().enumerate() {
         if s.is_pareto() {
@@ -136,10 +136,10 @@ pub(super) fn setup(r: &StudyResult) -> Vec<String> {
 
 /// The simulated time and the metrics' window, as run.
 pub(super) fn window(s: &Study) -> String {
-    let w = &s.window;
+    let w = &s.simulation.window;
     format!(
         "simulated 0 to {} s, communication step {} s; metrics over {} to {} s",
-        s.stop_time, s.step, w.from, w.to
+        s.simulation.stop_time, s.step, w.from, w.to
     )
 }
 
@@ -329,7 +329,7 @@ fn figures(
         files.extend(paths);
     };
     writeln!(md, "### Figures\n").unwrap();
-    let floor = s.excitation.name();
+    let floor = s.simulation.excitation.name();
     let (passive, against) = if published.is_some() {
         ("passive seat", "passive seat against optimum")
     } else {
@@ -363,7 +363,7 @@ fn figures(
                     &format!("The same from {from:.3} to {to:.3} s, about the largest peak of `{}` (at {at:.3} s)", group.names[0]),
                 );
             }
-            if i == 0 && matches!(floor, "step" | "hump") && s.stop_time > 0.5 {
+            if i == 0 && matches!(floor, "step" | "hump") && s.simulation.stop_time > 0.5 {
                 // A transient: the first half second, where the peaks are, drawn large.
                 let start = figures::histories(
                     &stem(&format!("{}-start", group.stem)),
@@ -393,14 +393,14 @@ fn figures(
             passive,
             &w.traces,
             &w.traces.names,
-            Some((s.window.from, s.window.to)),
+            Some((s.simulation.window.from, s.simulation.window.to)),
         )?;
         figure(
             md,
             drawn,
             &format!(
                 "Each weighted signal of the objective as it is (left) and weighted (right), {floor} floor; the weighted rms is over {} to {} s (times outside it shaded)",
-                s.window.from, s.window.to
+                s.simulation.window.from, s.simulation.window.to
             ),
         );
     }
@@ -707,7 +707,7 @@ fn peaks(md: &mut String, r: &StudyResult, an: &Analysis) {
 /// The weighted rms of each weighted signal over the study's window, passive against
 /// optimum, with the comfort ranges of ISO 2631-1 Annex C it falls in.
 fn comfort(md: &mut String, r: &StudyResult, an: &Analysis) {
-    let w = &r.study.window;
+    let w = &r.study.simulation.window;
     writeln!(md, "### Comfort (ISO 2631-1 Annex C)\n").unwrap();
     if r.comfort.is_empty() {
         writeln!(
