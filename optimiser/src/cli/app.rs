@@ -372,7 +372,11 @@ fn run(args: Args, ranks: Option<usize>) -> Result<u8, Error> {
             done.push((result, Analysis { histories, heat }));
             report::write_report(dir, &done, &command)
                 .map_err(|e| Error::failed(format!("cannot write the report: {e}")))?;
-            eprintln!("optimiser: wrote {}", dir.join("report.md").display());
+            eprintln!(
+                "optimiser: wrote {} and {}",
+                dir.join("report.md").display(),
+                dir.join("report.html").display()
+            );
         }
     }
     Ok(code)
