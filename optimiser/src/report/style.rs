@@ -56,7 +56,7 @@ pub const PASSIVE: Role = Role {
     marker: "#FF8C00",
     shape: Shape::Triangle,
 };
-/// The study's reference design (for the paper's studies, its published optimum).
+/// The study's reference design (e.g. a published optimum).
 pub const REFERENCE: Role = Role {
     color: "#B0209C",
     marker: "#B0209C",
