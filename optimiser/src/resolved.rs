@@ -21,7 +21,9 @@ use std::sync::Arc;
 /// Which FMU (or SSP) a study runs: where it is and what its bytes are.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FmuIdentity {
-    /// Absolute, so that it names the same file from any folder.
+    /// Absolute, so that it names the same file from any folder. As its bytes: a path need
+    /// not be UTF-8, a JSON string must be.
+    #[cfg_attr(unix, serde(with = "path_bytes"))]
     pub path: PathBuf,
     /// SHA-256 of the archive, lower-case hex.
     pub sha256: String,
@@ -29,6 +31,23 @@ pub struct FmuIdentity {
     /// its SHA-256; empty for an FMU.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub components: Vec<(String, String)>,
+}
+
+/// A path as the bytes of its name (Unix paths are bytes, not text).
+#[cfg(unix)]
+mod path_bytes {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+    use std::ffi::OsString;
+    use std::os::unix::ffi::{OsStrExt, OsStringExt};
+    use std::path::{Path, PathBuf};
+
+    pub fn serialize<S: Serializer>(p: &Path, s: S) -> Result<S::Ok, S::Error> {
+        p.as_os_str().as_bytes().serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<PathBuf, D::Error> {
+        Ok(OsString::from_vec(Vec::<u8>::deserialize(d)?).into())
+    }
 }
 
 /// Lower-case hex of SHA-256 over everything `r` yields.
@@ -323,5 +342,20 @@ mod tests {
         assert!(ResolvedStudy::from_json("{\"name\": 1}")
             .unwrap_err()
             .contains("not a resolved study"));
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_path_that_is_not_utf8_travels_as_its_bytes() {
+        use std::os::unix::ffi::OsStrExt;
+        let path = std::path::Path::new(std::ffi::OsStr::from_bytes(b"/tmp/fmu\xfe/seat.fmu"));
+        let identity = FmuIdentity {
+            path: path.to_path_buf(),
+            sha256: "ef".repeat(32),
+            components: vec![],
+        };
+        let json = serde_json::to_string(&identity).unwrap();
+        let back: FmuIdentity = serde_json::from_str(&json).unwrap();
+        assert_eq!(back.path.as_os_str().as_bytes(), path.as_os_str().as_bytes());
     }
 }
