@@ -5,10 +5,10 @@
 #   binaries/linux64/seat.so    x86_64 Linux, needs glibc 2.17 or newer (cargo zigbuild)
 #   binaries/win64/seat.dll     x86_64 Windows, needs only system DLLs (mingw-w64)
 #   documentation/index.html
-# (vehicle.so, vehicle.dll likewise), then the system vehicle-seat.ssp (SSP 1.0: the two FMUs
+# (vehicle.so, vehicle.dll likewise), then the system vehicle_seat.ssp (SSP 1.0: the two FMUs
 # under resources/ and SystemStructure.ssd, scripts/make_ssp.py), all in one folder.
 # Usage: scripts/build-fmu.sh [OUTPUT]   (default target/fmu/seat.fmu; vehicle.fmu and
-# vehicle-seat.ssp go beside it)
+# vehicle_seat.ssp go beside it)
 # FMU_PLATFORMS="linux64" (a subset of "linux64 win64", the default) builds fewer binaries.
 # The toolchains come from scripts/setup.sh, which this runs first (quick when installed).
 set -euo pipefail
@@ -75,5 +75,5 @@ python3 scripts/describe_vehicle.py html > "$vstage/documentation/index.html"
 rm -f "$dir/vehicle.fmu"
 (cd "$vstage" && python3 -m zipfile -c "$dir/vehicle.fmu" modelDescription.xml binaries documentation)
 echo "built $dir/vehicle.fmu ($platforms)"
-python3 scripts/make_ssp.py "$dir/vehicle.fmu" "$out" "$dir/vehicle-seat.ssp"
-echo "built $dir/vehicle-seat.ssp"
+python3 scripts/make_ssp.py "$dir/vehicle.fmu" "$out" "$dir/vehicle_seat.ssp"
+echo "built $dir/vehicle_seat.ssp"

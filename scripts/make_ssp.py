@@ -1,12 +1,18 @@
 #!/usr/bin/env python3
-"""Writes the system file vehicle-seat.ssp: an SSP 1.0 archive of SystemStructure.ssd and both
+"""Writes the system file vehicle_seat.ssp: an SSP 1.0 archive of SystemStructure.ssd and both
 FMUs under resources/. Components `vehicle` and `seat`; the floor's motion goes to the seat,
 the seat's total force (static weight included) back to the vehicle; 10 s default experiment.
+The FMUs may be FMI 2.0 or FMI 3.0 (target/fmu/fmi3/vehicle_seat.ssp holds the FMI 3.0 ones).
 
 Usage: scripts/make_ssp.py VEHICLE_FMU SEAT_FMU OUT_SSP   (standard library only)
 
 Each connector's kind and unit are read from the FMU's own model description, so the file
-cannot name a variable the FMU lacks."""
+cannot name a variable the FMU lacks. The system is named `vehicle_seat`, an identifier, as
+importers that address it by name need (OMSimulator refuses other names). OMSimulator also
+reads the kind of system, a co-simulation with a fixed-step master, only from its vendor
+annotation (`org.openmodelica`), which SSP 1.0 allows and other importers ignore: it is
+written with the 1 ms step the optimiser and libcosim use by default.
+tests/test_ssp_schema.py validates the SSD against the SSP 1.0 XML schemas."""
 import sys
 import zipfile
 import xml.etree.ElementTree as ET
@@ -20,19 +26,33 @@ CONNECTIONS = [
     ("seat", "F_total", "vehicle", "F_seat"),
 ]
 STOP_TIME = 10.0
+STEP = 1e-3
+NAME = "vehicle_seat"
+OMS_NS = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"
 
 
 def variables(fmu):
+    """name: (causality, unit or None) of every Real (FMI 2.0) or Float64 (FMI 3.0) variable."""
     with zipfile.ZipFile(fmu) as z:
         root = ET.fromstring(z.read("modelDescription.xml"))
-    return {sv.get("name"): sv for sv in root.iter("ScalarVariable")}
+    out = {}
+    if root.get("fmiVersion", "").startswith("3."):
+        mv = root.find("ModelVariables")
+        for v in (mv if mv is not None else []):
+            if v.tag in ("Float64", "Float32"):
+                out[v.get("name")] = (v.get("causality", "local"), v.get("unit"))
+    else:
+        for sv in root.iter("ScalarVariable"):
+            real = sv.find("Real")
+            if real is not None:
+                out[sv.get("name")] = (sv.get("causality", "local"), real.get("unit"))
+    return out
 
 
-def connector(sv):
-    real = sv.find("Real")
-    unit = real.get("unit") if real is not None else None
+def connector(name, var):
+    causality, unit = var
     unit_attr = f" unit={quoteattr(unit)}" if unit else ""
-    return (f'          <ssd:Connector name={quoteattr(sv.get("name"))} kind="{sv.get("causality")}">'
+    return (f'          <ssd:Connector name={quoteattr(name)} kind="{causality}">'
             f"<ssc:Real{unit_attr}/></ssd:Connector>")
 
 
@@ -44,11 +64,10 @@ def ssd(fmus):
         used = [v for c in CONNECTIONS for (comp, v) in ((c[0], c[1]), (c[2], c[3])) if comp == name]
         for v in used:
             if v not in vs:
-                raise SystemExit(f"make_ssp: {fmu} has no variable {v}")
-            r = vs[v].find("Real")
-            if r is not None and r.get("unit"):
-                units.add(r.get("unit"))
-        conns = "\n".join(connector(vs[v]) for v in dict.fromkeys(used))
+                raise SystemExit(f"make_ssp: {fmu} has no Real variable {v}")
+            if vs[v][1]:
+                units.add(vs[v][1])
+        conns = "\n".join(connector(v, vs[v]) for v in dict.fromkeys(used))
         comps.append(
             f'      <ssd:Component name="{name}" type="application/x-fmu-sharedlibrary" '
             f'source="resources/{name}.fmu">\n        <ssd:Connectors>\n{conns}\n'
@@ -60,15 +79,25 @@ def ssd(fmus):
     unit_defs = "\n".join(f'    <ssc:Unit name="{u}"><ssc:BaseUnit {base[u]}/></ssc:Unit>' for u in sorted(units))
     return f'''<?xml version="1.0" encoding="UTF-8"?>
 <ssd:SystemStructureDescription xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
-  xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="vehicle-seat"
+  xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+  xmlns:oms="{OMS_NS}" version="1.0" name="{NAME}"
   generationTool="seat-fmu scripts/make_ssp.py">
-  <ssd:System name="vehicle-seat" description="the seat and driver on a quarter car on an ISO 8608 road; the floor's motion to the seat, the seat's total force to the vehicle">
+  <ssd:System name="{NAME}" description="the seat and driver on a quarter car on an ISO 8608 road; the floor's motion to the seat, the seat's total force to the vehicle">
     <ssd:Elements>
 {chr(10).join(comps)}
     </ssd:Elements>
     <ssd:Connections>
 {links}
     </ssd:Connections>
+    <ssd:Annotations>
+      <ssc:Annotation type="org.openmodelica">
+        <oms:Annotations>
+          <oms:SimulationInformation>
+            <oms:FixedStepMaster description="oms-ma" stepSize="{STEP:g}"/>
+          </oms:SimulationInformation>
+        </oms:Annotations>
+      </ssc:Annotation>
+    </ssd:Annotations>
   </ssd:System>
   <ssd:Units>
 {unit_defs}

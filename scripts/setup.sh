@@ -5,7 +5,8 @@
 #   - for binaries/win64: the Rust target x86_64-pc-windows-gnu and the mingw-w64 toolchain;
 #   - for binaries/linux64 (glibc 2.17): cargo-zigbuild (crates.io) and Zig (the ziglang
 #     package, PyPI) in a venv at target/tools;
-#   - with --tests: Wine (runs the win64 binary in the platform test) and a venv at
+#   - with --tests: Wine (runs the win64 binary in the platform test), xmllint (libxml2-utils:
+#     the SSP schema test) and a venv at
 #     target/venv with FMPy, numpy, scipy and pytest (the independent test harness), from
 #     tests/requirements.txt.
 set -euo pipefail
@@ -26,7 +27,7 @@ ldconfig -p 2>/dev/null | grep -q 'libclang[-.0-9]*\.so' || packages+=(libclang-
 # The win32-threads compiler: its libgcc needs no libwinpthread, so seat.dll needs none.
 command -v x86_64-w64-mingw32-gcc >/dev/null || packages+=(gcc-mingw-w64-x86-64-win32)
 if $tests; then
-  for p in wine wine64; do installed $p || packages+=($p); done
+  for p in wine wine64 libxml2-utils; do installed $p || packages+=($p); done
 fi
 if [ ${#packages[@]} -gt 0 ]; then
   echo "setup: installing ${packages[*]}"

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The seat optimised inside the vehicle, beside the same seat optimised on the floor motion
-# imposed: vehicle-seat.ssp on the vehicle's own ISO 8608 class C road at 20 m/s (its start
+# imposed: vehicle_seat.ssp on the vehicle's own ISO 8608 class C road at 20 m/s (its start
 # values), 10 s at 1 ms, objective rms(wk(seat.a1)) (ISO 2631-1), travel peak(ssws) <= 0.02 m.
 #
 #   1. the passive seat in the vehicle: its floor motion (vehicle.x_floor, v_floor, a_floor)
@@ -18,10 +18,10 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 out=${1:-results/system}
 shift || true
-[ -f target/fmu/vehicle-seat.ssp ] || FMU_PLATFORMS=${FMU_PLATFORMS:-linux64} scripts/build-fmu.sh
+[ -f target/fmu/vehicle_seat.ssp ] || FMU_PLATFORMS=${FMU_PLATFORMS:-linux64} scripts/build-fmu.sh
 cargo build --release -q -p optimiser
 opt=target/release/optimiser
-ssp=target/fmu/vehicle-seat.ssp
+ssp=target/fmu/vehicle_seat.ssp
 common=(--objective "rms(wk(a1))" --constraint "peak(ssws) <= 0.02" --seed 1 --no-progress)
 system=(--param seat.k_se=5000..300000 --param seat.c_se=50..3000
         --objective "rms(wk(seat.a1))" --constraint "peak(seat.ssws) <= 0.02" --seed 1 --no-progress)

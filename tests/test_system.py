@@ -1,4 +1,4 @@
-"""The vehicle and the seat as a system: vehicle-seat.ssp run by libcosim (a real SSP master,
+"""The vehicle and the seat as a system: vehicle_seat.ssp run by libcosim (a real SSP master,
 libcosimpy from PyPI), against an exact oracle written here: both models combined into one
 linear system (the seat's equations from test_fmpy, the quarter car's from docs/vehicle.md)
 and discretised with scipy's matrix exponential, the road the same sampled profile. FMPy
@@ -19,7 +19,7 @@ from test_fmpy import MASSES, P as SEAT, G, random_parameters, state_space as se
 
 ROOT = Path(__file__).resolve().parent.parent
 FMUS = Path(os.environ.get("FMU_DIR", ROOT / "target" / "fmu"))
-SSP = FMUS / "vehicle-seat.ssp"
+SSP = FMUS / "vehicle_seat.ssp"
 VEHICLE = FMUS / "vehicle.fmu"
 SSD_NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
           "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon"}

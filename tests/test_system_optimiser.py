@@ -1,4 +1,4 @@
-"""The optimiser's own master on vehicle-seat.ssp against libcosim's fixed-step master on the same
+"""The optimiser's own master on vehicle_seat.ssp against libcosim's fixed-step master on the same
 file and step: the optimiser writes the time histories of the passive design and the optimum
 (--save-histories), libcosim runs both designs (their parameter values as initial values),
 and every output of both components must agree to 1e-9 of its peak at every communication
@@ -16,7 +16,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 FMUS = Path(os.environ.get("FMU_DIR", ROOT / "target" / "fmu"))
-SSP = FMUS / "vehicle-seat.ssp"
+SSP = FMUS / "vehicle_seat.ssp"
 
 
 def optimiser():

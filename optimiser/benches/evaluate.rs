@@ -4,7 +4,7 @@
 //! batches of 50 distinct candidates on 1 and 2 threads and on 1 and 2 worker processes (the
 //! default, fault isolation; evaluations per second = 50 / time); the whole paper study (sine
 //! and step, 50 × 100) as `optimiser --fmu seat.fmu --in-process` runs it; one evaluation
-//! of the system vehicle-seat.ssp (the SSD's 10 s at 1 ms, the vehicle's own road, both
+//! of the system vehicle_seat.ssp (the SSD's 10 s at 1 ms, the vehicle's own road, both
 //! components stepped by the optimiser's master, `rms(wk(seat.a1))`).
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -90,7 +90,7 @@ fn bench(c: &mut Criterion) {
     }
     group.finish();
 
-    let ssp = seat_fmu().with_file_name("vehicle-seat.ssp");
+    let ssp = seat_fmu().with_file_name("vehicle_seat.ssp");
     let system_config = Config::from_args(Args {
         fmu: Some(ssp),
         params: vec!["seat.k_se=4000..80000".into(), "seat.c_se=40..3000".into()],
@@ -105,7 +105,7 @@ fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("system");
     group.sample_size(20);
     group.bench_function(
-        "one evaluation: vehicle-seat.ssp, 10 s at 1 ms, reset + simulate + rms(wk(seat.a1))",
+        "one evaluation: vehicle_seat.ssp, 10 s at 1 ms, reset + simulate + rms(wk(seat.a1))",
         |b| {
             b.iter(|| {
                 inst.reset().unwrap();

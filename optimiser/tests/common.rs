@@ -11,7 +11,7 @@ use std::process::{Command, Output};
 mod fmu_file;
 pub use fmu_file::fmu_path as seat_fmu;
 
-/// `vehicle-seat.ssp`: beside `SEAT_FMU` when that is set (`scripts/test.sh`: the shipped
+/// `vehicle_seat.ssp`: beside `SEAT_FMU` when that is set (`scripts/test.sh`: the shipped
 /// system), else made once per test binary from this build's seat and vehicle libraries by
 /// `scripts/make_ssp.py`, as `scripts/build-fmu.sh` makes it.
 pub fn system_ssp() -> PathBuf {
@@ -19,7 +19,7 @@ pub fn system_ssp() -> PathBuf {
     PATH.get_or_init(|| {
         let seat = seat_fmu();
         if std::env::var_os("SEAT_FMU").is_some() {
-            return seat.with_file_name("vehicle-seat.ssp");
+            return seat.with_file_name("vehicle_seat.ssp");
         }
         let vehicle = fmu_file::assemble(
             "vehicle",
@@ -78,6 +78,34 @@ pub fn variant(
     path
 }
 
+/// A copy of the FMU at `src` with its entries changed: `edit(name, bytes)` returns the new
+/// name and bytes, or None to drop the entry.
+pub fn variant_of(
+    src: &Path,
+    dir: &Path,
+    name: &str,
+    edit: impl Fn(&str, Vec<u8>) -> Option<(String, Vec<u8>)>,
+) -> PathBuf {
+    let mut zin = zip::ZipArchive::new(std::fs::File::open(src).unwrap()).unwrap();
+    let path = dir.join(name);
+    let mut zout = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
+    let opts = zip::write::SimpleFileOptions::default();
+    for i in 0..zin.len() {
+        let mut e = zin.by_index(i).unwrap();
+        if e.is_dir() {
+            continue;
+        }
+        let mut bytes = vec![];
+        std::io::copy(&mut e, &mut bytes).unwrap();
+        if let Some((n, bytes)) = edit(e.name(), bytes) {
+            zout.start_file(n, opts).unwrap();
+            zout.write_all(&bytes).unwrap();
+        }
+    }
+    zout.finish().unwrap();
+    path
+}
+
 pub fn edit_xml(f: impl Fn(String) -> String) -> impl Fn(&str, Vec<u8>) -> Option<Vec<u8>> {
     move |name, bytes| {
         Some(if name == "modelDescription.xml" {
@@ -90,7 +118,8 @@ pub fn edit_xml(f: impl Fn(String) -> String) -> impl Fn(&str, Vec<u8>) -> Optio
 
 /// A test FMU built here from `tests/fmus/NAME.c` and `tests/fmus/NAME.xml` (its model
 /// description, edited by `xml`), compiled with the C compiler (`$CC`, else `cc`) into
-/// `binaries/<platform>/NAME.so`, zipped as `dir/FILE`.
+/// `binaries/<platform>/NAME.so` (FMI 2.0's or FMI 3.0's platform name, as the description
+/// says), zipped as `dir/FILE`.
 pub fn c_fmu(dir: &Path, name: &str, file: &str, xml: impl Fn(String) -> String) -> PathBuf {
     let src = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fmus");
     let lib = dir.join(format!("{file}{}", std::env::consts::DLL_SUFFIX));
@@ -117,12 +146,16 @@ pub fn c_fmu(dir: &Path, name: &str, file: &str, xml: impl Fn(String) -> String)
         "{cc} failed on {name}.c: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let platform = match std::env::consts::OS {
-        "macos" => "darwin64",
-        "windows" => "win64",
-        _ => "linux64",
-    };
     let md = xml(std::fs::read_to_string(src.join(format!("{name}.xml"))).unwrap());
+    // FMI 3.0 names the platform folders by architecture and system.
+    let platform = match (std::env::consts::OS, md.contains("fmiVersion=\"3.0\"")) {
+        ("macos", false) => "darwin64",
+        ("windows", false) => "win64",
+        (_, false) => "linux64",
+        ("macos", true) => "x86_64-darwin",
+        ("windows", true) => "x86_64-windows",
+        (_, true) => "x86_64-linux",
+    };
     let path = dir.join(format!("{file}.fmu"));
     let mut zout = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
     let opts = zip::write::SimpleFileOptions::default();

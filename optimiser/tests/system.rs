@@ -1,4 +1,4 @@
-//! The optimiser on an SSP system (vehicle-seat.ssp from this build's libraries, or the shipped one):
+//! The optimiser on an SSP system (vehicle_seat.ssp from this build's libraries, or the shipped one):
 //! names addressed as `component.variable`, the SSD's parameter bindings against the same
 //! values given with --set, determinism on 1 and 2 threads and worker processes, `kill -9`
 //! and --resume, fault isolation with a component that crashes, and bad systems and names

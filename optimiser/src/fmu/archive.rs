@@ -4,7 +4,7 @@
 //! files, more entries or more bytes than [`ArchiveLimits`] allow. Sizes are counted as the
 //! bytes are written, not taken from the archive's headers, which can lie.
 
-use super::FmuError;
+use super::{FmuError, Platform};
 use crate::scratch::ScratchDir;
 use std::ffi::OsStr;
 use std::fs::{self, File};
@@ -55,7 +55,11 @@ impl Cap {
 }
 
 /// Unpacks the FMU at `path` into a new temporary folder `optimiser-fmu-…`.
-pub fn unpack(path: &Path, platform: &str, limits: &ArchiveLimits) -> Result<ScratchDir, FmuError> {
+pub fn unpack(
+    path: &Path,
+    platform: Platform,
+    limits: &ArchiveLimits,
+) -> Result<ScratchDir, FmuError> {
     let file = File::open(path).map_err(FmuError::Open)?;
     let mut zip = zip::ZipArchive::new(io::BufReader::new(file))?;
     let dir = ScratchDir::new(super::SCRATCH_PREFIX).map_err(FmuError::Unpack)?;
@@ -64,11 +68,14 @@ pub fn unpack(path: &Path, platform: &str, limits: &ArchiveLimits) -> Result<Scr
 }
 
 /// Whether an entry, by its path's parts, is one a run needs.
-fn needed(parts: &[&OsStr], platform: &str, is_dir: bool) -> bool {
+fn needed(parts: &[&OsStr], platform: Platform, is_dir: bool) -> bool {
     match parts {
         [name] if !is_dir && *name == "modelDescription.xml" => true,
         [first, ..] if *first == "resources" => true,
-        [first, second, ..] if *first == "binaries" => *second == platform,
+        // Both versions' folder for this machine: an FMU of either holds only its own.
+        [first, second, ..] if *first == "binaries" => {
+            *second == platform.fmi2 || *second == platform.fmi3
+        }
         [first] => is_dir && *first == "binaries",
         _ => false,
     }
@@ -84,7 +91,7 @@ pub struct Unpacked {
 pub fn unpack_into<R: Read + io::Seek>(
     zip: &mut zip::ZipArchive<R>,
     dir: &Path,
-    platform: &str,
+    platform: Platform,
     limits: &ArchiveLimits,
 ) -> Result<Unpacked, FmuError> {
     unpack_taking(zip, dir, limits, &|parts, is_dir| {
@@ -97,7 +104,7 @@ pub fn unpack_into<R: Read + io::Seek>(
 pub fn unpack_at(
     path: &Path,
     dir: &Path,
-    platform: &str,
+    platform: Platform,
     limits: &ArchiveLimits,
 ) -> Result<Unpacked, FmuError> {
     let file = File::open(path).map_err(FmuError::Open)?;
@@ -213,6 +220,11 @@ fn unpack_taking<R: Read + io::Seek>(
 
 #[cfg(test)]
 mod tests {
+    const LINUX: Platform = Platform {
+        fmi2: "linux64",
+        fmi3: "x86_64-linux",
+    };
+
     use super::*;
     use std::io::{Cursor, Write};
 
@@ -257,6 +269,8 @@ mod tests {
             ("modelDescription.xml", b"<x/>"),
             ("binaries/linux64/m.so", b"elf"),
             ("binaries/win64/m.dll", b"pe"),
+            ("binaries/x86_64-linux/m.so", b"elf3"),
+            ("binaries/x86_64-windows/m.dll", b"pe3"),
             ("resources/table.csv", b"1,2"),
             ("resources/sub/deep.txt", b"d"),
             ("documentation/index.html", b"<html/>"),
@@ -265,9 +279,10 @@ mod tests {
             ("extra/modelDescription.xml", b"no"),
         ]);
         let dir = tempfile::tempdir().unwrap();
-        let done = unpack_into(&mut zip, dir.path(), "linux64", &ArchiveLimits::default()).unwrap();
+        let done = unpack_into(&mut zip, dir.path(), LINUX, &ArchiveLimits::default()).unwrap();
         let expected = [
             ("binaries/linux64/m.so", 3),
+            ("binaries/x86_64-linux/m.so", 4),
             ("modelDescription.xml", 4),
             ("resources/sub/deep.txt", 1),
             ("resources/table.csv", 3),
@@ -278,8 +293,8 @@ mod tests {
         assert_eq!(
             done,
             Unpacked {
-                files: 4,
-                bytes: 11
+                files: 5,
+                bytes: 15
             }
         );
     }
@@ -334,7 +349,7 @@ mod tests {
         assert!(len < 100_000, "a small archive: {len} bytes");
         assert_eq!(zip.by_index(1).unwrap().size(), 4);
         let dir = tempfile::tempdir().unwrap();
-        let err = unpack_into(&mut zip, dir.path(), "linux64", &limits).unwrap_err();
+        let err = unpack_into(&mut zip, dir.path(), LINUX, &limits).unwrap_err();
         match err {
             FmuError::TooLarge {
                 cap,
@@ -360,7 +375,7 @@ mod tests {
         };
         let (mut zip, _) = zeros("resources/zeros.bin", 4 << 20, None);
         let dir = tempfile::tempdir().unwrap();
-        match unpack_into(&mut zip, dir.path(), "linux64", &limits).unwrap_err() {
+        match unpack_into(&mut zip, dir.path(), LINUX, &limits).unwrap_err() {
             FmuError::TooLarge { cap, written, .. } => assert_eq!((cap, written), (Cap::Entry, 0)),
             e => panic!("{e}"),
         }
@@ -379,7 +394,7 @@ mod tests {
         let entries: Vec<(&str, &[u8])> = names.iter().map(|n| (n.as_str(), &block[..])).collect();
         let mut zip = archive(&entries);
         let dir = tempfile::tempdir().unwrap();
-        match unpack_into(&mut zip, dir.path(), "linux64", &limits).unwrap_err() {
+        match unpack_into(&mut zip, dir.path(), LINUX, &limits).unwrap_err() {
             FmuError::TooLarge {
                 cap, limit, entry, ..
             } => {
@@ -398,7 +413,7 @@ mod tests {
         };
         let mut zip = archive(&[("a", b""), ("b", b""), ("c", b""), ("d", b"")]);
         let dir = tempfile::tempdir().unwrap();
-        let err = unpack_into(&mut zip, dir.path(), "linux64", &limits).unwrap_err();
+        let err = unpack_into(&mut zip, dir.path(), LINUX, &limits).unwrap_err();
         assert!(
             matches!(err, FmuError::TooManyEntries { count: 4, limit: 3 }),
             "{err}"
@@ -413,8 +428,7 @@ mod tests {
         )
         .unwrap();
         let mut zip = zip::ZipArchive::new(Cursor::new(w.finish().unwrap().into_inner())).unwrap();
-        let err =
-            unpack_into(&mut zip, dir.path(), "linux64", &ArchiveLimits::default()).unwrap_err();
+        let err = unpack_into(&mut zip, dir.path(), LINUX, &ArchiveLimits::default()).unwrap_err();
         assert!(
             matches!(&err, FmuError::SpecialEntry(n) if n == "resources/passwd"),
             "{err}"
@@ -422,8 +436,8 @@ mod tests {
 
         for name in ["resources/../../x", "resources/a/../b", "/etc/x"] {
             let mut zip = archive(&[(name, b"x")]);
-            let err = unpack_into(&mut zip, dir.path(), "linux64", &ArchiveLimits::default())
-                .unwrap_err();
+            let err =
+                unpack_into(&mut zip, dir.path(), LINUX, &ArchiveLimits::default()).unwrap_err();
             assert!(
                 matches!(&err, FmuError::UnsafeEntry(n) if n == name),
                 "{name}: {err}"

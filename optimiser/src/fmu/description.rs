@@ -1,9 +1,17 @@
-//! The parts of an FMI 2.0 `modelDescription.xml` the optimiser needs, read with serde and
-//! quick-xml. Attributes and elements it does not need are ignored, so any valid FMI 2.0
-//! description loads (`<Annotations>`, `canHandleMultipleSetPerTimeInstant`, vendor tags...).
+//! The parts of an FMI 2.0 or FMI 3.0 `modelDescription.xml` the optimiser needs: FMI 2.0 read
+//! with serde and quick-xml, FMI 3.0 with roxmltree (its variables are elements named by their
+//! type). Attributes and elements it does not need are ignored, so any valid description loads
+//! (`<Annotations>`, `canHandleMultipleSetPerTimeInstant`, terminals, vendor tags...).
 
 use super::FmuError;
 use serde::Deserialize;
+
+/// The FMI version of a model description, which decides the C API its binary offers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Version {
+    Fmi2,
+    Fmi3,
+}
 
 #[derive(Deserialize)]
 struct Raw {
@@ -15,6 +23,8 @@ struct Raw {
     model_name: String,
     #[serde(rename = "CoSimulation")]
     co_simulation: Option<RawCoSimulation>,
+    #[serde(rename = "ModelExchange")]
+    model_exchange: Option<RawCoSimulation>,
     #[serde(rename = "ModelVariables", default)]
     model_variables: RawVariables,
     #[serde(rename = "ModelStructure", default)]
@@ -136,18 +146,48 @@ pub fn plain_file_name(id: &str) -> bool {
         && parts.next().is_none()
 }
 
-fn flag(s: &Option<String>) -> bool {
+pub(super) fn flag(s: &Option<String>) -> bool {
     matches!(s.as_deref(), Some("true") | Some("1"))
 }
 
+/// `<ModelExchange modelIdentifier="…">` without `<CoSimulation>`: refused, saying so.
+fn only_model_exchange(me: Option<&str>) -> FmuError {
+    FmuError::NotCoSimulation(match me {
+        Some(id) => {
+            format!("it offers only Model Exchange (<ModelExchange modelIdentifier=\"{id}\">)")
+        }
+        None => "it offers neither Co-Simulation nor Model Exchange".into(),
+    })
+}
+
 impl ModelDescription {
+    /// Reads an FMI 2.0 or FMI 3.0 description; also returns which it is.
+    pub fn parse_any(xml: &str) -> Result<(Version, Self), FmuError> {
+        let doc = roxmltree::Document::parse(xml)
+            .map_err(|e| FmuError::ModelDescription(format!("it is not well-formed XML: {e}")))?;
+        match doc.root_element().attribute("fmiVersion") {
+            Some("2.0") => Ok((Version::Fmi2, ModelDescription::parse(xml)?)),
+            Some(v) if v.starts_with("3.") => {
+                Ok((Version::Fmi3, super::description3::parse(&doc)?))
+            }
+            v => Err(FmuError::FmiVersion(v.unwrap_or("(none)").into())),
+        }
+    }
+
+    /// Reads an FMI 2.0 description.
     pub fn parse(xml: &str) -> Result<Self, FmuError> {
         let raw: Raw =
             quick_xml::de::from_str(xml).map_err(|e| FmuError::ModelDescription(e.to_string()))?;
         if raw.fmi_version != "2.0" {
             return Err(FmuError::FmiVersion(raw.fmi_version));
         }
-        let cs = raw.co_simulation.ok_or(FmuError::NotCoSimulation)?;
+        let cs = raw.co_simulation.ok_or_else(|| {
+            only_model_exchange(
+                raw.model_exchange
+                    .as_ref()
+                    .map(|m| m.model_identifier.as_str()),
+            )
+        })?;
         if !plain_file_name(&cs.model_identifier) {
             return Err(FmuError::ModelIdentifier(cs.model_identifier));
         }

@@ -1,17 +1,20 @@
-//! Loading any FMI 2.0 Co-Simulation FMU: unpacking it safely, reading its model description,
-//! loading its binary through the bindgen bindings of `fmi-sys`, and driving instances. What
+//! Loading any FMI 2.0 or FMI 3.0 Co-Simulation FMU: unpacking it safely, reading its model
+//! description, loading its binary through the bindgen bindings of `fmi-sys` (its fmi2 or fmi3
+//! module, as the description says), and driving instances. What
 //! `--fmu` names is an [`Fmu`]: one FMU (a [`Unit`]) or an SSP 1.0 system of them
 //! ([`system`]), which presents itself as one FMU whose variables are `component.variable`
 //! and whose instance steps every component with its own master.
 
 mod archive;
 mod description;
+mod description3;
+mod fmi3;
 mod instance;
 mod logger;
 pub mod system;
 
 pub use archive::{ArchiveLimits, Cap};
-pub use description::{Causality, ModelDescription, Variable};
+pub use description::{Causality, ModelDescription, Variable, Version};
 pub use instance::{CallError, UnitInstance};
 pub use system::{System, SystemError};
 
@@ -48,18 +51,18 @@ pub enum FmuError {
     NoModelDescription,
     #[error("its modelDescription.xml cannot be read: {0}")]
     ModelDescription(String),
-    #[error("fmiVersion=\"{0}\": expected \"2.0\" (this optimiser drives FMI 2.0 FMUs)")]
+    #[error("fmiVersion=\"{0}\": expected \"2.0\" or \"3.0\" (this optimiser drives FMI 2.0 and FMI 3.0 Co-Simulation FMUs)")]
     FmiVersion(String),
     #[error("modelIdentifier=\"{}\" is not a plain file name: expected a name without '/', '\\', '..' or NUL, which is not empty nor absolute (the binary loaded is binaries/<platform>/<modelIdentifier>{}); refusing to load it", .0.escape_debug(), std::env::consts::DLL_SUFFIX)]
     ModelIdentifier(String),
-    #[error("it has no <CoSimulation> element: expected an FMI 2.0 Co-Simulation FMU (Model Exchange is not supported)")]
-    NotCoSimulation,
+    #[error("{0}, no <CoSimulation> element: the optimiser imports Co-Simulation FMUs (FMI 2.0 or 3.0), which bring their own solver; importing Model Exchange, which needs the importer's solver, is not supported")]
+    NotCoSimulation(String),
     #[error("it has no binary for this platform: expected {0}")]
     MissingBinary(String),
     #[error("cannot load its binary {path}: {reason}")]
     Load { path: String, reason: String },
-    #[error("its binary does not export {0}, which FMI 2.0 Co-Simulation requires")]
-    MissingSymbol(&'static str),
+    #[error("its binary does not export {0}, which {1} Co-Simulation requires")]
+    MissingSymbol(&'static str, &'static str),
     #[error("{0}")]
     System(#[from] SystemError),
     #[error("component \"{component}\" ({source_file}): {error}")]
@@ -133,21 +136,48 @@ pub fn file_uri(path: &Path) -> String {
     uri
 }
 
-fn platform_or_error() -> Result<&'static str, FmuError> {
+/// `binaries/<platform>` for this machine as FMI 2.0 and as FMI 3.0 name it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Platform {
+    pub fmi2: &'static str,
+    pub fmi3: &'static str,
+}
+
+impl Platform {
+    fn of(self, version: Version) -> &'static str {
+        match version {
+            Version::Fmi2 => self.fmi2,
+            Version::Fmi3 => self.fmi3,
+        }
+    }
+}
+
+fn platform_or_error() -> Result<Platform, FmuError> {
     platform()
         .ok_or_else(|| FmuError::MissingBinary(format!("a binary for {}", std::env::consts::OS)))
 }
 
-/// `binaries/<platform>` for this machine, as FMI 2.0 names them.
-fn platform() -> Option<&'static str> {
-    match (std::env::consts::OS, std::env::consts::ARCH) {
-        ("linux", "x86_64") | ("linux", "aarch64") => Some("linux64"),
-        ("linux", "x86") => Some("linux32"),
-        ("windows", "x86_64") => Some("win64"),
-        ("windows", "x86") => Some("win32"),
-        ("macos", _) => Some("darwin64"),
-        _ => None,
-    }
+/// This machine's platform folders: FMI 2.0's names and FMI 3.0's `<arch>-<os>` tuples.
+fn platform() -> Option<Platform> {
+    let fmi2 = match (std::env::consts::OS, std::env::consts::ARCH) {
+        ("linux", "x86_64") | ("linux", "aarch64") => "linux64",
+        ("linux", "x86") => "linux32",
+        ("windows", "x86_64") => "win64",
+        ("windows", "x86") => "win32",
+        ("macos", _) => "darwin64",
+        _ => return None,
+    };
+    let fmi3 = match (std::env::consts::OS, std::env::consts::ARCH) {
+        ("linux", "x86_64") => "x86_64-linux",
+        ("linux", "aarch64") => "aarch64-linux",
+        ("linux", "x86") => "x86-linux",
+        ("windows", "x86_64") => "x86_64-windows",
+        ("windows", "x86") => "x86-windows",
+        ("macos", "aarch64") => "aarch64-darwin",
+        ("macos", _) => "x86_64-darwin",
+        _ => return None,
+    };
+    Some(Platform { fmi2, fmi3 })
 }
 
 /// A loaded FMU: unpacked in a temporary folder (removed on drop) or in a system's, its
@@ -156,10 +186,26 @@ fn platform() -> Option<&'static str> {
 pub struct Unit {
     pub path: PathBuf,
     pub description: ModelDescription,
-    api: Api,
+    /// The FMI version of its description and binary.
+    pub version: Version,
+    api: Apis,
     // Keeps the library loaded while `api`'s pointers are in use; dropped before `dir`.
-    _lib: Fmi2Binding,
+    _lib: Library,
     dir: Folder,
+}
+
+/// The functions of a loaded binary, of the FMU's FMI version.
+#[derive(Clone, Copy)]
+pub(crate) enum Apis {
+    Fmi2(Api),
+    Fmi3(fmi3::Api3),
+}
+
+/// Held only to keep the library loaded.
+#[allow(dead_code)]
+enum Library {
+    Fmi2(Fmi2Binding),
+    Fmi3(fmi3::Fmi3Binding),
 }
 
 /// Where an FMU is unpacked: its own temporary folder, or one inside a system's (removed
@@ -243,7 +289,7 @@ impl Api {
             ($f:ident) => {
                 *lib.$f
                     .as_ref()
-                    .map_err(|_| FmuError::MissingSymbol(stringify!($f)))?
+                    .map_err(|_| FmuError::MissingSymbol(stringify!($f), "FMI 2.0"))?
             };
         }
         let set_real_input_derivatives = if interpolates {
@@ -293,9 +339,10 @@ impl Unit {
         let platform = platform_or_error()?;
         let md_path = dir.path().join("modelDescription.xml");
         let xml = std::fs::read_to_string(&md_path).map_err(|_| FmuError::NoModelDescription)?;
-        let description = ModelDescription::parse(&xml)?;
+        let (version, description) = ModelDescription::parse_any(&xml)?;
         let rel = format!(
-            "binaries/{platform}/{}{}",
+            "binaries/{}/{}{}",
+            platform.of(version),
             description.model_identifier,
             std::env::consts::DLL_SUFFIX
         );
@@ -303,23 +350,37 @@ impl Unit {
         if !lib_path.is_file() {
             return Err(FmuError::MissingBinary(rel));
         }
+        let load_error = |reason: String| FmuError::Load {
+            path: rel.clone(),
+            reason,
+        };
         // SAFETY: loading a shared library runs its initialisers; an FMU's binary is trusted
         // code by the nature of FMI, as it is for every FMI master.
-        let lib = unsafe { Fmi2Binding::new(&lib_path) }.map_err(|e| FmuError::Load {
-            path: rel.clone(),
-            reason: e.to_string(),
-        })?;
-        let api = Api::new(&lib, description.can_interpolate_inputs)?;
+        let (api, lib) = match version {
+            Version::Fmi2 => {
+                let lib = unsafe { Fmi2Binding::new(&lib_path) }
+                    .map_err(|e| load_error(e.to_string()))?;
+                let api = Api::new(&lib, description.can_interpolate_inputs)?;
+                (Apis::Fmi2(api), Library::Fmi2(lib))
+            }
+            Version::Fmi3 => {
+                let lib = unsafe { fmi3::Fmi3Binding::new(&lib_path) }
+                    .map_err(|e| load_error(e.to_string()))?;
+                let api = fmi3::Api3::new(&lib)?;
+                (Apis::Fmi3(api), Library::Fmi3(lib))
+            }
+        };
         Ok(Unit {
             path: path.to_path_buf(),
             description,
+            version,
             api,
             _lib: lib,
             dir,
         })
     }
 
-    pub(crate) fn api(&self) -> &Api {
+    pub(crate) fn api(&self) -> &Apis {
         &self.api
     }
 
