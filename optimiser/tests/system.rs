@@ -494,8 +494,8 @@ fn bad_systems_and_names_are_refused_naming_what_is_wrong() {
         (
             edited(d, "v2.ssp", |t| {
                 t.replace(
-                    "Description\" version=\"1.0\"",
-                    "Description\" version=\"2.0\"",
+                    " version=\"1.0\" name=\"vehicle_seat\"",
+                    " version=\"2.0\" name=\"vehicle_seat\"",
                 )
             }),
             vec!["not an SSP 1.0", "version=\"2.0\": expected \"1.0\""],
