@@ -50,6 +50,8 @@ pub struct Variable {
     pub start: Option<f64>,
     pub min: Option<f64>,
     pub max: Option<f64>,
+    /// The nominal value (Model Exchange: of a state, for the solver's error weights).
+    pub nominal: Option<f64>,
 }
 
 /// What the `<CoSimulation>` element declares; the layer refuses what is not declared.
@@ -61,6 +63,9 @@ pub struct Capabilities {
     pub can_serialize_fmu_state: bool,
     pub provides_directional_derivative: bool,
     pub can_handle_variable_communication_step_size: bool,
+    /// A `<ModelExchange>` element beside `<CoSimulation>` (FMI 2.0 Model Exchange, and
+    /// FMI 3.0 Model Exchange in the FMI 3.0 archive).
+    pub model_exchange: bool,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -73,6 +78,11 @@ pub struct Description {
     /// `SetRule::table(variables)`: what `fmi2SetReal` accepts for each value reference, in
     /// a dense table made at compile time, so the hot path checks a value in three compares.
     pub set_rules: &'static [SetRule],
+    /// Model Exchange: the value references of the continuous states, in the order of the
+    /// state vector (`<ModelStructure><Derivatives>`); empty without Model Exchange.
+    pub states: &'static [u32],
+    /// The value references of the states' derivatives, in the same order.
+    pub derivatives: &'static [u32],
     pub capabilities: Capabilities,
 }
 
@@ -218,6 +228,7 @@ mod tests {
             start: None,
             min,
             max,
+            nominal: None,
         }
     }
 
@@ -313,6 +324,7 @@ mod tests {
                 start: None,
                 min: Some(-1.0),
                 max: None,
+                nominal: None,
             },
             Variable {
                 name: "b",
@@ -323,6 +335,7 @@ mod tests {
                 start: None,
                 min: None,
                 max: Some(2.0),
+                nominal: None,
             },
         ];
         const TABLE: [SetRule; 2] = SetRule::table(&VARS);

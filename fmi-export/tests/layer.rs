@@ -5,7 +5,7 @@
 //! registry, serialisation corruption, a panicking model (fmi2Fatal), and the generator's
 //! refusals.
 
-use fmi_export::build::ModelDescription;
+use fmi_export::build;
 use fmi_export::fmi_sys::fmi2 as sys;
 use fmi_export::lifecycle::{self as allowed, Phase};
 use fmi_export::{abi, live_states, Capabilities, Causality, Description, Model, Outcome};
@@ -44,6 +44,7 @@ const VARIABLES: [Variable; 4] = [
         start: Some(0.5),
         min: Some(0.001),
         max: Some(100.0),
+        nominal: None,
     },
     Variable {
         name: "u",
@@ -54,6 +55,7 @@ const VARIABLES: [Variable; 4] = [
         start: Some(0.0),
         min: None,
         max: None,
+        nominal: None,
     },
     Variable {
         name: "y",
@@ -64,6 +66,7 @@ const VARIABLES: [Variable; 4] = [
         start: None,
         min: None,
         max: None,
+        nominal: None,
     },
     Variable {
         name: "rate",
@@ -74,6 +77,7 @@ const VARIABLES: [Variable; 4] = [
         start: None,
         min: None,
         max: None,
+        nominal: None,
     },
 ];
 const CATEGORIES: [&str; 4] = [
@@ -88,6 +92,8 @@ const DESCRIPTION: &Description = &Description {
     log_categories: &CATEGORIES,
     variables: &VARIABLES,
     set_rules: &SetRule::table(&VARIABLES),
+    states: &[],
+    derivatives: &[],
     capabilities: Capabilities {
         can_interpolate_inputs: false,
         max_output_derivative_order: 1,
@@ -95,6 +101,7 @@ const DESCRIPTION: &Description = &Description {
         can_serialize_fmu_state: true,
         provides_directional_derivative: false,
         can_handle_variable_communication_step_size: false,
+        model_exchange: false,
     },
 };
 
@@ -273,19 +280,21 @@ impl Drop for Inst {
 
 #[test]
 fn the_generator_reads_the_xml_as_written_by_hand() {
-    let md = ModelDescription::parse(XML).unwrap();
+    let md = build::parse(XML).unwrap();
     assert_eq!(md.guid, DESCRIPTION.guid);
-    assert_eq!(md.model_identifier, "lag");
-    assert_eq!(md.log_categories, CATEGORIES);
-    assert!(md.can_get_and_set_fmu_state && !md.can_interpolate_inputs);
-    assert_eq!(md.max_output_derivative_order, 1);
+    let cs = md.co_simulation.as_ref().unwrap();
+    assert_eq!(cs.model_identifier, "lag");
+    let categories: Vec<&str> = md.log_categories.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(categories, CATEGORIES);
+    assert!(cs.can_get_and_set_fmu_state && !cs.can_interpolate_inputs);
+    assert_eq!(cs.max_output_derivative_order, 1);
     for (spec, v) in md.variables.iter().zip(&VARIABLES) {
         assert_eq!(spec.name, v.name);
-        assert_eq!(spec.vr, v.vr);
+        assert_eq!(spec.value_reference, v.vr);
         assert_eq!((spec.start, spec.min, spec.max), (v.start, v.min, v.max));
-        assert_eq!(spec.unit, v.unit);
+        assert_eq!(spec.unit.as_deref().unwrap_or(""), v.unit);
     }
-    let rust = md.rust();
+    let rust = build::rust(&md);
     for line in [
         "pub const GUID: &str = \"{lag-0001}\";",
         "pub const TAU: u32 = 0;",
@@ -328,19 +337,19 @@ fn the_generator_refuses_what_the_layer_cannot_serve() {
         ),
         (
             XML.replace("causality=\"output\"", "causality=\"outlet\""),
-            "causality \"outlet\"",
+            "causality=\"outlet\"",
         ),
         (
             XML.replace("<CoSimulation", "<ModelExchange"),
             "no <CoSimulation>",
         ),
         (
-            XML.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\""),
-            "fmiVersion",
+            XML.replace("fmiVersion=\"2.0\"", "fmiVersion=\"1.0\""),
+            "fmiVersion \"1.0\" is not supported",
         ),
     ];
     for (xml, words) in cases {
-        let e = ModelDescription::parse(&xml).unwrap_err();
+        let e = build::parse(&xml).unwrap_err();
         assert!(e.contains(words), "{e:?} does not mention {words:?}");
     }
 }

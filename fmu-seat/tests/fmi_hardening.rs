@@ -82,25 +82,20 @@ fn a_huge_body_stiffness_is_refused_not_a_panic() {
 #[test]
 fn every_parameter_is_checked_against_its_declared_range() {
     let fmu = Fmu::load();
-    // The ranges as the XML declares them, read here with a plain XML parser.
+    // The ranges as the XML declares them, read by the project's model-description parser.
     let xml = std::fs::read_to_string(
         std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../modelDescription/modelDescription.xml"),
     )
     .unwrap();
-    let doc = roxmltree::Document::parse(&xml).unwrap();
+    let md = model_description::ModelDescription::parse(&xml).unwrap();
     let mut checked = 0;
-    for sv in doc
-        .descendants()
-        .filter(|n| n.has_tag_name("ScalarVariable"))
-    {
-        if sv.attribute("causality") != Some("parameter") {
+    for sv in &md.variables {
+        if sv.causality != model_description::Causality::Parameter {
             continue;
         }
-        let name = sv.attribute("name").unwrap();
-        let real = sv.children().find(|n| n.has_tag_name("Real")).unwrap();
-        let bound = |a: &str| -> f64 { real.attribute(a).unwrap().parse().unwrap() };
-        let (lo, hi) = (bound("min"), bound("max"));
+        let name = sv.name.as_str();
+        let (lo, hi) = (sv.min.unwrap(), sv.max.unwrap());
         let inst = Inst::new(&fmu, &format!("range-{name}"));
         for bad in [lo - 1e-9 * lo.abs().max(1.0), hi * (1.0 + 1e-9)] {
             assert_eq!(inst.set(&[name], &[bad]), ERROR, "{name} = {bad}");

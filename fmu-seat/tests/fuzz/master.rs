@@ -1,6 +1,6 @@
 //! The master side of the call-sequence fuzz test: `seat.fmu` loaded once per process, its
 //! model description read from the FMU's own `modelDescription.xml` (with `min`/`max`, which
-//! the `fmi` crate does not parse), instances with their callbacks, the FMU's log, and the
+//! the `fmi` crate does not parse) by the project's `model-description` crate, instances with their callbacks, the FMU's log, and the
 //! observation of an instance's whole state through `fmi2GetFMUstate` + serialization.
 
 use fmi::fmi2::binding::{self as sys, Fmi2Binding};
@@ -64,59 +64,41 @@ pub struct Model {
 }
 
 impl Model {
+    /// The master's view of the FMU's own description, read with the project's one
+    /// model-description parser.
     fn parse(xml: &str) -> Model {
-        let doc = roxmltree::Document::parse(xml).expect("modelDescription.xml parses");
-        let root = doc.root_element();
-        let num = |n: roxmltree::Node, a: &str| {
-            n.attribute(a)
-                .map(|s| s.parse::<f64>().unwrap_or_else(|_| panic!("{a}={s:?}")))
-        };
-        let vars = root
-            .descendants()
-            .filter(|n| n.has_tag_name("ScalarVariable"))
+        use model_description::Causality as C;
+        let md =
+            model_description::ModelDescription::parse(xml).expect("modelDescription.xml parses");
+        let vars = md
+            .variables
+            .iter()
             .map(|v| {
-                let real = v
-                    .children()
-                    .find(|c| c.has_tag_name("Real"))
-                    .unwrap_or_else(|| panic!("{:?} is not Real", v.attribute("name")));
+                assert!(v.ty.is_float(), "{} is not Real", v.name);
                 Var {
-                    name: v.attribute("name").unwrap().to_string(),
-                    vr: v.attribute("valueReference").unwrap().parse().unwrap(),
-                    causality: match v.attribute("causality").unwrap_or("local") {
-                        "parameter" => Causality::Parameter,
-                        "calculatedParameter" => Causality::CalculatedParameter,
-                        "input" => Causality::Input,
-                        "output" => Causality::Output,
+                    name: v.name.clone(),
+                    vr: v.value_reference,
+                    causality: match v.causality {
+                        C::Parameter => Causality::Parameter,
+                        C::CalculatedParameter => Causality::CalculatedParameter,
+                        C::Input => Causality::Input,
+                        C::Output => Causality::Output,
                         _ => Causality::Other,
                     },
-                    fixed: v.attribute("variability") == Some("fixed"),
-                    start: num(real, "start"),
-                    min: num(real, "min"),
-                    max: num(real, "max"),
+                    fixed: v.variability == model_description::Variability::Fixed,
+                    start: v.start,
+                    min: v.min,
+                    max: v.max,
                 }
             })
             .collect();
-        let categories = root
-            .descendants()
-            .filter(|n| n.has_tag_name("Category"))
-            .map(|c| c.attribute("name").unwrap().to_string())
-            .collect();
-        let cs = root
-            .children()
-            .find(|n| n.has_tag_name("CoSimulation"))
-            .expect("a Co-Simulation FMU");
-        let step_size = root
-            .children()
-            .find(|n| n.has_tag_name("DefaultExperiment"))
-            .and_then(|d| num(d, "stepSize"));
+        let cs = md.co_simulation.as_ref().expect("a Co-Simulation FMU");
         Model {
-            step_size,
-            guid: root.attribute("guid").unwrap().to_string(),
+            step_size: md.default_experiment.as_ref().and_then(|d| d.step_size),
+            guid: md.guid.clone(),
             vars,
-            categories,
-            max_output_derivative_order: cs
-                .attribute("maxOutputDerivativeOrder")
-                .map_or(0, |s| s.parse().unwrap()),
+            categories: md.log_categories.iter().map(|c| c.name.clone()).collect(),
+            max_output_derivative_order: cs.max_output_derivative_order as i32,
         }
     }
 
