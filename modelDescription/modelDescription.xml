@@ -4,6 +4,9 @@
 <fmiModelDescription fmiVersion="2.0" modelName="seat" guid="{8c4f1a52-3d6e-4f0b-9a71-2e5b6c7d8e90}"
   description="8-DOF seated driver (7-DOF human body, Patil and Palanichamy) on a 1-DOF seat suspension, vertical vibration about static equilibrium; exact discretisation of the linear model"
   author="seat-fmu developers" version="0.1.0" generationTool="seat-fmu" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <ModelExchange modelIdentifier="seat" needsExecutionTool="false" completedIntegratorStepNotNeeded="true"
+    canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="seat" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true"
     canInterpolateInputs="true" maxOutputDerivativeOrder="2" canRunAsynchronuously="false"
     canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true"
@@ -139,107 +142,107 @@
     </ScalarVariable>
     <!-- index 27 -->
     <ScalarVariable name="x_b" valueReference="26" causality="input" variability="continuous" description="vertical displacement of the floor (seat base), positive up">
-      <Real unit="m" start="0"/>
+      <Real unit="m" start="0" nominal="0.01"/>
     </ScalarVariable>
     <!-- index 28 -->
     <ScalarVariable name="v_b" valueReference="27" causality="input" variability="continuous" description="vertical velocity of the floor (seat base), positive up">
-      <Real unit="m/s" start="0"/>
+      <Real unit="m/s" start="0" nominal="0.1"/>
     </ScalarVariable>
     <!-- index 29 -->
     <ScalarVariable name="x_se" valueReference="28" causality="output" variability="continuous" description="vertical displacement of the seat mass from static equilibrium, positive up">
-      <Real unit="m"/>
+      <Real unit="m" nominal="0.01"/>
     </ScalarVariable>
     <!-- index 30 -->
     <ScalarVariable name="x1" valueReference="29" causality="output" variability="continuous" description="vertical displacement of the head and neck from static equilibrium, positive up">
-      <Real unit="m"/>
+      <Real unit="m" nominal="0.01"/>
     </ScalarVariable>
     <!-- index 31 -->
     <ScalarVariable name="x2" valueReference="30" causality="output" variability="continuous" description="vertical displacement of the back from static equilibrium, positive up">
-      <Real unit="m"/>
+      <Real unit="m" nominal="0.01"/>
     </ScalarVariable>
     <!-- index 32 -->
     <ScalarVariable name="x3" valueReference="31" causality="output" variability="continuous" description="vertical displacement of the upper torso from static equilibrium, positive up">
-      <Real unit="m"/>
+      <Real unit="m" nominal="0.01"/>
     </ScalarVariable>
     <!-- index 33 -->
     <ScalarVariable name="x4" valueReference="32" causality="output" variability="continuous" description="vertical displacement of the thorax from static equilibrium, positive up">
-      <Real unit="m"/>
+      <Real unit="m" nominal="0.01"/>
     </ScalarVariable>
     <!-- index 34 -->
     <ScalarVariable name="x5" valueReference="33" causality="output" variability="continuous" description="vertical displacement of the diaphragm from static equilibrium, positive up">
-      <Real unit="m"/>
+      <Real unit="m" nominal="0.01"/>
     </ScalarVariable>
     <!-- index 35 -->
     <ScalarVariable name="x6" valueReference="34" causality="output" variability="continuous" description="vertical displacement of the abdomen from static equilibrium, positive up">
-      <Real unit="m"/>
+      <Real unit="m" nominal="0.01"/>
     </ScalarVariable>
     <!-- index 36 -->
     <ScalarVariable name="x7" valueReference="35" causality="output" variability="continuous" description="vertical displacement of the thighs and pelvis from static equilibrium, positive up">
-      <Real unit="m"/>
+      <Real unit="m" nominal="0.01"/>
     </ScalarVariable>
     <!-- index 37 -->
     <ScalarVariable name="v_se" valueReference="36" causality="output" variability="continuous" description="vertical velocity of the seat mass from static equilibrium, positive up">
-      <Real unit="m/s"/>
+      <Real unit="m/s" nominal="0.1" derivative="29"/>
     </ScalarVariable>
     <!-- index 38 -->
     <ScalarVariable name="v1" valueReference="37" causality="output" variability="continuous" description="vertical velocity of the head and neck from static equilibrium, positive up">
-      <Real unit="m/s"/>
+      <Real unit="m/s" nominal="0.1" derivative="30"/>
     </ScalarVariable>
     <!-- index 39 -->
     <ScalarVariable name="v2" valueReference="38" causality="output" variability="continuous" description="vertical velocity of the back from static equilibrium, positive up">
-      <Real unit="m/s"/>
+      <Real unit="m/s" nominal="0.1" derivative="31"/>
     </ScalarVariable>
     <!-- index 40 -->
     <ScalarVariable name="v3" valueReference="39" causality="output" variability="continuous" description="vertical velocity of the upper torso from static equilibrium, positive up">
-      <Real unit="m/s"/>
+      <Real unit="m/s" nominal="0.1" derivative="32"/>
     </ScalarVariable>
     <!-- index 41 -->
     <ScalarVariable name="v4" valueReference="40" causality="output" variability="continuous" description="vertical velocity of the thorax from static equilibrium, positive up">
-      <Real unit="m/s"/>
+      <Real unit="m/s" nominal="0.1" derivative="33"/>
     </ScalarVariable>
     <!-- index 42 -->
     <ScalarVariable name="v5" valueReference="41" causality="output" variability="continuous" description="vertical velocity of the diaphragm from static equilibrium, positive up">
-      <Real unit="m/s"/>
+      <Real unit="m/s" nominal="0.1" derivative="34"/>
     </ScalarVariable>
     <!-- index 43 -->
     <ScalarVariable name="v6" valueReference="42" causality="output" variability="continuous" description="vertical velocity of the abdomen from static equilibrium, positive up">
-      <Real unit="m/s"/>
+      <Real unit="m/s" nominal="0.1" derivative="35"/>
     </ScalarVariable>
     <!-- index 44 -->
     <ScalarVariable name="v7" valueReference="43" causality="output" variability="continuous" description="vertical velocity of the thighs and pelvis from static equilibrium, positive up">
-      <Real unit="m/s"/>
+      <Real unit="m/s" nominal="0.1" derivative="36"/>
     </ScalarVariable>
     <!-- index 45 -->
     <ScalarVariable name="a_se" valueReference="44" causality="output" variability="continuous" description="vertical acceleration of the seat mass from static equilibrium, positive up">
-      <Real unit="m/s2"/>
+      <Real unit="m/s2" nominal="1" derivative="37"/>
     </ScalarVariable>
     <!-- index 46 -->
     <ScalarVariable name="a1" valueReference="45" causality="output" variability="continuous" description="vertical acceleration of the head and neck from static equilibrium, positive up">
-      <Real unit="m/s2"/>
+      <Real unit="m/s2" nominal="1" derivative="38"/>
     </ScalarVariable>
     <!-- index 47 -->
     <ScalarVariable name="a2" valueReference="46" causality="output" variability="continuous" description="vertical acceleration of the back from static equilibrium, positive up">
-      <Real unit="m/s2"/>
+      <Real unit="m/s2" nominal="1" derivative="39"/>
     </ScalarVariable>
     <!-- index 48 -->
     <ScalarVariable name="a3" valueReference="47" causality="output" variability="continuous" description="vertical acceleration of the upper torso from static equilibrium, positive up">
-      <Real unit="m/s2"/>
+      <Real unit="m/s2" nominal="1" derivative="40"/>
     </ScalarVariable>
     <!-- index 49 -->
     <ScalarVariable name="a4" valueReference="48" causality="output" variability="continuous" description="vertical acceleration of the thorax from static equilibrium, positive up">
-      <Real unit="m/s2"/>
+      <Real unit="m/s2" nominal="1" derivative="41"/>
     </ScalarVariable>
     <!-- index 50 -->
     <ScalarVariable name="a5" valueReference="49" causality="output" variability="continuous" description="vertical acceleration of the diaphragm from static equilibrium, positive up">
-      <Real unit="m/s2"/>
+      <Real unit="m/s2" nominal="1" derivative="42"/>
     </ScalarVariable>
     <!-- index 51 -->
     <ScalarVariable name="a6" valueReference="50" causality="output" variability="continuous" description="vertical acceleration of the abdomen from static equilibrium, positive up">
-      <Real unit="m/s2"/>
+      <Real unit="m/s2" nominal="1" derivative="43"/>
     </ScalarVariable>
     <!-- index 52 -->
     <ScalarVariable name="a7" valueReference="51" causality="output" variability="continuous" description="vertical acceleration of the thighs and pelvis from static equilibrium, positive up">
-      <Real unit="m/s2"/>
+      <Real unit="m/s2" nominal="1" derivative="44"/>
     </ScalarVariable>
     <!-- index 53 -->
     <ScalarVariable name="ssws" valueReference="52" causality="output" variability="continuous" description="seat suspension working space x_se - x_b (seat mass relative to floor)">
@@ -263,6 +266,8 @@
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
+    <!-- The knowns are the inputs and the continuous states (x, v: each a state, its
+         derivative the next: v_se = der(x_se), a_se = der(v_se)). -->
     <Outputs>
       <Unknown index="29" dependencies=""/>
       <Unknown index="30" dependencies=""/>
@@ -280,18 +285,36 @@
       <Unknown index="42" dependencies=""/>
       <Unknown index="43" dependencies=""/>
       <Unknown index="44" dependencies=""/>
-      <Unknown index="45" dependencies="27 28" dependenciesKind="tunable tunable"/>
-      <Unknown index="46" dependencies=""/>
-      <Unknown index="47" dependencies=""/>
-      <Unknown index="48" dependencies=""/>
-      <Unknown index="49" dependencies=""/>
-      <Unknown index="50" dependencies=""/>
-      <Unknown index="51" dependencies=""/>
-      <Unknown index="52" dependencies=""/>
-      <Unknown index="53" dependencies="27" dependenciesKind="constant"/>
-      <Unknown index="54" dependencies="27 28" dependenciesKind="tunable tunable"/>
-      <Unknown index="55" dependencies="27 28" dependenciesKind="tunable tunable"/>
+      <Unknown index="45" dependencies="27 28 29 36 37 44" dependenciesKind="tunable tunable tunable fixed tunable fixed"/>
+      <Unknown index="46" dependencies="30 31 38 39" dependenciesKind="fixed fixed fixed fixed"/>
+      <Unknown index="47" dependencies="30 31 32 36 38 39 40 44" dependenciesKind="fixed fixed fixed fixed fixed fixed fixed fixed"/>
+      <Unknown index="48" dependencies="31 32 33 39 40 41" dependenciesKind="fixed fixed fixed fixed fixed fixed"/>
+      <Unknown index="49" dependencies="32 33 34 40 41 42" dependenciesKind="fixed fixed fixed fixed fixed fixed"/>
+      <Unknown index="50" dependencies="33 34 35 41 42 43" dependenciesKind="fixed fixed fixed fixed fixed fixed"/>
+      <Unknown index="51" dependencies="34 35 36 42 43 44" dependenciesKind="fixed fixed fixed fixed fixed fixed"/>
+      <Unknown index="52" dependencies="29 31 35 36 37 39 43 44" dependenciesKind="fixed fixed fixed fixed fixed fixed fixed fixed"/>
+      <Unknown index="53" dependencies="27 29" dependenciesKind="constant constant"/>
+      <Unknown index="54" dependencies="27 28 29 37" dependenciesKind="tunable tunable tunable tunable"/>
+      <Unknown index="55" dependencies="27 28 29 37" dependenciesKind="tunable tunable tunable tunable"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="37" dependencies="37" dependenciesKind="constant"/>
+      <Unknown index="38" dependencies="38" dependenciesKind="constant"/>
+      <Unknown index="39" dependencies="39" dependenciesKind="constant"/>
+      <Unknown index="40" dependencies="40" dependenciesKind="constant"/>
+      <Unknown index="41" dependencies="41" dependenciesKind="constant"/>
+      <Unknown index="42" dependencies="42" dependenciesKind="constant"/>
+      <Unknown index="43" dependencies="43" dependenciesKind="constant"/>
+      <Unknown index="44" dependencies="44" dependenciesKind="constant"/>
+      <Unknown index="45" dependencies="27 28 29 36 37 44" dependenciesKind="tunable tunable tunable fixed tunable fixed"/>
+      <Unknown index="46" dependencies="30 31 38 39" dependenciesKind="fixed fixed fixed fixed"/>
+      <Unknown index="47" dependencies="30 31 32 36 38 39 40 44" dependenciesKind="fixed fixed fixed fixed fixed fixed fixed fixed"/>
+      <Unknown index="48" dependencies="31 32 33 39 40 41" dependenciesKind="fixed fixed fixed fixed fixed fixed"/>
+      <Unknown index="49" dependencies="32 33 34 40 41 42" dependenciesKind="fixed fixed fixed fixed fixed fixed"/>
+      <Unknown index="50" dependencies="33 34 35 41 42 43" dependenciesKind="fixed fixed fixed fixed fixed fixed"/>
+      <Unknown index="51" dependencies="34 35 36 42 43 44" dependenciesKind="fixed fixed fixed fixed fixed fixed"/>
+      <Unknown index="52" dependencies="29 31 35 36 37 39 43 44" dependenciesKind="fixed fixed fixed fixed fixed fixed fixed fixed"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="29"/>
       <Unknown index="30"/>

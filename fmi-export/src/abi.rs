@@ -1,4 +1,5 @@
-//! The FMI 2.0 Co-Simulation C functions, generic over the model. [`crate::export_fmu!`]
+//! The FMI 2.0 C functions (Co-Simulation, and Model Exchange for a model whose description
+//! declares it), generic over the model. [`crate::export_fmu!`]
 //! exports each as `fmi2…` for one model type; each export only forwards here. This module
 //! holds all of the layer's `unsafe` code (every other module is `#![forbid(unsafe_code)]`).
 //!
@@ -225,12 +226,22 @@ pub unsafe fn instantiate<M: Model>(
         if name.is_none() {
             return refuse("instanceName is NULL: expected a name for the instance".into());
         }
-        if fmuType != fmi2Type_fmi2CoSimulation {
-            return refuse(format!(
-                "fmuType = {fmuType} (fmi2ModelExchange): this FMU implements Co-Simulation \
-                 only, expected fmi2CoSimulation"
-            ));
-        }
+        let me_offered = M::DESCRIPTION.capabilities.model_exchange;
+        let model_exchange = match fmuType {
+            t if t == fmi2Type_fmi2CoSimulation => false,
+            t if t == fmi2Type_fmi2ModelExchange && me_offered => true,
+            t if t == fmi2Type_fmi2ModelExchange => {
+                return refuse(format!(
+                    "fmuType = {fmuType} (fmi2ModelExchange): this FMU implements \
+                     Co-Simulation only, expected fmi2CoSimulation"
+                ))
+            }
+            t => {
+                return refuse(format!(
+                    "fmuType = {t}: expected fmi2ModelExchange (0) or fmi2CoSimulation (1)"
+                ))
+            }
+        };
         let guid = M::DESCRIPTION.guid;
         // SAFETY: invariant 3.
         let given = unsafe { string(fmuGUID) }.map(|g| g.to_string_lossy().into_owned());
@@ -241,7 +252,7 @@ pub unsafe fn instantiate<M: Model>(
                 given.as_deref().unwrap_or("NULL")
             ));
         }
-        match Instance::<M>::new(log, loggingOn != 0) {
+        match Instance::<M>::new(log, loggingOn != 0, model_exchange) {
             Ok(inst) => Box::into_raw(Box::new(inst)) as fmi2Component,
             Err(e) => {
                 inst_log_error(e.message());
@@ -687,6 +698,179 @@ pub unsafe fn get_string_status<M: Model>(c: fmi2Component, s: fmi2StatusKind) -
                 "status kind {s}: no pending step to describe: {NO_ASYNC}"
             )))
         })
+    }
+}
+
+// ---- Model Exchange ----------------------------------------------------------------------
+
+pub unsafe fn enter_event_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: invariant 1 for `c`.
+    unsafe {
+        call::<M>(c, "fmi2EnterEventMode", allowed::ENTER_EVENT_MODE, |inst| {
+            inst.enter_event_mode()
+        })
+    }
+}
+
+/// No discrete states and no events: the event iteration ends at once.
+pub unsafe fn new_discrete_states<M: Model>(
+    c: fmi2Component,
+    eventInfo: *mut fmi2EventInfo,
+) -> fmi2Status {
+    // SAFETY: invariant 1 for `c`.
+    unsafe {
+        call::<M>(
+            c,
+            "fmi2NewDiscreteStates",
+            allowed::NEW_DISCRETE_STATES,
+            |_| {
+                // SAFETY: invariant 4.
+                let info = out(eventInfo, "eventInfo")?;
+                *info = fmi2EventInfo {
+                    newDiscreteStatesNeeded: fmi2False as fmi2Boolean,
+                    terminateSimulation: fmi2False as fmi2Boolean,
+                    nominalsOfContinuousStatesChanged: fmi2False as fmi2Boolean,
+                    valuesOfContinuousStatesChanged: fmi2False as fmi2Boolean,
+                    nextEventTimeDefined: fmi2False as fmi2Boolean,
+                    nextEventTime: 0.0,
+                };
+                Ok(())
+            },
+        )
+    }
+}
+
+pub unsafe fn enter_continuous_time_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: invariant 1 for `c`.
+    unsafe {
+        call::<M>(
+            c,
+            "fmi2EnterContinuousTimeMode",
+            allowed::ENTER_CONTINUOUS_TIME_MODE,
+            |inst| inst.enter_continuous_time_mode(),
+        )
+    }
+}
+
+/// No step events: neither an event nor the end of the simulation is ever asked for.
+pub unsafe fn completed_integrator_step<M: Model>(
+    c: fmi2Component,
+    enterEventMode: *mut fmi2Boolean,
+    terminateSimulation: *mut fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: invariant 1 for `c`.
+    unsafe {
+        call::<M>(
+            c,
+            "fmi2CompletedIntegratorStep",
+            allowed::COMPLETED_INTEGRATOR_STEP,
+            |_| {
+                // SAFETY: invariant 4.
+                let (enter, stop) = (
+                    out(enterEventMode, "enterEventMode")?,
+                    out(terminateSimulation, "terminateSimulation")?,
+                );
+                *enter = fmi2False as fmi2Boolean;
+                *stop = fmi2False as fmi2Boolean;
+                Ok(())
+            },
+        )
+    }
+}
+
+pub unsafe fn set_time<M: Model>(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+    // SAFETY: invariant 1 for `c`.
+    unsafe {
+        call::<M>(c, "fmi2SetTime", allowed::SET_TIME, |inst| {
+            inst.set_time(time)
+        })
+    }
+}
+
+pub unsafe fn set_continuous_states<M: Model>(
+    c: fmi2Component,
+    x: *const fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    // SAFETY: invariant 1 for `c`.
+    unsafe {
+        call::<M>(
+            c,
+            "fmi2SetContinuousStates",
+            allowed::SET_CONTINUOUS_STATES,
+            |inst| {
+                // SAFETY: invariant 2.
+                inst.set_continuous_states(slice(x, nx, "x")?)
+            },
+        )
+    }
+}
+
+pub unsafe fn get_derivatives<M: Model>(
+    c: fmi2Component,
+    derivatives: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    // SAFETY: invariant 1 for `c`.
+    unsafe {
+        call::<M>(c, "fmi2GetDerivatives", allowed::GET_DERIVATIVES, |inst| {
+            // SAFETY: invariant 2.
+            inst.get_derivatives(slice_mut(derivatives, nx, "derivatives")?)
+        })
+    }
+}
+
+pub unsafe fn get_event_indicators<M: Model>(
+    c: fmi2Component,
+    _eventIndicators: *mut fmi2Real,
+    ni: usize,
+) -> fmi2Status {
+    // SAFETY: invariant 1 for `c`.
+    unsafe {
+        call::<M>(
+            c,
+            "fmi2GetEventIndicators",
+            allowed::GET_EVENT_INDICATORS,
+            |inst| inst.get_event_indicators(ni),
+        )
+    }
+}
+
+pub unsafe fn get_continuous_states<M: Model>(
+    c: fmi2Component,
+    x: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    // SAFETY: invariant 1 for `c`.
+    unsafe {
+        call::<M>(
+            c,
+            "fmi2GetContinuousStates",
+            allowed::GET_CONTINUOUS_STATES,
+            |inst| {
+                // SAFETY: invariant 2.
+                inst.get_continuous_states(slice_mut(x, nx, "x")?)
+            },
+        )
+    }
+}
+
+pub unsafe fn get_nominals_of_continuous_states<M: Model>(
+    c: fmi2Component,
+    x_nominal: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    // SAFETY: invariant 1 for `c`.
+    unsafe {
+        call::<M>(
+            c,
+            "fmi2GetNominalsOfContinuousStates",
+            allowed::GET_NOMINALS_OF_CONTINUOUS_STATES,
+            |inst| {
+                // SAFETY: invariant 2.
+                inst.get_nominals(slice_mut(x_nominal, nx, "x_nominal")?)
+            },
+        )
     }
 }
 

@@ -110,7 +110,8 @@ impl Description {
 pub struct SetRule {
     pub lo: f64,
     pub hi: f64,
-    /// Bit 0: before `fmi2ExitInitializationMode`; bit 1: after.
+    /// Bit 0: before `fmi2ExitInitializationMode`; bit 1: after (Co-Simulation, and Model
+    /// Exchange's EventMode); bit 2: Model Exchange's ContinuousTimeMode (inputs only).
     pub stages: u8,
 }
 
@@ -119,10 +120,14 @@ impl SetRule {
     pub const INITIALIZATION: u8 = 1;
     /// Settable after it.
     pub const SIMULATION: u8 = 2;
+    /// Settable while a solver integrates (Model Exchange's ContinuousTimeMode).
+    pub const CONTINUOUS_TIME: u8 = 4;
 
     pub const fn of(v: &Variable) -> SetRule {
         let stages = match (v.causality, v.variability) {
-            (Causality::Input, _) => Self::INITIALIZATION | Self::SIMULATION,
+            (Causality::Input, _) => {
+                Self::INITIALIZATION | Self::SIMULATION | Self::CONTINUOUS_TIME
+            }
             (Causality::Parameter, Variability::Fixed) => Self::INITIALIZATION,
             (Causality::Parameter, _) => Self::INITIALIZATION | Self::SIMULATION,
             _ => 0,
@@ -234,9 +239,11 @@ mod tests {
 
     /// The full path's verdict: settable in this stage (the causality rules of
     /// `Instance::set_real`) and `Variable::check`.
-    fn full(v: &Variable, initialization: bool, value: f64) -> bool {
+    fn full(v: &Variable, stage: u8, value: f64) -> bool {
+        let initialization = stage == SetRule::INITIALIZATION;
         let settable = match v.causality {
             Causality::Input => true,
+            Causality::Parameter if stage == SetRule::CONTINUOUS_TIME => false,
             Causality::Parameter => v.variability != Variability::Fixed || initialization,
             _ => false,
         };
@@ -293,14 +300,15 @@ mod tests {
                         let v = var(c, vb, min, max);
                         let rule = SetRule::of(&v);
                         for &x in &values {
-                            for (init, bit) in [
-                                (true, SetRule::INITIALIZATION),
-                                (false, SetRule::SIMULATION),
+                            for bit in [
+                                SetRule::INITIALIZATION,
+                                SetRule::SIMULATION,
+                                SetRule::CONTINUOUS_TIME,
                             ] {
                                 assert_eq!(
                                     rule.accepts(bit, x),
-                                    full(&v, init, x),
-                                    "{c:?} {vb:?} [{min:?}, {max:?}], value {x}, initialization {init}"
+                                    full(&v, bit, x),
+                                    "{c:?} {vb:?} [{min:?}, {max:?}], value {x}, stage bit {bit}"
                                 );
                                 cases += 1;
                             }
@@ -345,7 +353,7 @@ mod tests {
             SetRule {
                 lo: -1.0,
                 hi: f64::MAX,
-                stages: 3
+                stages: 7
             }
         );
         assert_eq!(

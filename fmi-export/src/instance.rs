@@ -53,6 +53,8 @@ pub type Outcome<T = ()> = Result<T, Failure>;
 pub struct Instance<M: Model> {
     pub log: Logger,
     pub phase: Phase,
+    /// Instantiated as `fmi2ModelExchange` (else Co-Simulation).
+    pub model_exchange: bool,
     logging_on: bool,
     model: M,
     clock: Clock,
@@ -124,10 +126,11 @@ fn fresh<M: Model>() -> Outcome<M> {
 }
 
 impl<M: Model> Instance<M> {
-    pub fn new(log: Logger, logging_on: bool) -> Outcome<Self> {
+    pub fn new(log: Logger, logging_on: bool, model_exchange: bool) -> Outcome<Self> {
         Ok(Instance {
             log,
             phase: Phase::Instantiated,
+            model_exchange,
             logging_on,
             model: fresh()?,
             clock: Clock {
@@ -184,7 +187,11 @@ impl<M: Model> Instance<M> {
 
     pub fn exit_initialization_mode(&mut self) -> Outcome {
         self.model.exit_initialization_mode().map_err(model_error)?;
-        self.phase = Phase::StepComplete;
+        self.phase = if self.model_exchange {
+            Phase::EventMode
+        } else {
+            Phase::StepComplete
+        };
         Ok(())
     }
 
@@ -200,9 +207,10 @@ impl<M: Model> Instance<M> {
     #[inline]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Outcome {
         let stage = self.stage();
-        let bit = match stage {
-            Stage::Initialization => crate::SetRule::INITIALIZATION,
-            Stage::Simulation => crate::SetRule::SIMULATION,
+        let bit = match (stage, self.phase) {
+            (Stage::Initialization, _) => crate::SetRule::INITIALIZATION,
+            (_, Phase::ContinuousTimeMode) => crate::SetRule::CONTINUOUS_TIME,
+            _ => crate::SetRule::SIMULATION,
         };
         let rules = M::DESCRIPTION.set_rules;
         // A refusal leaves at once for the full path (the branches are never taken while a
@@ -228,6 +236,14 @@ impl<M: Model> Instance<M> {
             match v.causality {
                 Causality::Input => {}
                 Causality::Parameter => {
+                    if self.phase == Phase::ContinuousTimeMode {
+                        return Err(Failure::error(format!(
+                            "{} is a parameter: in ContinuousTimeMode only inputs can be set; \
+                             a tunable parameter changes at an event (fmi2EnterEventMode first, \
+                             tried {value})",
+                            v.name
+                        )));
+                    }
                     if v.variability == Variability::Fixed && stage == Stage::Simulation {
                         return Err(Failure::error(format!(
                             "{} is a fixed parameter: it can be set only before \
@@ -368,6 +384,7 @@ impl<M: Model> Instance<M> {
         }
         known::<M>(unknowns)?;
         known::<M>(knowns)?;
+        self.knowns_allowed(knowns)?;
         for (&vr, &dv) in knowns.iter().zip(dv_known) {
             finite(M::DESCRIPTION.variables[vr as usize].name, dv)?;
         }
@@ -375,6 +392,108 @@ impl<M: Model> Instance<M> {
             .directional_derivative(unknowns, knowns, dv_known, dv_unknown, self.stage())
             .map_err(model_error)?;
         self.all_finite(unknowns, dv_unknown)
+    }
+
+    /// The knowns of a directional derivative: inputs, and in Model Exchange the continuous
+    /// states too (so a master reads `A`, `B`, `C`, `D`).
+    fn knowns_allowed(&self, knowns: &[u32]) -> Outcome {
+        for &vr in knowns {
+            let v = &M::DESCRIPTION.variables[vr as usize];
+            let state = M::DESCRIPTION.states.contains(&vr);
+            if v.causality == Causality::Input || (self.model_exchange && state) {
+                continue;
+            }
+            let allowed = if self.model_exchange {
+                "inputs and continuous states"
+            } else if state {
+                "inputs (a continuous state is a known in Model Exchange only)"
+            } else {
+                "inputs"
+            };
+            return Err(Failure::error(format!(
+                "{} (vr {vr}) is {}, not a known: directional derivatives are with respect to {allowed}",
+                v.name,
+                v.causality.with_article()
+            )));
+        }
+        Ok(())
+    }
+
+    // ---- Model Exchange ------------------------------------------------------------------
+
+    fn states_len(&self, n: usize, what: &str) -> Outcome {
+        let want = M::DESCRIPTION.states.len();
+        if n == want {
+            Ok(())
+        } else {
+            Err(Failure::error(format!(
+                "{what} = {n}: this FMU has {want} continuous states"
+            )))
+        }
+    }
+
+    /// `fmi2SetTime`: any finite time from startTime on (a solver may go back within a step).
+    pub fn set_time(&mut self, t: f64) -> Outcome {
+        let start = self.clock.start_time;
+        if !(t.is_finite() && t >= start - TIME_TOL * (1.0 + start.abs())) {
+            return Err(Failure::error(format!(
+                "time = {t} s: expected a finite time >= startTime = {start} s"
+            )));
+        }
+        self.model.set_time(t).map_err(model_error)?;
+        self.clock.time = t;
+        Ok(())
+    }
+
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Outcome {
+        self.states_len(x.len(), "nx")?;
+        for (&vr, &value) in M::DESCRIPTION.states.iter().zip(x) {
+            finite(M::DESCRIPTION.variables[vr as usize].name, value)?;
+        }
+        self.model.set_continuous_states(x).map_err(model_error)
+    }
+
+    /// The values of the variables `vrs` (states or derivatives) into `out`, checked finite.
+    fn get_listed(&self, vrs: &'static [u32], out: &mut [f64], what: &str) -> Outcome {
+        self.states_len(out.len(), what)?;
+        self.get_real(vrs, out)
+    }
+
+    pub fn get_continuous_states(&self, x: &mut [f64]) -> Outcome {
+        self.get_listed(M::DESCRIPTION.states, x, "nx")
+    }
+
+    pub fn get_derivatives(&self, dx: &mut [f64]) -> Outcome {
+        self.get_listed(M::DESCRIPTION.derivatives, dx, "nx")
+    }
+
+    /// The states' nominal values from the model description (1 where it gives none).
+    pub fn get_nominals(&self, x_nominal: &mut [f64]) -> Outcome {
+        self.states_len(x_nominal.len(), "nx")?;
+        for (&vr, out) in M::DESCRIPTION.states.iter().zip(x_nominal) {
+            *out = M::DESCRIPTION.variables[vr as usize].nominal.unwrap_or(1.0);
+        }
+        Ok(())
+    }
+
+    pub fn get_event_indicators(&self, n: usize) -> Outcome {
+        if n == 0 {
+            Ok(())
+        } else {
+            Err(Failure::error(format!(
+                "ni = {n}: this FMU has no event indicators (numberOfEventIndicators=\"0\")"
+            )))
+        }
+    }
+
+    pub fn enter_event_mode(&mut self) -> Outcome {
+        self.phase = Phase::EventMode;
+        Ok(())
+    }
+
+    pub fn enter_continuous_time_mode(&mut self) -> Outcome {
+        self.phase = Phase::ContinuousTimeMode;
+        Ok(())
     }
 
     #[inline]
@@ -448,8 +567,28 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
+    /// The phases this instance's interface has: an FMU state of a Co-Simulation instance
+    /// cannot be taken up by a Model Exchange one, nor the other way round.
+    fn interface_has(&self, phase: Phase) -> Outcome {
+        let (mask, kind) = if self.model_exchange {
+            (crate::lifecycle::MODEL_EXCHANGE_PHASES, "Model Exchange")
+        } else {
+            (crate::lifecycle::CO_SIMULATION_PHASES, "Co-Simulation")
+        };
+        if mask.allows(phase) {
+            Ok(())
+        } else {
+            Err(Failure::error(format!(
+                "the FMU state is in phase {}, which a {kind} instance never is: it was taken \
+                 from an instance of the other interface",
+                phase.name()
+            )))
+        }
+    }
+
     pub fn set_state(&mut self, state: sys::fmi2FMUstate) -> Outcome {
         let s = self.states.get(state).map_err(Failure::error)?;
+        self.interface_has(s.clock.phase)?;
         self.phase = s.clock.phase;
         self.clock = s.clock;
         self.model = s.model.clone();
@@ -490,6 +629,7 @@ impl<M: Model> Instance<M> {
             self.states.get(*state).map_err(Failure::error)?;
         }
         let snap = states::deserialize::<M>(bytes).map_err(Failure::error)?;
+        self.interface_has(snap.clock.phase)?;
         if state.is_null() {
             *state = self.states.insert(snap);
         } else {

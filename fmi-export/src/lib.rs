@@ -425,7 +425,107 @@ macro_rules! export_fmu {
                 unsafe { abi::get_string_status::<M>(c, s) }
             }
 
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+                // SAFETY: the FMI contract (abi, top).
+                unsafe { abi::enter_event_mode::<M>(c) }
+            }
+
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2NewDiscreteStates(
+                c: fmi2Component,
+                fmi2eventInfo: *mut fmi2EventInfo,
+            ) -> fmi2Status {
+                // SAFETY: the FMI contract (abi, top).
+                unsafe { abi::new_discrete_states::<M>(c, fmi2eventInfo) }
+            }
+
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
+                // SAFETY: the FMI contract (abi, top).
+                unsafe { abi::enter_continuous_time_mode::<M>(c) }
+            }
+
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+                c: fmi2Component,
+                _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+                enterEventMode: *mut fmi2Boolean,
+                terminateSimulation: *mut fmi2Boolean,
+            ) -> fmi2Status {
+                // SAFETY: the FMI contract (abi, top).
+                unsafe {
+                    abi::completed_integrator_step::<M>(c, enterEventMode, terminateSimulation)
+                }
+            }
+
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+                // SAFETY: the FMI contract (abi, top).
+                unsafe { abi::set_time::<M>(c, time) }
+            }
+
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetContinuousStates(
+                c: fmi2Component,
+                x: *const fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                // SAFETY: the FMI contract (abi, top).
+                unsafe { abi::set_continuous_states::<M>(c, x, nx) }
+            }
+
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetDerivatives(
+                c: fmi2Component,
+                derivatives: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                // SAFETY: the FMI contract (abi, top).
+                unsafe { abi::get_derivatives::<M>(c, derivatives, nx) }
+            }
+
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetEventIndicators(
+                c: fmi2Component,
+                eventIndicators: *mut fmi2Real,
+                ni: usize,
+            ) -> fmi2Status {
+                // SAFETY: the FMI contract (abi, top).
+                unsafe { abi::get_event_indicators::<M>(c, eventIndicators, ni) }
+            }
+
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetContinuousStates(
+                c: fmi2Component,
+                x: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                // SAFETY: the FMI contract (abi, top).
+                unsafe { abi::get_continuous_states::<M>(c, x, nx) }
+            }
+
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+                c: fmi2Component,
+                x_nominal: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                // SAFETY: the FMI contract (abi, top).
+                unsafe { abi::get_nominals_of_continuous_states::<M>(c, x_nominal, nx) }
+            }
+
             $crate::same_type_as_header! {
+                fmi2EnterEventMode: fmi2EnterEventModeTYPE,
+                fmi2NewDiscreteStates: fmi2NewDiscreteStatesTYPE,
+                fmi2EnterContinuousTimeMode: fmi2EnterContinuousTimeModeTYPE,
+                fmi2CompletedIntegratorStep: fmi2CompletedIntegratorStepTYPE,
+                fmi2SetTime: fmi2SetTimeTYPE,
+                fmi2SetContinuousStates: fmi2SetContinuousStatesTYPE,
+                fmi2GetDerivatives: fmi2GetDerivativesTYPE,
+                fmi2GetEventIndicators: fmi2GetEventIndicatorsTYPE,
+                fmi2GetContinuousStates: fmi2GetContinuousStatesTYPE,
+                fmi2GetNominalsOfContinuousStates: fmi2GetNominalsOfContinuousStatesTYPE,
                 fmi2GetTypesPlatform: fmi2GetTypesPlatformTYPE,
                 fmi2GetVersion: fmi2GetVersionTYPE,
                 fmi2SetDebugLogging: fmi2SetDebugLoggingTYPE,

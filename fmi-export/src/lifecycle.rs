@@ -1,5 +1,8 @@
-//! The FMI 2.0 Co-Simulation calling-sequence state machine (FMI 2.0.4 §4.2.4) as data: a
-//! bit per state and, per function, the mask of states in which the standard allows it.
+//! The FMI 2.0 calling-sequence state machines, Co-Simulation (FMI 2.0.4 §4.2.4) and Model
+//! Exchange (§3.2.3), as data: a bit per state and, per function, the mask of states in which
+//! the standard allows it. One set of states serves both: a Co-Simulation instance never
+//! enters EventMode or ContinuousTimeMode, a Model Exchange one never StepComplete, so a
+//! function of the other interface is refused by its mask.
 #![forbid(unsafe_code)]
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -12,9 +15,13 @@ pub enum Phase {
     Terminated = 1 << 5,
     Error = 1 << 6,
     Fatal = 1 << 7,
+    /// Model Exchange: after fmi2ExitInitializationMode and fmi2EnterEventMode.
+    EventMode = 1 << 8,
+    /// Model Exchange: after fmi2EnterContinuousTimeMode, while a solver integrates.
+    ContinuousTimeMode = 1 << 9,
 }
 
-const ALL: [Phase; 8] = [
+const ALL: [Phase; 10] = [
     Phase::Instantiated,
     Phase::InitializationMode,
     Phase::StepComplete,
@@ -23,6 +30,8 @@ const ALL: [Phase; 8] = [
     Phase::Terminated,
     Phase::Error,
     Phase::Fatal,
+    Phase::EventMode,
+    Phase::ContinuousTimeMode,
 ];
 
 impl Phase {
@@ -36,6 +45,8 @@ impl Phase {
             Phase::Terminated => "Terminated",
             Phase::Error => "Error",
             Phase::Fatal => "Fatal",
+            Phase::EventMode => "EventMode",
+            Phase::ContinuousTimeMode => "ContinuousTimeMode",
         }
     }
 
@@ -89,6 +100,8 @@ pub const ANY_BUT_FATAL: Mask = mask(&[
     StepCanceled,
     Terminated,
     Error,
+    EventMode,
+    ContinuousTimeMode,
 ]);
 pub const SET_DEBUG_LOGGING: Mask = ANY_BUT_FATAL;
 pub const RESET: Mask = ANY_BUT_FATAL;
@@ -96,7 +109,7 @@ pub const FMU_STATE: Mask = ANY_BUT_FATAL;
 pub const SETUP_EXPERIMENT: Mask = mask(&[Instantiated]);
 pub const ENTER_INITIALIZATION_MODE: Mask = mask(&[Instantiated]);
 pub const EXIT_INITIALIZATION_MODE: Mask = mask(&[InitializationMode]);
-pub const TERMINATE: Mask = mask(&[StepComplete, StepFailed]);
+pub const TERMINATE: Mask = mask(&[StepComplete, StepFailed, EventMode, ContinuousTimeMode]);
 pub const GET: Mask = mask(&[
     InitializationMode,
     StepComplete,
@@ -104,10 +117,20 @@ pub const GET: Mask = mask(&[
     StepCanceled,
     Terminated,
     Error,
+    EventMode,
+    ContinuousTimeMode,
 ]);
-pub const SET: Mask = mask(&[Instantiated, InitializationMode, StepComplete]);
+/// In ContinuousTimeMode only continuous inputs may be set (the layer's set rules check it).
+pub const SET: Mask = mask(&[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    EventMode,
+    ContinuousTimeMode,
+]);
 pub const GET_DIRECTIONAL_DERIVATIVE: Mask = GET;
-pub const SET_REAL_INPUT_DERIVATIVES: Mask = SET;
+pub const SET_REAL_INPUT_DERIVATIVES: Mask =
+    mask(&[Instantiated, InitializationMode, StepComplete]);
 pub const GET_REAL_OUTPUT_DERIVATIVES: Mask =
     mask(&[StepComplete, StepFailed, StepCanceled, Terminated, Error]);
 pub const DO_STEP: Mask = mask(&[StepComplete]);
@@ -120,6 +143,54 @@ pub const STATE_PHASES: Mask = mask(&[
     Instantiated,
     InitializationMode,
     StepComplete,
+    Terminated,
+    Error,
+    EventMode,
+    ContinuousTimeMode,
+]);
+/// The phases a Co-Simulation instance can be in, and so take up from an FMU state.
+pub const CO_SIMULATION_PHASES: Mask = mask(&[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    StepCanceled,
+    Terminated,
+    Error,
+    Fatal,
+]);
+/// The phases a Model Exchange instance can be in.
+pub const MODEL_EXCHANGE_PHASES: Mask = mask(&[
+    Instantiated,
+    InitializationMode,
+    EventMode,
+    ContinuousTimeMode,
+    Terminated,
+    Error,
+    Fatal,
+]);
+
+// ---- Model Exchange (FMI 2.0.4 §3.2.3) ----------------------------------------------------
+pub const ENTER_EVENT_MODE: Mask = mask(&[EventMode, ContinuousTimeMode]);
+pub const NEW_DISCRETE_STATES: Mask = mask(&[EventMode]);
+pub const ENTER_CONTINUOUS_TIME_MODE: Mask = mask(&[EventMode]);
+pub const COMPLETED_INTEGRATOR_STEP: Mask = mask(&[ContinuousTimeMode]);
+pub const SET_TIME: Mask = mask(&[EventMode, ContinuousTimeMode]);
+pub const SET_CONTINUOUS_STATES: Mask = mask(&[ContinuousTimeMode]);
+pub const GET_EVENT_INDICATORS: Mask = mask(&[
+    InitializationMode,
+    EventMode,
+    ContinuousTimeMode,
+    Terminated,
+    Error,
+]);
+pub const GET_CONTINUOUS_STATES: Mask = GET_EVENT_INDICATORS;
+pub const GET_DERIVATIVES: Mask = GET_EVENT_INDICATORS;
+pub const GET_NOMINALS_OF_CONTINUOUS_STATES: Mask = mask(&[
+    Instantiated,
+    InitializationMode,
+    EventMode,
+    ContinuousTimeMode,
     Terminated,
     Error,
 ]);

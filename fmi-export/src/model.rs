@@ -17,7 +17,8 @@ pub enum Stage {
     Simulation,
 }
 
-/// One model as an FMI 2.0 Co-Simulation slave.
+/// One model as an FMI Co-Simulation slave and, when its description declares
+/// `<ModelExchange>`, a Model Exchange model.
 ///
 /// Before a call reaches the model, the layer has checked the calling sequence, the
 /// pointers, and each value reference against [`Model::DESCRIPTION`]:
@@ -81,7 +82,8 @@ pub trait Model: Clone + Send + Sized + 'static {
     }
 
     /// `dvUnknown = (∂unknowns/∂knowns) dvKnown` (called only if the description declares
-    /// `providesDirectionalDerivative`).
+    /// `providesDirectionalDerivative`). The knowns are inputs and, for a Model Exchange
+    /// instance, continuous states (the layer checks which).
     fn directional_derivative(
         &self,
         _unknowns: &[u32],
@@ -91,6 +93,21 @@ pub trait Model: Clone + Send + Sized + 'static {
         _stage: Stage,
     ) -> Outcome {
         Err("this FMU gives no directional derivatives".into())
+    }
+
+    /// Model Exchange (`fmi2SetContinuousStates`): takes up the continuous states, in the
+    /// order of [`crate::Description::states`] (the layer has checked there are as many as
+    /// declared, each finite). The layer reads states and derivatives with
+    /// [`Model::get_real`] of the variables the description names, so the model computes a
+    /// derivative from its current states, inputs and time.
+    fn set_continuous_states(&mut self, _x: &[f64]) -> Outcome {
+        Err("this FMU offers no Model Exchange".into())
+    }
+
+    /// Model Exchange (`fmi2SetTime`): the time (s) the next values are for. A time-invariant
+    /// model ignores it.
+    fn set_time(&mut self, _t: f64) -> Outcome {
+        Ok(())
     }
 
     /// Writes the model's state, [`Model::STATE_LEN`] values, for FMU state serialisation.

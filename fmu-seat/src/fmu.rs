@@ -65,6 +65,26 @@ fn input_index(vr: u32) -> Option<usize> {
     }
 }
 
+/// A known of a directional derivative: input `j`, or state `s` of `z = [x; v]`.
+#[derive(Clone, Copy)]
+enum Known {
+    Input(usize),
+    State(usize),
+}
+
+fn known(vr: u32) -> Outcome<Known> {
+    match kind(vr)? {
+        Kind::Input(j) => Ok(Known::Input(j)),
+        Kind::Output(Output::X(i)) if i < NDOF => Ok(Known::State(i)),
+        Kind::Output(Output::V(i)) if i < NDOF => Ok(Known::State(NDOF + i)),
+        _ => Err(not(
+            vr,
+            "an input or a state",
+            "directional derivatives are with respect to inputs and states",
+        )),
+    }
+}
+
 /// State layout for FMU states: `z` (16), `u = [x_b, v_b]`, `du = [ẋ_b, v̇_b]`.
 const STATE_LEN: usize = NSTATE + 2 * NINPUT;
 
@@ -201,7 +221,8 @@ impl Model for SeatModel {
         Ok(())
     }
 
-    /// `dvUnknown = (∂outputs/∂inputs) dvKnown`.
+    /// `dvUnknown = (∂outputs/∂knowns) dvKnown`, the knowns inputs (`D`) or, in Model
+    /// Exchange, states (`C`; for the derivatives `v`, `a`, the rows of `A`, `B`).
     fn directional_derivative(
         &self,
         unknowns: &[u32],
@@ -210,19 +231,35 @@ impl Model for SeatModel {
         dv_unknown: &mut [f64],
         stage: Stage,
     ) -> Outcome {
-        let what = "directional derivatives are with respect to inputs x_b, v_b";
-        for &vr in knowns {
-            input(vr, what)?;
-        }
         let settled = stage == Stage::Initialization;
+        let mut kinds = [Known::Input(0); 64];
+        if knowns.len() > kinds.len() {
+            return Err(format!("{} knowns: expected at most 64", knowns.len()));
+        }
+        for (&vr, k) in knowns.iter().zip(kinds.iter_mut()) {
+            *k = known(vr)?;
+        }
         for (&vr, out) in unknowns.iter().zip(dv_unknown) {
             let o = output(vr, "directional derivatives are of outputs")?;
             let mut sum = 0.0;
-            for (&k, dv) in knowns.iter().zip(dv_known) {
-                sum += self.seat.output_gain(o, input(k, what)?, settled) * dv;
+            for (k, dv) in kinds.iter().zip(dv_known) {
+                let gain = match *k {
+                    Known::Input(j) => self.seat.output_gain(o, j, settled),
+                    Known::State(s) => self.seat.output_state_gain(o, s),
+                };
+                sum += gain * dv;
             }
             *out = sum;
         }
+        Ok(())
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) -> Outcome {
+        if x.len() != NSTATE {
+            return Err(format!("{} states: expected {NSTATE}", x.len()));
+        }
+        self.seat
+            .set_state(crate::model::StateVec::from_column_slice(x));
         Ok(())
     }
 
@@ -274,6 +311,29 @@ fmi_export::export_fmu!(SeatModel);
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The description's state vector (Model Exchange) is the model's `z = [x; v]`, in order,
+    /// and each state's derivative is the next quantity of the same mass.
+    #[test]
+    fn the_described_states_are_the_models_state_vector() {
+        let d = description::DESCRIPTION;
+        assert_eq!(d.states.len(), NSTATE);
+        for (s, (&state, &der)) in d.states.iter().zip(d.derivatives).enumerate() {
+            let (want_state, want_der) = if s < NDOF {
+                (Output::X(s), Output::V(s))
+            } else {
+                (Output::V(s - NDOF), Output::A(s - NDOF))
+            };
+            assert!(
+                matches!(kind(state), Ok(Kind::Output(o)) if o == want_state),
+                "state {s}"
+            );
+            assert!(
+                matches!(kind(der), Ok(Kind::Output(o)) if o == want_der),
+                "derivative {s}"
+            );
+        }
+    }
 
     /// The hot path's two compares name the inputs the generated table names.
     #[test]

@@ -234,6 +234,7 @@ fn instantiate_refuses_what_it_cannot_be() {
         "{msg}"
     );
 
+    // Model Exchange is offered beside Co-Simulation; a type that is neither is refused.
     assert!(Inst::with(
         &fmu,
         "model-exchange",
@@ -241,9 +242,13 @@ fn instantiate_refuses_what_it_cannot_be() {
         &fmu.guid(),
         false
     )
-    .is_none());
-    let msg = &logs("model-exchange")[0].1;
-    assert!(msg.contains("Co-Simulation only"), "{msg}");
+    .is_some());
+    assert!(Inst::with(&fmu, "no-type", 7, &fmu.guid(), false).is_none());
+    let msg = &logs("no-type")[0].1;
+    assert!(
+        msg.contains("fmuType = 7: expected fmi2ModelExchange (0) or fmi2CoSimulation (1)"),
+        "{msg}"
+    );
 
     // No logger: refused (and said on stderr, as there is nowhere else to say it).
     let mut cb = callbacks();

@@ -231,6 +231,11 @@ impl Seat {
             .output_derivative(o, order, &self.z, &self.u, &self.du)
     }
 
+    /// `∂y/∂z_s`: the output's dependence on state `s` (`c[s]` of `y = c·z + d·u`).
+    pub fn output_state_gain(&self, o: Output, s: usize) -> f64 {
+        self.system.output_row(o).0[s]
+    }
+
     /// `∂y/∂u_j`: the output's direct dependence on input `j`. While `settled` (before the
     /// simulation starts, the state follows the floor as [`Seat::settle`] puts it), moving
     /// `x_b` moves every mass with it.
