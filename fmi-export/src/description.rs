@@ -50,6 +50,8 @@ pub struct Variable {
     pub start: Option<f64>,
     pub min: Option<f64>,
     pub max: Option<f64>,
+    /// The nominal value (Model Exchange: of a state, for the solver's error weights).
+    pub nominal: Option<f64>,
 }
 
 /// What the `<CoSimulation>` element declares; the layer refuses what is not declared.
@@ -61,6 +63,9 @@ pub struct Capabilities {
     pub can_serialize_fmu_state: bool,
     pub provides_directional_derivative: bool,
     pub can_handle_variable_communication_step_size: bool,
+    /// A `<ModelExchange>` element beside `<CoSimulation>` (FMI 2.0 Model Exchange, and
+    /// FMI 3.0 Model Exchange in the FMI 3.0 archive).
+    pub model_exchange: bool,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -73,6 +78,11 @@ pub struct Description {
     /// `SetRule::table(variables)`: what `fmi2SetReal` accepts for each value reference, in
     /// a dense table made at compile time, so the hot path checks a value in three compares.
     pub set_rules: &'static [SetRule],
+    /// Model Exchange: the value references of the continuous states, in the order of the
+    /// state vector (`<ModelStructure><Derivatives>`); empty without Model Exchange.
+    pub states: &'static [u32],
+    /// The value references of the states' derivatives, in the same order.
+    pub derivatives: &'static [u32],
     pub capabilities: Capabilities,
 }
 
@@ -100,7 +110,8 @@ impl Description {
 pub struct SetRule {
     pub lo: f64,
     pub hi: f64,
-    /// Bit 0: before `fmi2ExitInitializationMode`; bit 1: after.
+    /// Bit 0: before `fmi2ExitInitializationMode`; bit 1: after (Co-Simulation, and Model
+    /// Exchange's EventMode); bit 2: Model Exchange's ContinuousTimeMode (inputs only).
     pub stages: u8,
 }
 
@@ -109,10 +120,14 @@ impl SetRule {
     pub const INITIALIZATION: u8 = 1;
     /// Settable after it.
     pub const SIMULATION: u8 = 2;
+    /// Settable while a solver integrates (Model Exchange's ContinuousTimeMode).
+    pub const CONTINUOUS_TIME: u8 = 4;
 
     pub const fn of(v: &Variable) -> SetRule {
         let stages = match (v.causality, v.variability) {
-            (Causality::Input, _) => Self::INITIALIZATION | Self::SIMULATION,
+            (Causality::Input, _) => {
+                Self::INITIALIZATION | Self::SIMULATION | Self::CONTINUOUS_TIME
+            }
             (Causality::Parameter, Variability::Fixed) => Self::INITIALIZATION,
             (Causality::Parameter, _) => Self::INITIALIZATION | Self::SIMULATION,
             _ => 0,
@@ -218,14 +233,17 @@ mod tests {
             start: None,
             min,
             max,
+            nominal: None,
         }
     }
 
     /// The full path's verdict: settable in this stage (the causality rules of
     /// `Instance::set_real`) and `Variable::check`.
-    fn full(v: &Variable, initialization: bool, value: f64) -> bool {
+    fn full(v: &Variable, stage: u8, value: f64) -> bool {
+        let initialization = stage == SetRule::INITIALIZATION;
         let settable = match v.causality {
             Causality::Input => true,
+            Causality::Parameter if stage == SetRule::CONTINUOUS_TIME => false,
             Causality::Parameter => v.variability != Variability::Fixed || initialization,
             _ => false,
         };
@@ -282,14 +300,15 @@ mod tests {
                         let v = var(c, vb, min, max);
                         let rule = SetRule::of(&v);
                         for &x in &values {
-                            for (init, bit) in [
-                                (true, SetRule::INITIALIZATION),
-                                (false, SetRule::SIMULATION),
+                            for bit in [
+                                SetRule::INITIALIZATION,
+                                SetRule::SIMULATION,
+                                SetRule::CONTINUOUS_TIME,
                             ] {
                                 assert_eq!(
                                     rule.accepts(bit, x),
-                                    full(&v, init, x),
-                                    "{c:?} {vb:?} [{min:?}, {max:?}], value {x}, initialization {init}"
+                                    full(&v, bit, x),
+                                    "{c:?} {vb:?} [{min:?}, {max:?}], value {x}, stage bit {bit}"
                                 );
                                 cases += 1;
                             }
@@ -313,6 +332,7 @@ mod tests {
                 start: None,
                 min: Some(-1.0),
                 max: None,
+                nominal: None,
             },
             Variable {
                 name: "b",
@@ -323,6 +343,7 @@ mod tests {
                 start: None,
                 min: None,
                 max: Some(2.0),
+                nominal: None,
             },
         ];
         const TABLE: [SetRule; 2] = SetRule::table(&VARS);
@@ -332,7 +353,7 @@ mod tests {
             SetRule {
                 lo: -1.0,
                 hi: f64::MAX,
-                stages: 3
+                stages: 7
             }
         );
         assert_eq!(
