@@ -1,95 +1,13 @@
-//! The parts of an FMI 2.0 or FMI 3.0 `modelDescription.xml` the optimiser needs: FMI 2.0 read
-//! with serde and quick-xml, FMI 3.0 with roxmltree (its variables are elements named by their
-//! type). Attributes and elements it does not need are ignored, so any valid description loads
-//! (`<Annotations>`, `canHandleMultipleSetPerTimeInstant`, terminals, vendor tags...).
+//! The parts of an FMI 2.0 or FMI 3.0 `modelDescription.xml` the optimiser needs, as it
+//! uses them: read by the project's one model-description parser (the `model-description`
+//! crate, which the export layer and the test masters use too) and reduced here to the
+//! optimiser's view: the Co-Simulation interface (a description without one is refused, naming
+//! what it offers instead), the scalar floating-point variables as its Real ones, the output
+//! dependencies. What it does not need is ignored, so any valid description loads.
 
 use super::FmuError;
-use serde::Deserialize;
-
-/// The FMI version of a model description, which decides the C API its binary offers.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Version {
-    Fmi2,
-    Fmi3,
-}
-
-#[derive(Deserialize)]
-struct Raw {
-    #[serde(rename = "@fmiVersion")]
-    fmi_version: String,
-    #[serde(rename = "@guid")]
-    guid: String,
-    #[serde(rename = "@modelName")]
-    model_name: String,
-    #[serde(rename = "CoSimulation")]
-    co_simulation: Option<RawCoSimulation>,
-    #[serde(rename = "ModelExchange")]
-    model_exchange: Option<RawCoSimulation>,
-    #[serde(rename = "ModelVariables", default)]
-    model_variables: RawVariables,
-    #[serde(rename = "ModelStructure", default)]
-    model_structure: RawStructure,
-}
-
-#[derive(Deserialize, Default)]
-struct RawStructure {
-    #[serde(rename = "Outputs", default)]
-    outputs: RawUnknowns,
-}
-
-#[derive(Deserialize, Default)]
-struct RawUnknowns {
-    #[serde(rename = "Unknown", default)]
-    unknowns: Vec<RawUnknown>,
-}
-
-#[derive(Deserialize)]
-struct RawUnknown {
-    #[serde(rename = "@index")]
-    index: usize,
-    #[serde(rename = "@dependencies", default)]
-    dependencies: Option<String>,
-}
-
-#[derive(Deserialize)]
-struct RawCoSimulation {
-    #[serde(rename = "@modelIdentifier")]
-    model_identifier: String,
-    #[serde(rename = "@canInterpolateInputs", default)]
-    can_interpolate_inputs: Option<String>,
-    #[serde(rename = "@canHandleVariableCommunicationStepSize", default)]
-    can_handle_variable_step: Option<String>,
-}
-
-#[derive(Deserialize, Default)]
-struct RawVariables {
-    #[serde(rename = "ScalarVariable", default)]
-    variables: Vec<RawVariable>,
-}
-
-#[derive(Deserialize)]
-struct RawVariable {
-    #[serde(rename = "@name")]
-    name: String,
-    #[serde(rename = "@valueReference")]
-    value_reference: u32,
-    #[serde(rename = "@causality", default)]
-    causality: Option<String>,
-    #[serde(rename = "@variability", default)]
-    variability: Option<String>,
-    #[serde(rename = "@description", default)]
-    description: Option<String>,
-    #[serde(rename = "Real")]
-    real: Option<RawReal>,
-}
-
-#[derive(Deserialize)]
-struct RawReal {
-    #[serde(rename = "@start", default)]
-    start: Option<f64>,
-    #[serde(rename = "@unit", default)]
-    unit: Option<String>,
-}
+use model_description as md;
+pub use model_description::Version;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Causality {
@@ -146,117 +64,84 @@ pub fn plain_file_name(id: &str) -> bool {
         && parts.next().is_none()
 }
 
-pub(super) fn flag(s: &Option<String>) -> bool {
-    matches!(s.as_deref(), Some("true") | Some("1"))
-}
-
-/// `<ModelExchange modelIdentifier="…">` without `<CoSimulation>`: refused, saying so.
-fn only_model_exchange(me: Option<&str>) -> FmuError {
-    FmuError::NotCoSimulation(match me {
-        Some(id) => {
-            format!("it offers only Model Exchange (<ModelExchange modelIdentifier=\"{id}\">)")
-        }
-        None => "it offers neither Co-Simulation nor Model Exchange".into(),
+/// A description without `<CoSimulation>`: refused, saying what it offers.
+fn not_co_simulation(d: &md::ModelDescription) -> FmuError {
+    FmuError::NotCoSimulation(match &d.model_exchange {
+        Some(me) => format!(
+            "it offers only Model Exchange (<ModelExchange modelIdentifier=\"{}\">)",
+            me.model_identifier
+        ),
+        None => "it offers no Co-Simulation interface".into(),
     })
 }
 
 impl ModelDescription {
     /// Reads an FMI 2.0 or FMI 3.0 description; also returns which it is.
     pub fn parse_any(xml: &str) -> Result<(Version, Self), FmuError> {
-        let doc = roxmltree::Document::parse(xml)
-            .map_err(|e| FmuError::ModelDescription(format!("it is not well-formed XML: {e}")))?;
-        match doc.root_element().attribute("fmiVersion") {
-            Some("2.0") => Ok((Version::Fmi2, ModelDescription::parse(xml)?)),
-            Some(v) if v.starts_with("3.") => {
-                Ok((Version::Fmi3, super::description3::parse(&doc)?))
-            }
-            v => Err(FmuError::FmiVersion(v.unwrap_or("(none)").into())),
-        }
-    }
-
-    /// Reads an FMI 2.0 description.
-    pub fn parse(xml: &str) -> Result<Self, FmuError> {
-        let raw: Raw =
-            quick_xml::de::from_str(xml).map_err(|e| FmuError::ModelDescription(e.to_string()))?;
-        if raw.fmi_version != "2.0" {
-            return Err(FmuError::FmiVersion(raw.fmi_version));
-        }
-        let cs = raw.co_simulation.ok_or_else(|| {
-            only_model_exchange(
-                raw.model_exchange
-                    .as_ref()
-                    .map(|m| m.model_identifier.as_str()),
-            )
+        let d = md::ModelDescription::parse(xml).map_err(|e| match e {
+            md::Error::FmiVersion(v) => FmuError::FmiVersion(v),
+            e => FmuError::ModelDescription(e.to_string()),
         })?;
+        let cs = d
+            .co_simulation
+            .as_ref()
+            .ok_or_else(|| not_co_simulation(&d))?;
         if !plain_file_name(&cs.model_identifier) {
-            return Err(FmuError::ModelIdentifier(cs.model_identifier));
+            return Err(FmuError::ModelIdentifier(cs.model_identifier.clone()));
         }
-        let n = raw.model_variables.variables.len();
-        let index = |i: usize, what: &str| {
-            if (1..=n).contains(&i) {
-                Ok(i - 1)
-            } else {
-                Err(FmuError::ModelDescription(format!(
-                    "<ModelStructure>: {what} {i} is not the index of a variable (1 to {n})"
-                )))
-            }
-        };
-        let mut output_dependencies = vec![];
-        for u in &raw.model_structure.outputs.unknowns {
-            let output = index(u.index, "the output index")?;
-            let on = match &u.dependencies {
-                None => None,
-                Some(d) => Some(
-                    d.split_whitespace()
-                        .map(|t| {
-                            let i = t.parse::<usize>().map_err(|_| {
-                                FmuError::ModelDescription(format!(
-                                    "<ModelStructure>: dependencies=\"{d}\" of output {}: \"{t}\" is not a variable index",
-                                    u.index
-                                ))
-                            })?;
-                            index(i, "a dependency")
-                        })
-                        .collect::<Result<Vec<_>, _>>()?,
-                ),
-            };
-            output_dependencies.push((output, on));
-        }
-        let variables = raw
-            .model_variables
+        let variables = d
             .variables
-            .into_iter()
+            .iter()
             .map(|v| {
-                let causality = match v.causality.as_deref().unwrap_or("local") {
-                    "parameter" => Causality::Parameter,
-                    "calculatedParameter" => Causality::CalculatedParameter,
-                    "input" => Causality::Input,
-                    "output" => Causality::Output,
-                    "independent" => Causality::Independent,
-                    _ => Causality::Local,
-                };
+                // FMI 3.0's Float32 would need fmi3GetFloat32: only Float64 (FMI 2.0's Real).
+                let is_real = v.ty == md::Type::Float64;
                 Variable {
-                    name: v.name,
+                    name: v.name.clone(),
                     vr: v.value_reference,
-                    causality,
-                    variability: v.variability.unwrap_or_else(|| "continuous".into()),
-                    is_real: v.real.is_some(),
-                    start: v.real.as_ref().and_then(|r| r.start),
-                    unit: v.real.and_then(|r| r.unit),
-                    description: v.description,
+                    causality: match v.causality {
+                        md::Causality::Parameter => Causality::Parameter,
+                        md::Causality::CalculatedParameter => Causality::CalculatedParameter,
+                        md::Causality::Input => Causality::Input,
+                        md::Causality::Output => Causality::Output,
+                        md::Causality::Independent => Causality::Independent,
+                        // A structural parameter is neither a study parameter nor an input.
+                        md::Causality::StructuralParameter | md::Causality::Local => {
+                            Causality::Local
+                        }
+                    },
+                    variability: v.variability.as_str().to_string(),
+                    is_real,
+                    start: if is_real { v.start } else { None },
+                    unit: v.unit.clone(),
+                    description: v.description.clone(),
                 }
             })
             .collect();
-        Ok(ModelDescription {
-            guid: raw.guid,
-            model_name: raw.model_name,
-            model_identifier: cs.model_identifier,
-            can_interpolate_inputs: flag(&cs.can_interpolate_inputs),
-            can_handle_variable_step: flag(&cs.can_handle_variable_step),
-            variables,
-            output_dependencies,
-            components: vec![],
-        })
+        let output_dependencies = d
+            .model_structure
+            .outputs
+            .iter()
+            .map(|u| (u.index, u.dependencies.clone()))
+            .collect();
+        Ok((
+            d.fmi_version,
+            ModelDescription {
+                guid: d.guid.clone(),
+                model_name: d.model_name.clone(),
+                model_identifier: cs.model_identifier.clone(),
+                // FMI 3.0 Co-Simulation has no input derivatives: the flag is FMI 2.0's.
+                can_interpolate_inputs: d.fmi_version == Version::Fmi2 && cs.can_interpolate_inputs,
+                can_handle_variable_step: cs.can_handle_variable_communication_step_size,
+                variables,
+                output_dependencies,
+                components: vec![],
+            },
+        ))
+    }
+
+    /// Reads an FMI 2.0 or FMI 3.0 description.
+    pub fn parse(xml: &str) -> Result<Self, FmuError> {
+        Ok(ModelDescription::parse_any(xml)?.1)
     }
 
     /// The inputs (indices in `variables`) that the variable at `output` depends on directly:
@@ -358,7 +243,7 @@ impl ModelDescription {
 
 #[cfg(test)]
 mod tests {
-    use super::{plain_file_name, ModelDescription};
+    use super::{plain_file_name, ModelDescription, Version};
 
     #[test]
     fn direct_feedthrough_is_read_from_the_model_structure() {
@@ -419,5 +304,59 @@ mod tests {
         ] {
             assert!(!plain_file_name(bad), "{bad:?}");
         }
+    }
+
+    const XML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="m3" instantiationToken="{tok}">
+  <CoSimulation modelIdentifier="m3" canHandleVariableCommunicationStepSize="true"/>
+  <ModelVariables>
+    <Float64 name="time" valueReference="0" causality="independent" variability="continuous"/>
+    <Float64 name="k" valueReference="7" causality="parameter" variability="tunable" start="2.5" unit="N/m"/>
+    <Float64 name="u" valueReference="3" causality="input" start="0"/>
+    <Int32 name="n" valueReference="4" causality="parameter" variability="fixed" start="2"/>
+    <Float64 name="arr" valueReference="5" causality="output"><Dimension start="2"/></Float64>
+    <Float64 name="y" valueReference="9" causality="output" description="the output"/>
+  </ModelVariables>
+  <ModelStructure><Output valueReference="9" dependencies="3"/><Output valueReference="5"/></ModelStructure>
+</fmiModelDescription>"#;
+
+    #[test]
+    fn float64_scalars_are_the_real_variables_and_dependencies_are_value_references() {
+        let (v, md) = ModelDescription::parse_any(XML).unwrap();
+        assert_eq!(v, Version::Fmi3);
+        assert_eq!(md.guid, "{tok}");
+        assert_eq!(md.model_identifier, "m3");
+        assert!(md.can_handle_variable_step && !md.can_interpolate_inputs);
+        let k = md.parameter("k").unwrap();
+        assert_eq!(
+            (k.vr, k.start, k.unit.as_deref()),
+            (7, Some(2.5), Some("N/m"))
+        );
+        assert!(md.parameter("n").is_err(), "an Int32 is not Real");
+        assert_eq!(md.input("u").unwrap().vr, 3);
+        assert_eq!(md.direct_inputs(5), vec![2], "y depends on u");
+        assert_eq!(
+            md.variable("y").unwrap().description.as_deref(),
+            Some("the output")
+        );
+    }
+
+    #[test]
+    fn model_exchange_only_and_bad_structure_are_refused_by_name() {
+        let me = XML.replace(
+            r#"<CoSimulation modelIdentifier="m3" canHandleVariableCommunicationStepSize="true"/>"#,
+            r#"<ModelExchange modelIdentifier="m3"/>"#,
+        );
+        let e = ModelDescription::parse_any(&me).unwrap_err().to_string();
+        assert!(e.contains("only Model Exchange"), "{e}");
+        let bad = XML.replace(r#"dependencies="3""#, r#"dependencies="42""#);
+        let e = ModelDescription::parse_any(&bad).unwrap_err().to_string();
+        assert!(
+            e.contains("a dependency 42 is not the value reference"),
+            "{e}"
+        );
+        let v4 = XML.replace(r#"fmiVersion="3.0""#, r#"fmiVersion="4.0""#);
+        let e = ModelDescription::parse_any(&v4).unwrap_err().to_string();
+        assert!(e.contains("fmiVersion=\"4.0\""), "{e}");
     }
 }

@@ -7,7 +7,6 @@
 
 mod archive;
 mod description;
-mod description3;
 mod fmi3;
 mod instance;
 mod logger;
