@@ -51,8 +51,8 @@ fn panic_text(p: &(dyn std::any::Any + Send)) -> &str {
 fn refuse_sequence<M: Model>(inst: &Instance<M>, func: &str, mask: Mask) -> fmi2Status {
     let msg = format!(
         "{func}: illegal call sequence: called in state {}, allowed only in {}",
-        inst.phase.name(),
-        mask.names()
+        inst.phase_name(),
+        mask.names_in(inst.fmi3)
     );
     inst.log.log(ERROR, Category::Error, &msg);
     ERROR
@@ -88,7 +88,7 @@ fn report_panic<M: Model>(
 /// # Safety
 /// Invariant 1 for `c`.
 #[inline(always)]
-unsafe fn call<M: Model>(
+pub(crate) unsafe fn call<M: Model>(
     c: fmi2Component,
     func: &'static str,
     mask: Mask,
@@ -117,7 +117,7 @@ unsafe fn call<M: Model>(
 /// # Safety
 /// Invariant 2 for `p`, `n`.
 #[inline(always)]
-unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Outcome<&'a [T]> {
+pub(crate) unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Outcome<&'a [T]> {
     if n == 0 {
         Ok(&[])
     } else if p.is_null() {
@@ -131,7 +131,7 @@ unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Outcome<&'a [T]> {
 /// # Safety
 /// Invariant 2 for `p`, `n` (writable).
 #[inline(always)]
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Outcome<&'a mut [T]> {
+pub(crate) unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Outcome<&'a mut [T]> {
     if n == 0 {
         Ok(&mut [])
     } else if p.is_null() {
@@ -149,14 +149,14 @@ fn null_array(what: &str, n: usize) -> Failure {
 
 /// # Safety
 /// Invariant 4 for `p`.
-unsafe fn out<'a, T>(p: *mut T, what: &str) -> Outcome<&'a mut T> {
+pub(crate) unsafe fn out<'a, T>(p: *mut T, what: &str) -> Outcome<&'a mut T> {
     // SAFETY: invariant 4: NULL or writable for the call.
     unsafe { p.as_mut() }.ok_or_else(|| Failure::error(format!("{what} is NULL")))
 }
 
 /// # Safety
 /// Invariant 3 for `s`.
-unsafe fn string<'a>(s: fmi2String) -> Option<&'a CStr> {
+pub(crate) unsafe fn string<'a>(s: fmi2String) -> Option<&'a CStr> {
     // SAFETY: invariant 3: NULL or NUL-terminated, readable for the call.
     (!s.is_null()).then(|| unsafe { CStr::from_ptr(s) })
 }
@@ -170,7 +170,7 @@ fn only_real(kind: &str, vrs: &[fmi2ValueReference]) -> Outcome {
     }
 }
 
-fn capability(declared: bool, what: &str) -> Outcome {
+pub(crate) fn capability(declared: bool, what: &str) -> Outcome {
     if declared {
         Ok(())
     } else {

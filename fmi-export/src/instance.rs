@@ -55,6 +55,8 @@ pub struct Instance<M: Model> {
     pub phase: Phase,
     /// Instantiated as `fmi2ModelExchange` (else Co-Simulation).
     pub model_exchange: bool,
+    /// Instantiated through the FMI 3.0 API (`fmi3Instantiate...`).
+    pub fmi3: bool,
     logging_on: bool,
     model: M,
     clock: Clock,
@@ -131,6 +133,7 @@ impl<M: Model> Instance<M> {
             log,
             phase: Phase::Instantiated,
             model_exchange,
+            fmi3: false,
             logging_on,
             model: fresh()?,
             clock: Clock {
@@ -152,6 +155,42 @@ impl<M: Model> Instance<M> {
         self.clock.time = 0.0;
         self.clock.stop_time = None;
         self.log.set(self.logging_on, &[]).map_err(Failure::error)
+    }
+
+    /// The phase's name in this instance's FMI version.
+    pub fn phase_name(&self) -> &'static str {
+        if self.fmi3 {
+            self.phase.name3()
+        } else {
+            self.phase.name()
+        }
+    }
+
+    /// The model's value of the variable at `vr` (any causality), checked finite.
+    pub fn value(&self, vr: u32) -> Outcome<f64> {
+        let mut v = [0.0];
+        self.get_real(&[vr], &mut v)?;
+        Ok(v[0])
+    }
+
+    /// `fmi3GetAdjointDerivative`: `sensitivity_j = Σ_i seed_i ∂unknown_i/∂known_j`, from
+    /// the directional derivatives, one known at a time.
+    pub fn adjoint_derivative(
+        &self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        sensitivity: &mut [f64],
+    ) -> Outcome {
+        let mut column = vec![0.0; unknowns.len()];
+        for (j, &k) in knowns.iter().enumerate() {
+            self.directional_derivative(unknowns, &[k], &[1.0], &mut column)?;
+            for &s in seed {
+                finite("seed", s)?;
+            }
+            sensitivity[j] = column.iter().zip(seed).map(|(c, s)| c * s).sum();
+        }
+        Ok(())
     }
 
     #[inline]
@@ -249,7 +288,7 @@ impl<M: Model> Instance<M> {
                             "{} is a fixed parameter: it can be set only before \
                              fmi2ExitInitializationMode, not in {} (tried {value})",
                             v.name,
-                            self.phase.name()
+                            self.phase_name()
                         )));
                     }
                 }

@@ -50,6 +50,16 @@ impl Phase {
         }
     }
 
+    /// The state's name in FMI 3.0's terms (Co-Simulation's StepComplete is its StepMode,
+    /// StepFailed its StepDiscarded).
+    pub fn name3(self) -> &'static str {
+        match self {
+            Phase::StepComplete => "StepMode",
+            Phase::StepFailed => "StepDiscarded",
+            p => p.name(),
+        }
+    }
+
     pub fn from_bits(bits: u32) -> Option<Phase> {
         ALL.into_iter().find(|p| *p as u32 == bits)
     }
@@ -66,6 +76,11 @@ impl Mask {
 
     /// "InitializationMode, StepComplete", for messages.
     pub fn names(self) -> String {
+        self.names_in(false)
+    }
+
+    /// [`Mask::names`] in FMI 3.0's terms when `fmi3`.
+    pub fn names_in(self, fmi3: bool) -> String {
         if self.0 == 0 {
             return "no state: this FMU never returns fmi2Pending, so no step is in progress"
                 .into();
@@ -73,7 +88,7 @@ impl Mask {
         let names: Vec<&str> = ALL
             .iter()
             .filter(|p| self.allows(**p))
-            .map(|p| p.name())
+            .map(|p| if fmi3 { p.name3() } else { p.name() })
             .collect();
         names.join(", ")
     }
@@ -195,3 +210,31 @@ pub const GET_NOMINALS_OF_CONTINUOUS_STATES: Mask = mask(&[
     Error,
 ]);
 pub const GET_STATUS: Mask = mask(&[StepComplete, StepFailed, StepCanceled, Terminated]);
+
+// ---- FMI 3.0 (FMI 3.0.1 §3.2.3, §3.3, §4.2): StepComplete stands for Step Mode, StepFailed
+// for StepDiscarded; this FMU has no event mode in Co-Simulation, no clocks and no
+// configuration mode. Functions whose FMI 2.0 mask is the same reuse it.
+pub const GET3: Mask = mask(&[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    Terminated,
+    Error,
+    EventMode,
+    ContinuousTimeMode,
+]);
+pub const DERIVATIVES3: Mask = mask(&[
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    Terminated,
+    Error,
+    EventMode,
+    ContinuousTimeMode,
+]);
+pub const ENTER_EVENT_MODE3: Mask = mask(&[ContinuousTimeMode]);
+pub const UPDATE_DISCRETE_STATES3: Mask = mask(&[EventMode]);
+/// Functions this FMU refuses in every state with a message saying why (no clocks, no
+/// structural parameters, no event mode in Co-Simulation, ...).
+pub const ANY: Mask = ANY_BUT_FATAL;

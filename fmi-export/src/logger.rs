@@ -42,10 +42,27 @@ pub type Callback = unsafe extern "C" fn(
     ...
 );
 
+/// The FMI 3.0 logger: `(instanceEnvironment, status, category, message)`.
+pub type Callback3 = unsafe extern "C" fn(
+    fmi_sys::fmi3::fmi3InstanceEnvironment,
+    fmi_sys::fmi3::fmi3Status,
+    fmi_sys::fmi3::fmi3String,
+    fmi_sys::fmi3::fmi3String,
+);
+
+/// Where messages go: FMI 2.0's variadic callback, FMI 3.0's, or nowhere (FMI 3.0 lets a
+/// master give no logger).
+#[derive(Clone, Copy)]
+enum Sink {
+    Fmi2(Callback),
+    Fmi3(Callback3),
+    None,
+}
+
 pub struct Logger {
     name: CString,
     env: sys::fmi2ComponentEnvironment,
-    callback: Callback,
+    sink: Sink,
     /// The model description's categories, and whether each is on.
     declared: &'static [&'static str],
     names: Vec<CString>,
@@ -66,6 +83,16 @@ impl Logger {
         declared: &'static [&'static str],
         logging_on: bool,
     ) -> Self {
+        Logger::with_sink(name, env, Sink::Fmi2(callback), declared, logging_on)
+    }
+
+    fn with_sink(
+        name: CString,
+        env: sys::fmi2ComponentEnvironment,
+        sink: Sink,
+        declared: &'static [&'static str],
+        logging_on: bool,
+    ) -> Self {
         let mut names: Vec<CString> = declared
             .iter()
             .map(|c| CString::new(c.replace('\0', " ")).unwrap_or_default())
@@ -82,13 +109,25 @@ impl Logger {
         Logger {
             name,
             env,
-            callback,
+            sink,
             declared,
             names,
             on,
             index,
             calls,
         }
+    }
+
+    /// An FMI 3.0 logger (`logMessage` may be NULL: then nothing is logged).
+    pub fn new_fmi3(
+        name: CString,
+        env: fmi_sys::fmi3::fmi3InstanceEnvironment,
+        callback: Option<Callback3>,
+        declared: &'static [&'static str],
+        logging_on: bool,
+    ) -> Self {
+        let sink = callback.map_or(Sink::None, Sink::Fmi3);
+        Logger::with_sink(name, env, sink, declared, logging_on)
     }
 
     #[inline]
@@ -129,18 +168,25 @@ impl Logger {
             return;
         }
         let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
-        // SAFETY: the master gave this callback and environment at fmi2Instantiate and they
-        // stay valid for the instance's life; every string is NUL-terminated and outlives the
-        // call, and "%s" keeps '%' in the message from being read as a format directive.
-        unsafe {
-            (self.callback)(
-                self.env,
-                self.name.as_ptr(),
-                status,
-                self.names[self.index[category as usize]].as_ptr(),
-                c"%s".as_ptr(),
-                message.as_ptr(),
-            )
+        let category = self.names[self.index[category as usize]].as_ptr();
+        match self.sink {
+            // SAFETY: the master gave this callback and environment at fmi2Instantiate and
+            // they stay valid for the instance's life; every string is NUL-terminated and
+            // outlives the call, and "%s" keeps '%' in the message from being read as a
+            // format directive.
+            Sink::Fmi2(callback) => unsafe {
+                callback(
+                    self.env,
+                    self.name.as_ptr(),
+                    status,
+                    category,
+                    c"%s".as_ptr(),
+                    message.as_ptr(),
+                )
+            },
+            // SAFETY: as for FMI 2.0, from fmi3Instantiate...; FMI 3.0 has no format string.
+            Sink::Fmi3(callback) => unsafe { callback(self.env, status, category, message.as_ptr()) },
+            Sink::None => {}
         }
     }
 }
