@@ -6,7 +6,11 @@
 #   binaries/win64/seat.dll     x86_64 Windows, needs only system DLLs (mingw-w64)
 #   documentation/index.html
 # (vehicle.so, vehicle.dll likewise), then the system vehicle-seat.ssp (SSP 1.0: the two FMUs
-# under resources/ and SystemStructure.ssd, scripts/make_ssp.py), all in one folder.
+# under resources/ and SystemStructure.ssd, scripts/make_ssp.py), all in one folder; and the
+# FMI 3.0 archives fmi3/seat.fmu and fmi3/vehicle.fmu beside them: the same binaries (they
+# export fmi2* and fmi3*) under FMI 3.0's platform folders (binaries/x86_64-linux,
+# binaries/x86_64-windows), with the FMI 3.0 model description written from the FMI 2.0 source
+# by fmi-export's fmi3-description.
 # Usage: scripts/build-fmu.sh [OUTPUT]   (default target/fmu/seat.fmu; vehicle.fmu and
 # vehicle-seat.ssp go beside it)
 # FMU_PLATFORMS="linux64" (a subset of "linux64 win64", the default) builds fewer binaries.
@@ -77,3 +81,23 @@ rm -f "$dir/vehicle.fmu"
 echo "built $dir/vehicle.fmu ($platforms)"
 python3 scripts/make_ssp.py "$dir/vehicle.fmu" "$out" "$dir/vehicle-seat.ssp"
 echo "built $dir/vehicle-seat.ssp"
+
+cargo build -q -p fmi-export --features build --bin fmi3-description
+mkdir -p "$dir/fmi3"
+for fmu in seat vehicle; do
+  from=$stage xml=modelDescription/modelDescription.xml
+  if [ $fmu = vehicle ]; then from=$vstage xml=modelDescription/vehicle/modelDescription.xml; fi
+  s3=$(mktemp -d)
+  for platform in $platforms; do
+    case $platform in
+      linux64) mkdir -p "$s3/binaries/x86_64-linux" && cp "$from/binaries/linux64/$fmu.so" "$s3/binaries/x86_64-linux/" ;;
+      win64) mkdir -p "$s3/binaries/x86_64-windows" && cp "$from/binaries/win64/$fmu.dll" "$s3/binaries/x86_64-windows/" ;;
+    esac
+  done
+  cp -r "$from/documentation" "$s3/"
+  target/debug/fmi3-description "$xml" "$s3/modelDescription.xml"
+  rm -f "$dir/fmi3/$fmu.fmu"
+  (cd "$s3" && python3 -m zipfile -c "$dir/fmi3/$fmu.fmu" modelDescription.xml binaries documentation)
+  rm -rf "$s3"
+  echo "built $dir/fmi3/$fmu.fmu (FMI 3.0, $platforms)"
+done

@@ -117,6 +117,7 @@ impl Model for VehicleModel {
             vr::A_FLOOR => c.a_floor(),
             vr::X_U => c.x_u(),
             vr::V_U => c.v_u(),
+            vr::A_U => c.a_u(),
             vr::Z_R => c.z_r(),
             vr::D_TYRE => c.d_tyre(),
             vr::F_TYRE_STATIC => c.params().f_tyre_static(),
@@ -170,6 +171,20 @@ impl Model for VehicleModel {
         Ok(())
     }
 
+    /// Model Exchange: `[x_floor, x_u, v_floor, v_u]`, the description's state order.
+    fn set_continuous_states(&mut self, x: &[f64]) -> Outcome {
+        let z: [f64; 4] = x
+            .try_into()
+            .map_err(|_| format!("{} states: expected 4", x.len()))?;
+        self.car.set_state(z);
+        Ok(())
+    }
+
+    fn set_time(&mut self, t: f64) -> Outcome {
+        self.car.set_time(t);
+        Ok(())
+    }
+
     fn save_state(&self, out: &mut [f64]) {
         self.car.save(out);
     }
@@ -180,3 +195,40 @@ impl Model for VehicleModel {
 }
 
 fmi_export::export_fmu!(VehicleModel);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The description's state vector (Model Exchange) is the model's `[x_s, x_u, ẋ_s, ẋ_u]`
+    /// and the derivatives are their rates.
+    #[test]
+    fn the_described_states_are_the_models_state_vector() {
+        let d = description::DESCRIPTION;
+        assert_eq!(d.states, [vr::X_FLOOR, vr::X_U, vr::V_FLOOR, vr::V_U]);
+        assert_eq!(d.derivatives, [vr::V_FLOOR, vr::V_U, vr::A_FLOOR, vr::A_U]);
+    }
+
+    /// `a_u` is the unsprung mass's row of `ż = A z + B₀ u + B₁ u̇`, the matrices the exact
+    /// step is built from, at a random state, time and seat force.
+    #[test]
+    fn a_u_is_the_systems_row() {
+        let mut m = VehicleModel::new().unwrap();
+        m.set_time(1.37).unwrap();
+        m.set_continuous_states(&[0.011, -0.004, 0.21, -0.33]).unwrap();
+        m.set_real(&[vr::F_SEAT], &[-800.0], Stage::Simulation).unwrap();
+        let c = &m.car;
+        let sys = crate::model::System::new(c.params());
+        let u = [c.z_r(), -800.0 - c.params().f_static];
+        let du = [c.road().velocity(1.37), 0.0];
+        let z = c.state();
+        let row = |i: usize| {
+            (0..4).map(|j| sys.a[(i, j)] * z[j]).sum::<f64>()
+                + (0..2).map(|j| sys.b0[(i, j)] * u[j] + sys.b1[(i, j)] * du[j]).sum::<f64>()
+        };
+        for (vr, i) in [(vr::A_FLOOR, 2), (vr::A_U, 3), (vr::V_FLOOR, 0), (vr::V_U, 1)] {
+            let got = m.get_real(vr, Stage::Simulation).unwrap();
+            assert!((got - row(i)).abs() <= 1e-12 * row(i).abs().max(1.0), "vr {vr}: {got} vs {}", row(i));
+        }
+    }
+}

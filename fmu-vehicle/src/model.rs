@@ -421,6 +421,35 @@ impl QuarterCar {
         let z = &self.z;
         (-p.k_s * (z[0] - z[1]) - p.c_s * (z[2] - z[3]) + (self.f - p.f_static)) / p.m_s
     }
+    /// `ẍ_u` now (m/s²), from the state, the road and its rate now (the internal road's
+    /// exact rate; `z_r_in`'s derivative as set, 0 if none).
+    pub fn a_u(&self) -> f64 {
+        let p = &self.params;
+        let z = &self.z;
+        let dzr = if p.external_road() {
+            self.dzr_in
+        } else {
+            self.road.velocity(self.t)
+        };
+        (p.k_s * (z[0] - z[1]) + p.c_s * (z[2] - z[3]) - p.k_t * (z[1] - self.zr)
+            - p.c_t * (z[3] - dzr))
+            / p.m_u
+    }
+
+    /// Model Exchange: the time (s) the next values are for; the internal road moves to it.
+    pub fn set_time(&mut self, t: f64) {
+        self.t = t;
+        if !self.params.external_road() {
+            self.phasors = self.road.phasors(t);
+        }
+        self.update_road();
+    }
+
+    /// Model Exchange: the state `[x_s, x_u, ẋ_s, ẋ_u]` (m, m/s).
+    pub fn set_state(&mut self, z: [f64; 4]) {
+        self.z = StateVec::new(z[0], z[1], z[2], z[3]);
+    }
+
     pub fn x_u(&self) -> f64 {
         self.z[1]
     }

@@ -4,6 +4,9 @@
 <fmiModelDescription fmiVersion="2.0" modelName="vehicle" guid="{3b9e6d21-7c4a-4e58-b0f3-91d2a6e45c17}"
   description="Quarter car (sprung and unsprung mass, suspension spring and damper, tyre) on an ISO 8608 random road or a road input, loaded by the seat at the floor; exact discretisation of the linear model"
   author="seat-fmu developers" version="0.1.0" generationTool="seat-fmu" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <ModelExchange modelIdentifier="vehicle" needsExecutionTool="false" completedIntegratorStepNotNeeded="true"
+    canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="vehicle" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true"
     canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false"
     canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true"
@@ -91,23 +94,23 @@
     </ScalarVariable>
     <!-- index 15 -->
     <ScalarVariable name="x_floor" valueReference="14" causality="output" variability="continuous" description="vertical displacement of the floor at the seat mounting (the sprung mass) from static equilibrium, positive up">
-      <Real unit="m"/>
+      <Real unit="m" nominal="0.01"/>
     </ScalarVariable>
     <!-- index 16 -->
     <ScalarVariable name="v_floor" valueReference="15" causality="output" variability="continuous" description="vertical velocity of the floor at the seat mounting, positive up">
-      <Real unit="m/s"/>
+      <Real unit="m/s" nominal="0.1" derivative="15"/>
     </ScalarVariable>
     <!-- index 17 -->
     <ScalarVariable name="a_floor" valueReference="16" causality="output" variability="continuous" description="vertical acceleration of the floor at the seat mounting, positive up">
-      <Real unit="m/s2"/>
+      <Real unit="m/s2" nominal="1" derivative="16"/>
     </ScalarVariable>
     <!-- index 18 -->
     <ScalarVariable name="x_u" valueReference="17" causality="output" variability="continuous" description="vertical displacement of the unsprung mass from static equilibrium, positive up">
-      <Real unit="m"/>
+      <Real unit="m" nominal="0.01"/>
     </ScalarVariable>
     <!-- index 19 -->
     <ScalarVariable name="v_u" valueReference="18" causality="output" variability="continuous" description="vertical velocity of the unsprung mass, positive up">
-      <Real unit="m/s"/>
+      <Real unit="m/s" nominal="0.1" derivative="18"/>
     </ScalarVariable>
     <!-- index 20 -->
     <ScalarVariable name="z_r" valueReference="19" causality="output" variability="continuous" description="road height under the tyre, positive up (internal road or z_r_in)">
@@ -125,17 +128,30 @@
     <ScalarVariable name="sag_s" valueReference="22" causality="calculatedParameter" variability="tunable" initial="calculated" description="static deflection of the suspension spring: (m_s g - F_static) / k_s">
       <Real unit="m"/>
     </ScalarVariable>
+    <!-- index 24 -->
+    <ScalarVariable name="a_u" valueReference="23" causality="local" variability="continuous" initial="calculated" description="vertical acceleration of the unsprung mass, positive up (Model Exchange: the derivative of v_u; with road_external = 1 the road's rate is taken as 0, as an input carries no derivative)">
+      <Real unit="m/s2" nominal="1" derivative="19"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
+    <!-- The knowns are the inputs and the continuous states x_floor, x_u, v_floor, v_u (in
+         that order the state vector; their derivatives v_floor, v_u, a_floor, a_u). The road
+         z_r also depends on time (the internal road). -->
     <Outputs>
       <Unknown index="15" dependencies=""/>
       <Unknown index="16" dependencies=""/>
-      <Unknown index="17" dependencies="13" dependenciesKind="constant"/>
+      <Unknown index="17" dependencies="13 15 16 18 19" dependenciesKind="fixed tunable tunable tunable tunable"/>
       <Unknown index="18" dependencies=""/>
       <Unknown index="19" dependencies=""/>
       <Unknown index="20" dependencies="14" dependenciesKind="constant"/>
-      <Unknown index="21" dependencies="14" dependenciesKind="constant"/>
+      <Unknown index="21" dependencies="14 18" dependenciesKind="constant constant"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="16" dependencies="16" dependenciesKind="constant"/>
+      <Unknown index="19" dependencies="19" dependenciesKind="constant"/>
+      <Unknown index="17" dependencies="13 15 16 18 19" dependenciesKind="fixed tunable tunable tunable tunable"/>
+      <Unknown index="24" dependencies="14 15 16 18 19" dependenciesKind="tunable tunable tunable tunable tunable"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="15"/>
       <Unknown index="16"/>
@@ -146,6 +162,7 @@
       <Unknown index="21"/>
       <Unknown index="22" dependencies="1 2 7"/>
       <Unknown index="23" dependencies="1 3 7"/>
+      <Unknown index="24"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>
