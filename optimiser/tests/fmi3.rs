@@ -3,7 +3,9 @@
 //! twin (`decay.c`, the same equation without input); its held input against the exact
 //! recursion computed here; a system of an FMI 2.0 and an FMI 3.0 component against the
 //! coupled recursion; and what the importer refuses (Model Exchange only, a missing binary, a
-//! step that asks to terminate, a failing step with its logged message).
+//! step that asks to terminate, a failing step with its logged message); and the project's
+//! FMI 3.0 seat, whose paper study gives the FMI 2.0 seat's optimum bit for bit when both
+//! hold the floor over a step (FMI 3.0 Co-Simulation has no input derivatives).
 
 mod common;
 use common::{ok, optimiser};
@@ -309,4 +311,86 @@ fn what_the_fmi3_importer_cannot_do_is_refused_by_name() {
             assert!(e.contains(w), "{set}: {w:?}: {e}");
         }
     }
+}
+
+/// The project's FMI 3.0 seat: `fmi3/seat.fmu` beside `SEAT_FMU` when that is set (the shipped
+/// archive), else assembled as scripts/build-fmu.sh does it, from this build's seat library and
+/// the FMI 3.0 description the model-description crate writes from the FMI 2.0 source.
+fn fmi3_seat(dir: &Path) -> PathBuf {
+    if std::env::var_os("SEAT_FMU").is_some() {
+        return common::seat_fmu().with_file_name("fmi3").join("seat.fmu");
+    }
+    let src =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../modelDescription/modelDescription.xml");
+    let md = model_description::ModelDescription::parse(&std::fs::read_to_string(src).unwrap())
+        .unwrap()
+        .converted(model_description::Version::Fmi3);
+    let path = dir.join("seat3.fmu");
+    let mut z = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
+    let opts = zip::write::SimpleFileOptions::default();
+    z.start_file("modelDescription.xml", opts).unwrap();
+    z.write_all(md.to_xml().as_bytes()).unwrap();
+    z.start_file("binaries/x86_64-linux/seat.so", opts).unwrap();
+    z.write_all(&std::fs::read(common::built_library("seat")).unwrap())
+        .unwrap();
+    z.finish().unwrap();
+    path
+}
+
+#[test]
+fn the_fmi3_seat_gives_the_fmi2_seats_optimum_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let seat3 = fmi3_seat(d);
+    assert_eq!(
+        Fmu::open(&seat3).unwrap().description.model_identifier,
+        "seat"
+    );
+    // The FMI 2.0 seat holding its inputs too, as FMI 3.0 Co-Simulation must.
+    let held = common::variant(
+        d,
+        "held.fmu",
+        common::edit_xml(|x| {
+            x.replace(
+                "canInterpolateInputs=\"true\"",
+                "canInterpolateInputs=\"false\"",
+            )
+        }),
+        &[],
+    );
+    let fmu2 = common::seat_fmu();
+    let run = |fmu: &Path, name: &str| {
+        let out = d.join(name);
+        ok(&optimiser(&[
+            "--fmu",
+            fmu.to_str().unwrap(),
+            "--excitation",
+            "sine",
+            "--generations",
+            "6",
+            "--threads",
+            "2",
+            "--stop-time",
+            "2",
+            "--out",
+            out.to_str().unwrap(),
+        ]));
+        json(&out, "sine")
+    };
+    let (r3, r2, rf) = (run(&seat3, "r3"), run(&held, "r2"), run(&fmu2, "rf"));
+    let bits = |r: &serde_json::Value, key: &str| -> Vec<u64> {
+        let mut v: Vec<u64> = r[key]["params"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p["value"].as_f64().unwrap().to_bits())
+            .collect();
+        v.push(r[key]["objective"].as_f64().unwrap().to_bits());
+        v
+    };
+    for key in ["optimum", "passive"] {
+        assert_eq!(bits(&r3, key), bits(&r2, key), "{key}");
+    }
+    // The interpolating FMI 2.0 seat sees another floor: the hold is what differs.
+    assert_ne!(bits(&rf, "passive"), bits(&r3, "passive"));
 }
