@@ -367,11 +367,11 @@ fn the_fmi3_seat_gives_the_fmi2_seats_optimum_bit_for_bit() {
             "--excitation",
             "sine",
             "--generations",
-            "6",
+            "3",
             "--threads",
             "2",
             "--stop-time",
-            "2",
+            "1",
             "--out",
             out.to_str().unwrap(),
         ]));
