@@ -1,11 +1,12 @@
-/* A first-order lag as an FMI 3.0 Co-Simulation FMU: dx/dt = -k x + u, x(0) = x0, outputs x
- * and der_x = -k x + u. FMI 3.0 Co-Simulation has no input derivatives, so u is held over a
+/* A first-order lag as an FMI 3.0 Co-Simulation FMU, compiled against the standard's headers:
+ * dx/dt = -k x + u, x(0) = x0, outputs x and der_x = -k x + u. FMI 3.0 Co-Simulation has no
+ * input derivatives, so u is held over a
  * step, which is then exact: x <- x e^(-k h) + u (1 - e^(-k h)) / k.
  * Value references: 0 time, 1 x, 2 der_x, 3 k (tunable, start 1), 4 x0 (fixed, start 1),
  * 5 u (input, start 0), 6 stop_at and 7 fail_at (fixed, start 1e300): a step ending after
  * stop_at asks to terminate the simulation (terminateSimulation), one starting at or after
  * fail_at fails with fmi3Error and a logged message. */
-#include "fmi3.h"
+#include "fmi3Functions.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -29,9 +30,9 @@ static void defaults(Lag *m) {
     m->initialised = 0;
 }
 
-FMI3_EXPORT const char *fmi3GetVersion(void) { return "3.0"; }
+const char *fmi3GetVersion(void) { return "3.0"; }
 
-FMI3_EXPORT fmi3Instance fmi3InstantiateCoSimulation(
+fmi3Instance fmi3InstantiateCoSimulation(
     fmi3String name, fmi3String token, fmi3String resources, fmi3Boolean visible,
     fmi3Boolean logging, fmi3Boolean event_mode, fmi3Boolean early_return,
     const fmi3ValueReference *required, size_t n_required, fmi3InstanceEnvironment env,
@@ -58,9 +59,9 @@ FMI3_EXPORT fmi3Instance fmi3InstantiateCoSimulation(
     return m;
 }
 
-FMI3_EXPORT void fmi3FreeInstance(fmi3Instance c) { free(c); }
+void fmi3FreeInstance(fmi3Instance c) { free(c); }
 
-FMI3_EXPORT fmi3Status fmi3EnterInitializationMode(fmi3Instance c, fmi3Boolean tol_defined,
+fmi3Status fmi3EnterInitializationMode(fmi3Instance c, fmi3Boolean tol_defined,
                                                    fmi3Float64 tol, fmi3Float64 start,
                                                    fmi3Boolean stop_defined, fmi3Float64 stop) {
     (void)tol_defined; (void)tol; (void)stop_defined; (void)stop;
@@ -68,16 +69,16 @@ FMI3_EXPORT fmi3Status fmi3EnterInitializationMode(fmi3Instance c, fmi3Boolean t
     return fmi3OK;
 }
 
-FMI3_EXPORT fmi3Status fmi3ExitInitializationMode(fmi3Instance c) {
+fmi3Status fmi3ExitInitializationMode(fmi3Instance c) {
     Lag *m = c;
     m->x = m->x0;
     m->initialised = 1;
     return fmi3OK;
 }
 
-FMI3_EXPORT fmi3Status fmi3Terminate(fmi3Instance c) { (void)c; return fmi3OK; }
+fmi3Status fmi3Terminate(fmi3Instance c) { (void)c; return fmi3OK; }
 
-FMI3_EXPORT fmi3Status fmi3Reset(fmi3Instance c) {
+fmi3Status fmi3Reset(fmi3Instance c) {
     Lag *m = c;
     fmi3InstanceEnvironment env = m->env;
     fmi3LogMessageCallback log = m->log;
@@ -87,7 +88,7 @@ FMI3_EXPORT fmi3Status fmi3Reset(fmi3Instance c) {
     return fmi3OK;
 }
 
-FMI3_EXPORT fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference *vr, size_t n,
+fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference *vr, size_t n,
                                       const fmi3Float64 *v, size_t nv) {
     Lag *m = c;
     if (nv != n) return fmi3Error;
@@ -107,7 +108,7 @@ FMI3_EXPORT fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference *
     return fmi3OK;
 }
 
-FMI3_EXPORT fmi3Status fmi3GetFloat64(fmi3Instance c, const fmi3ValueReference *vr, size_t n,
+fmi3Status fmi3GetFloat64(fmi3Instance c, const fmi3ValueReference *vr, size_t n,
                                       fmi3Float64 *v, size_t nv) {
     Lag *m = c;
     if (nv != n) return fmi3Error;
@@ -127,7 +128,7 @@ FMI3_EXPORT fmi3Status fmi3GetFloat64(fmi3Instance c, const fmi3ValueReference *
     return fmi3OK;
 }
 
-FMI3_EXPORT fmi3Status fmi3DoStep(fmi3Instance c, fmi3Float64 t, fmi3Float64 h,
+fmi3Status fmi3DoStep(fmi3Instance c, fmi3Float64 t, fmi3Float64 h,
                                   fmi3Boolean no_prior, fmi3Boolean *event,
                                   fmi3Boolean *terminate, fmi3Boolean *early,
                                   fmi3Float64 *last) {
