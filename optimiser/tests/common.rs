@@ -221,3 +221,13 @@ pub fn faulty_library(dir: &Path, name: &str, mode: u32, lo: f64, hi: f64) -> Pa
     );
     so
 }
+
+/// The objective `w·peak(der_x) + rms(x)` of `dx/dt = -k x`, `x(0) = x0`, sampled at
+/// `t_j = j h`, `j = 0..=n`: `peak(der_x) = k x0` at t = 0, and the rms a geometric sum.
+pub fn decay_objective(k: f64, x0: f64, w: f64, h: f64, n: usize) -> f64 {
+    let q = (-2.0 * k * h).exp();
+    let sum = (1.0 - q.powi(n as i32 + 1)) / (1.0 - q);
+    // rms by the trapezoidal rule over the n steps: half weight at both ends.
+    let trapezoid = sum - 0.5 * (1.0 + q.powi(n as i32));
+    x0 * (w * k + (trapezoid / n as f64).sqrt())
+}

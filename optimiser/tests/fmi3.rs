@@ -8,7 +8,7 @@
 //! hold the floor over a step (FMI 3.0 Co-Simulation has no input derivatives).
 
 mod common;
-use common::{ok, optimiser};
+use common::{decay_objective, ok, optimiser};
 use optimiser::cli::{Args, Config};
 use optimiser::fmu::{Fmu, Instance, Version};
 use optimiser::study::Study;
@@ -36,15 +36,6 @@ fn json(dir: &Path, name: &str) -> serde_json::Value {
 
 fn decay3(dir: &Path, file: &str, xml: impl Fn(String) -> String) -> PathBuf {
     common::c_fmu(dir, "decay3", file, xml)
-}
-
-/// `w·peak(der_x) + rms(x)` of `dx/dt = -k x`, `x(0) = 1`, sampled at `t_j = j h`: as
-/// tests/inputs.rs writes it out (peak at t = 0, the rms a geometric sum, trapezoidal).
-fn decay_objective(k: f64, w: f64, h: f64, n: usize) -> f64 {
-    let q = (-2.0 * k * h).exp();
-    let sum = (1.0 - q.powi(n as i32 + 1)) / (1.0 - q);
-    let trapezoid = sum - 0.5 * (1.0 + q.powi(n as i32));
-    w * k + (trapezoid / n as f64).sqrt()
 }
 
 #[test]
@@ -80,10 +71,10 @@ fn an_fmi3_fmu_is_optimised_to_its_closed_form_and_as_its_fmi2_twin_bit_for_bit(
     let (r3, r2) = (&results[0], &results[1]);
     let k = r3["optimum"]["params"][0]["value"].as_f64().unwrap();
     let got = r3["optimum"]["objective"].as_f64().unwrap();
-    let at_k = decay_objective(k, w, h, n);
+    let at_k = decay_objective(k, 1.0, w, h, n);
     assert!((got - at_k).abs() < 1e-12 * at_k, "{got} {at_k}");
     let passive = r3["passive"]["objective"].as_f64().unwrap();
-    assert!((passive - decay_objective(1.0, w, h, n)).abs() < 1e-12);
+    assert!((passive - decay_objective(1.0, 1.0, w, h, n)).abs() < 1e-12);
     // The same equation through FMI 2.0: the same GA, the same bits.
     for key in ["optimum", "passive"] {
         assert_eq!(

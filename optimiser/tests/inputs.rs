@@ -5,7 +5,7 @@
 //! `--excitation none` against its closed form; parameters held with `--set`.
 
 mod common;
-use common::{ok, optimiser};
+use common::{decay_objective, ok, optimiser};
 use optimiser::cli::{Args, Config};
 use optimiser::evaluate::Pool;
 use optimiser::fmu::{Fmu, Instance};
@@ -234,16 +234,6 @@ fn the_seat_with_renamed_inputs_is_driven_through_input() {
     ] {
         assert!(err.contains(w), "{w:?}: {err}");
     }
-}
-
-/// The objective `w·peak(der_x) + rms(x)` of `dx/dt = -k x`, `x(0) = x0`, sampled at
-/// `t_j = j h`, `j = 0..=n`: `peak(der_x) = k x0` at t = 0, and the rms a geometric sum.
-fn decay_objective(k: f64, x0: f64, w: f64, h: f64, n: usize) -> f64 {
-    let q = (-2.0 * k * h).exp();
-    let sum = (1.0 - q.powi(n as i32 + 1)) / (1.0 - q);
-    // rms by the trapezoidal rule over the n steps: half weight at both ends.
-    let trapezoid = sum - 0.5 * (1.0 + q.powi(n as i32));
-    x0 * (w * k + (trapezoid / n as f64).sqrt())
 }
 
 /// Golden-section search for the minimum of a unimodal `f` on `[a, b]`.
