@@ -9,6 +9,7 @@ use std::process::{Command, Output};
 // dev-dependency for that reason), shared by source with the seat's own tests.
 #[path = "../../fmu-seat/tests/common/fmu_file.rs"]
 mod fmu_file;
+#[allow(unused_imports)] // only fmi3.rs assembles an archive from the library
 pub use fmu_file::built_library;
 pub use fmu_file::fmu_path as seat_fmu;
 
