@@ -149,7 +149,9 @@ impl<M: Model> Instance<M> {
     /// Back to the state `fmi2Instantiate` left: start values, logging as it was asked for.
     /// FMU states the master holds stay valid (the standard lets it restore one after a reset).
     pub fn reset(&mut self) -> Outcome {
-        self.model = fresh()?;
+        self.model
+            .reset()
+            .map_err(|e| Failure::error(format!("the model cannot start: {e}")))?;
         self.phase = Phase::Instantiated;
         self.clock.start_time = 0.0;
         self.clock.time = 0.0;
@@ -360,6 +362,25 @@ impl<M: Model> Instance<M> {
             return Err(Failure::error(
                 "this FMU does not interpolate inputs (canInterpolateInputs=\"false\")",
             ));
+        }
+        // A master's every step: inputs, orders from 1, finite values. The first doubt leaves
+        // for the checks below, which name what is wrong.
+        let fine = vrs
+            .iter()
+            .zip(orders)
+            .zip(values)
+            .all(|((&vr, &order), &value)| {
+                order >= 1
+                    && value.is_finite()
+                    && M::DESCRIPTION
+                        .variable(vr)
+                        .is_some_and(|v| v.causality == Causality::Input)
+            });
+        if fine && vrs.len() == orders.len() && vrs.len() == values.len() {
+            return self
+                .model
+                .set_input_derivatives(vrs, orders, values)
+                .map_err(model_error);
         }
         all_of::<M>(vrs, Causality::Input, "only inputs have input derivatives")?;
         for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {

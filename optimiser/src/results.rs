@@ -157,19 +157,38 @@ pub struct Traces {
     /// One column per name; `None` when the study has no passive point.
     pub passive: Option<Vec<Vec<f64>>>,
     pub optimum: Vec<Vec<f64>>,
+    /// At the study's reference point, when it has one (drawn in report.html only).
+    pub reference: Option<Vec<Vec<f64>>>,
 }
 
 impl Traces {
     /// The same histories up to time `until` (s).
     pub fn until(&self, until: f64) -> Traces {
-        let n = self.t.partition_point(|&t| t <= until + 1e-12);
-        let cut = |c: &Vec<Vec<f64>>| c.iter().map(|v| v[..n].to_vec()).collect();
+        self.between(f64::NEG_INFINITY, until)
+    }
+
+    /// The same histories from time `from` to `to` (s).
+    pub fn between(&self, from: f64, to: f64) -> Traces {
+        let a = self.t.partition_point(|&t| t < from - 1e-12);
+        let n = self.t.partition_point(|&t| t <= to + 1e-12).max(a);
+        let cut = |c: &Vec<Vec<f64>>| c.iter().map(|v| v[a..n].to_vec()).collect();
         Traces {
-            t: self.t[..n].to_vec(),
+            t: self.t[a..n].to_vec(),
             passive: self.passive.as_ref().map(cut),
             optimum: cut(&self.optimum),
-            ..self.clone()
+            reference: self.reference.as_ref().map(cut),
+            names: self.names.clone(),
+            units: self.units.clone(),
+            labels: self.labels.clone(),
         }
+    }
+
+    /// An output's unit as the model description gives it ("" when unknown or not traced).
+    pub fn unit(&self, name: &str) -> &str {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .map_or("", |j| self.units[j].as_str())
     }
 
     pub fn label<'a>(&'a self, name: &'a str) -> &'a str {
@@ -237,6 +256,24 @@ pub struct Histories {
     pub untraced: usize,
     /// The objective's weighted signals; `None` when it has none.
     pub weighted: Option<Weighted>,
+    /// Some designs of the Pareto front, for picking in report.html; `None` for one objective
+    /// or an empty front.
+    pub front: Option<FrontTraces>,
+}
+
+/// Time histories of some designs of a Pareto front: its extremes (the lowest of each
+/// objective), its compromise and up to [`FRONT_TRACED`](crate::analysis::FRONT_TRACED)
+/// spread evenly along it (by the first objective), for the outputs the objectives and
+/// constraints read.
+#[derive(Clone, Debug)]
+pub struct FrontTraces {
+    /// Indices into [`StudyResult::front`], ascending.
+    pub designs: Vec<usize>,
+    pub t: Vec<f64>,
+    pub names: Vec<String>,
+    pub units: Vec<String>,
+    /// `columns[d][j]`: design `designs[d]`, output `names[j]`, at every communication point.
+    pub columns: Vec<Vec<Vec<f64>>>,
 }
 
 #[derive(Clone, Debug, Serialize)]
