@@ -10,7 +10,7 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
-for f in target/fmu/seat.fmu target/fmu/vehicle-seat.ssp; do
+for f in target/fmu/seat.fmu target/fmu/vehicle_seat.ssp; do
   if [ ! -f "$f" ]; then
     echo "bench-peers: $f is missing: run scripts/build-fmu.sh first" >&2
     exit 2

@@ -5,7 +5,7 @@
   rms(wk(a1)): `optimiser --evaluate` against FMPy's `simulate_fmu` (then Wk and the rms in
   scipy) and against an FMPy `FMU2Slave` loop doing what our master does (set x_b, v_b and
   their derivatives, step, get a1; Wk and rms in scipy);
-- one vehicle+seat system evaluation: vehicle-seat.ssp, 10 s at 1 ms, rms(wk(seat.a1)):
+- one vehicle+seat system evaluation: vehicle_seat.ssp, 10 s at 1 ms, rms(wk(seat.a1)):
   `optimiser --evaluate` against libcosim (libcosimpy, logging off, an observer on seat.a1);
 - an NSGA-II study of the seat, objectives rms(wk(a1)) and peak(ssws), k_se and c_se within
   the default bounds: `optimiser` against pymoo's NSGA-II evaluating through the FMU2Slave
@@ -203,7 +203,7 @@ def main():
     ap.add_argument("--fmus", type=Path, required=True)
     ap.add_argument("--quick", action="store_true", help="fewer repetitions (a smoke run)")
     args = ap.parse_args()
-    seat, ssp = args.fmus / "seat.fmu", args.fmus / "vehicle-seat.ssp"
+    seat, ssp = args.fmus / "seat.fmu", args.fmus / "vehicle_seat.ssp"
     rep = 1 if args.quick else 3
     rows = []
 
@@ -226,7 +226,7 @@ def main():
                 "--param", "seat.c_se=40..3000", "--objective", "rms(wk(seat.a1))"]
     sys_design = f"seat.k_se={DESIGN[0]},seat.c_se={DESIGN[1]}"
     ours_sys = ours_per_evaluation(args, ssp, sys_args, sys_design, 21 if args.quick else 51, rep)
-    row("vehicle-seat.ssp evaluation (10 s at 1 ms, rms(wk(seat.a1)))", ours_sys,
+    row("vehicle_seat.ssp evaluation (10 s at 1 ms, rms(wk(seat.a1)))", ours_sys,
         "libcosim", best(libcosim_run(ssp), rep))
 
     pop, gens = (6, 3) if args.quick else (10, 5)
