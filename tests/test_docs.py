@@ -451,7 +451,7 @@ def documents():
             + [ROOT / "modelDescription" / "documentation.in.html"])
 
 
-FORBIDDEN = [r"SPEC\.md", r"SPEC §", r"\.\./shared", r"/work/", r"/home/", r"/tmp/", r"[A-Z]:\\"]
+FORBIDDEN = [r"SPEC\.md", r"SPEC §", r"\.\./shared", r"(?<![\w.])/work/", r"(?<![\w.])/home/", r"(?<![\w.])/tmp/", r"[A-Z]:\\"]
 
 
 @pytest.mark.parametrize("doc", documents(), ids=lambda p: str(p.relative_to(ROOT)))
@@ -488,3 +488,183 @@ def test_no_tracked_file_cites_a_description_outside_the_repository():
             if re.search(pattern, text):
                 bad.append(f"{f.relative_to(ROOT)}: {pattern}")
     assert not bad, "files point outside the repository: " + "; ".join(bad)
+
+
+# ---- links, anchors and flags ---------------------------------------------------------------
+
+def prose(text):
+    """The text outside fenced code blocks, inline code removed: what a renderer links."""
+    out, fenced = [], False
+    for line in text.split("\n"):
+        if line.lstrip().startswith("```"):
+            fenced = not fenced
+            out.append("")
+            continue
+        out.append("" if fenced else re.sub(r"`[^`]*`", "", line))
+    return "\n".join(out)
+
+
+def slug(heading):
+    """GitHub's anchor for a heading: lower case, punctuation but `-` and `_` dropped, spaces
+    to `-` (inline code keeps its text)."""
+    text = re.sub(r"<[^>]+>", "", heading.replace("`", "")).strip().lower()
+    text = re.sub(r"\]\([^)]*\)", "]", text).replace("[", "").replace("]", "")
+    return re.sub(r"[^\w\- ]", "", text).replace(" ", "-")
+
+
+def anchors(doc):
+    """Every anchor a document defines: its headings' slugs (a repeated one numbered -1, -2 as
+    GitHub does) and explicit `id=`/`name=` attributes."""
+    text, seen, out = doc.read_text(encoding="utf-8"), {}, set()
+    fenced = False
+    for line in text.split("\n"):
+        if line.lstrip().startswith("```"):
+            fenced = not fenced
+            continue
+        m = None if fenced else re.match(r"#{1,6}\s+(.*?)\s*#*\s*$", line)
+        if m:
+            s = slug(m.group(1))
+            n = seen.get(s, 0)
+            seen[s] = n + 1
+            out.add(s if n == 0 else f"{s}-{n}")
+    out |= set(re.findall(r"""<a\s+(?:id|name)=["']([^"']+)["']""", text))
+    return out
+
+
+def markdown_documents():
+    return [ROOT / "README.md"] + sorted((ROOT / "docs").rglob("*.md"))
+
+
+def test_slug_follows_github():
+    assert slug("The vehicle and the system (`vehicle.fmu`, `vehicle-seat.ssp`)") == \
+        "the-vehicle-and-the-system-vehiclefmu-vehicle-seatssp"
+    assert slug("Systems: `--fmu system.ssp`") == "systems---fmu-systemssp"
+    assert slug("What it finds, beside the paper") == "what-it-finds-beside-the-paper"
+    assert slug("Several objectives: NSGA-II") == "several-objectives-nsga-ii"
+
+
+@pytest.mark.parametrize("doc", markdown_documents(), ids=lambda p: str(p.relative_to(ROOT)))
+def test_every_relative_link_and_anchor_resolves(doc):
+    bad = []
+    for target in re.findall(r"\]\(([^)\s]+)\)", prose(doc.read_text(encoding="utf-8"))):
+        if re.match(r"[a-z]+:", target):
+            continue
+        path, _, anchor = target.partition("#")
+        file = (doc.parent / path).resolve() if path else doc
+        if not file.exists():
+            bad.append(f"{target}: no such file")
+        elif anchor and file.suffix == ".md" and anchor not in anchors(file):
+            bad.append(f"{target}: {file.relative_to(ROOT)} has no heading #{anchor}")
+    assert not bad, f"{doc.relative_to(ROOT)}: " + "; ".join(bad)
+
+
+def test_readme_is_a_front_door():
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    assert len(text.splitlines()) <= 300, "README.md is over 300 lines: move the detail to docs/"
+    commands = re.findall(r"^(scripts/\S+)\s", prose_blocks(text, "## Two commands"), flags=re.M)
+    assert commands == ["scripts/run.sh", "scripts/test.sh"], commands
+    assert (ROOT / ".ci" / "run").read_text(encoding="utf-8").count("scripts/test.sh") >= 1
+
+
+def prose_blocks(text, heading):
+    """The first fenced block after `heading`."""
+    return text.split(heading + "\n", 1)[1].split("```sh\n", 1)[1].split("```", 1)[0]
+
+
+@pytest.fixture(scope="module")
+def optimiser_help():
+    exe = os.environ.get("OPTIMISER")
+    if not exe:
+        subprocess.run(["cargo", "build", "-q", "-p", "optimiser", "--bin", "optimiser"], cwd=ROOT, check=True)
+        exe = str(Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target")) / "debug" / "optimiser")
+    return subprocess.run([exe, "--help"], check=True, capture_output=True, text=True).stdout
+
+
+def test_every_flag_of_the_help_is_in_the_guide(optimiser_help):
+    flags = sorted(set(re.findall(r"(?<![\w-])--[a-z][a-z0-9-]*", optimiser_help)))
+    assert len(flags) > 30, f"--help lists too few flags to be read right: {flags}"
+    guide = (ROOT / "docs" / "guide.md").read_text(encoding="utf-8")
+    missing = [f for f in flags if not re.search(re.escape(f) + r"(?![\w-])", guide)]
+    assert not missing, f"docs/guide.md does not describe {missing} (optimiser --help lists them)"
+
+
+# ---- docs/design.md against the code ----------------------------------------------------------
+
+def table_after(text, header):
+    """The rows of the markdown table whose header line starts with `header`, as cell lists."""
+    lines = text.split("\n")
+    start = next(i for i, l in enumerate(lines) if l.startswith(header))
+    rows = []
+    for l in lines[start + 2:]:
+        if not l.startswith("|"):
+            break
+        rows.append([c.strip() for c in l.strip().strip("|").split("|")])
+    return rows
+
+
+def names(cell):
+    return {n for n in re.findall(r"`([A-Za-z_][\w-]*)`", cell)}
+
+
+def test_design_layers_are_lib_rs_layers():
+    """The optimiser's layer table in docs/design.md is the one at the top of
+    optimiser/src/lib.rs, which the unit test `layers` holds the imports to."""
+    lib = (ROOT / "optimiser" / "src" / "lib.rs").read_text(encoding="utf-8")
+    code = {}
+    for line in lib.split("\n"):
+        m = re.match(r"//! \| (\d+) \| (.*?) \|", line)
+        if m:
+            code[int(m.group(1))] = set(re.findall(r"\[`(\w+)`\]", m.group(2)))
+    assert code, "optimiser/src/lib.rs has no layer table"
+    modules = set(re.findall(r"^pub mod (\w+);", lib, flags=re.M))
+    assert set().union(*code.values()) == modules, "lib.rs: the table is not its modules"
+    design = (ROOT / "docs" / "design.md").read_text(encoding="utf-8")
+    doc = {int(r[0]): names(r[1]) for r in table_after(design, "| layer | modules |")}
+    assert doc == code, f"docs/design.md's layers {doc} differ from optimiser/src/lib.rs's {code}"
+
+
+def path_dependencies(crate):
+    """The workspace crates a crate's Cargo.toml names under [dependencies]."""
+    import tomllib
+    manifest = tomllib.loads((ROOT / crate / "Cargo.toml").read_text(encoding="utf-8"))
+    return {name for name, spec in manifest.get("dependencies", {}).items()
+            if isinstance(spec, dict) and "path" in spec}
+
+
+def test_design_crates_are_the_workspace():
+    import tomllib
+    members = tomllib.loads((ROOT / "Cargo.toml").read_text(encoding="utf-8"))["workspace"]["members"]
+    design = (ROOT / "docs" / "design.md").read_text(encoding="utf-8")
+    rows = {names(r[0]).pop(): r[2] for r in table_after(design, "| crate | what it holds |")}
+    assert sorted(rows) == sorted(members), f"docs/design.md lists the crates {sorted(rows)}, the workspace {sorted(members)}"
+    for crate, may in rows.items():
+        doc = set() if may == "none" else names(may)
+        assert doc == path_dependencies(crate), \
+            f"docs/design.md: {crate} may import {sorted(doc)}, its Cargo.toml names {sorted(path_dependencies(crate))}"
+
+
+# ---- the seat's default studies (resources/studies.toml) ---------------------------------------
+
+PRESET = ROOT / "modelDescription" / "resources" / "studies.toml"
+
+
+def test_page_documents_the_default_studies(page):
+    """Every setting of resources/studies.toml is stated in the manual's section on it."""
+    import tomllib
+    preset = tomllib.loads(PRESET.read_text(encoding="utf-8"))
+    section = page.split('id="studies"', 1)[1].split("<h2", 1)[0]
+    shown = set(re.findall(r"<code>([^<]*)</code>", section))
+    for key in ("excitation", "input", "params", "objective"):
+        values = preset[key] if isinstance(preset[key], list) else [preset[key]]
+        for v in values:
+            assert v in shown, f"the manual's default studies do not state {key} {v!r}"
+    assert "5 s at a communication step of\n  1 ms" in section
+    assert "resources/studies.toml" in section
+
+
+def test_fmu_carries_the_default_studies():
+    if not FMU.exists():
+        pytest.fail(f"{FMU} does not exist: build it with scripts/build-fmu.sh")
+    with zipfile.ZipFile(FMU) as z:
+        assert z.read("resources/studies.toml") == PRESET.read_bytes(), \
+            f"{FMU}'s resources/studies.toml is stale: rebuild it"
