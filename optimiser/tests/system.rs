@@ -1,4 +1,4 @@
-//! The optimiser on an SSP system (vehicle-seat.ssp from this build's libraries, or the shipped one):
+//! The optimiser on an SSP system (vehicle_seat.ssp from this build's libraries, or the shipped one):
 //! names addressed as `component.variable`, the SSD's parameter bindings against the same
 //! values given with --set, determinism on 1 and 2 threads and worker processes, `kill -9`
 //! and --resume, fault isolation with a component that crashes, and bad systems and names
@@ -494,8 +494,8 @@ fn bad_systems_and_names_are_refused_naming_what_is_wrong() {
         (
             edited(d, "v2.ssp", |t| {
                 t.replace(
-                    "Description\" version=\"1.0\"",
-                    "Description\" version=\"2.0\"",
+                    " version=\"1.0\" name=\"vehicle_seat\"",
+                    " version=\"2.0\" name=\"vehicle_seat\"",
                 )
             }),
             vec!["not an SSP 1.0", "version=\"2.0\": expected \"1.0\""],
