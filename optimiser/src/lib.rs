@@ -52,5 +52,6 @@ pub mod road;
 pub mod run;
 pub mod scratch;
 pub mod signals;
+pub mod spectral;
 pub mod study;
 pub mod worker;
