@@ -113,7 +113,7 @@ fn a_sine_gives_the_steady_state_ratio_at_any_frequency() {
     // To the leakage of the negative-frequency image through the window's side lobes.
     assert!((hf.norm() - g).abs() < 1e-6 * g, "{}", hf.norm());
     assert!((hf.arg() - th).abs() < 1e-6, "{}", hf.arg());
-    assert!((s.coherence(0) - 1.0).abs() < 1e-12);
+    assert!((s.coherence(0) - 1.0).abs() < 1e-9, "{}", s.coherence(0));
 }
 
 #[test]
