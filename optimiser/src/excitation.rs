@@ -3,6 +3,7 @@
 //! (`--input NAME=SIGNAL`; by default `x_b = x`, `v_b = v`).
 
 use crate::road::{self, Road};
+use crate::shaker::{self, Excited, Noise, Sweep, Tone};
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
@@ -29,6 +30,10 @@ pub enum Excitation {
     Step { height: f64, rise: f64 },
     /// An ISO 8608 random road profile driven at a constant speed.
     Road(Road),
+    /// A sine at a frequency, a logarithmic sweep, band-limited noise ([`shaker`]).
+    Tone(Tone),
+    Sweep(Sweep),
+    Noise(Noise),
     /// A table read from a CSV file: time (s), `x_b` (m) and, if given, `v_b` (m/s) and `a_b`
     /// (m/s²), linear between the rows.
     Csv {
@@ -46,7 +51,8 @@ pub enum Excitation {
 pub enum ExcitationError {
     #[error(
         "excitation \"{0}\" is not known: expected none, sine, hump, step, step:rise=SECONDS, \
-         road:class=C,speed=20,seed=1 or csv:FILE"
+         road:class=C,speed=20,seed=1, csv:FILE, sine:f=HZ,acc=M/S2, \
+         sweep:f0=HZ,f1=HZ,rate=OCT/MIN,acc=M/S2 or noise:f0=HZ,f1=HZ,rms=M/S2"
     )]
     Unknown(String),
     #[error("excitation \"{spec}\": {what}")]
@@ -177,6 +183,17 @@ impl Excitation {
                 };
                 let r = Road::new(gd, class, speed, seed).map_err(|e| bad(e.to_string()))?;
                 Ok(Excitation::Road(r))
+            }
+            "sine" | "sweep" | "noise"
+                if kind != "sine"
+                    || pairs().any(|kv| matches!(kv, Ok((k, _)) if k == "f" || k == "acc")) =>
+            {
+                let kv: Vec<(&str, &str)> = pairs().collect::<Result<_, _>>()?;
+                Ok(match shaker::parse(kind, &kv).map_err(bad)? {
+                    shaker::Parsed::Tone(t) => Excitation::Tone(t),
+                    shaker::Parsed::Sweep(w) => Excitation::Sweep(w),
+                    shaker::Parsed::Noise(n) => Excitation::Noise(n),
+                })
             }
             "sine" | "hump" | "step" => {
                 let (mut a, mut d, mut v, mut height, mut rise) = (A, D, V, STEP_HEIGHT, STEP_RISE);
@@ -352,6 +369,14 @@ impl Excitation {
                 }
             }
             Excitation::Road(r) => r.at(t),
+            Excitation::Tone(s) => s.at(t),
+            Excitation::Sweep(s) => s.at(t),
+            Excitation::Noise(_) => {
+                return Err(ExcitationError::Bad {
+                    spec: "noise".into(),
+                    what: "noise is defined on the run's grid only (its harmonics are k/T)".into(),
+                })
+            }
             Excitation::Csv {
                 path,
                 t: ts,
@@ -387,6 +412,9 @@ impl Excitation {
             Excitation::Step { .. } => "step",
             Excitation::Road(_) => "road",
             Excitation::Csv { .. } => "csv",
+            Excitation::Tone(_) => "sine",
+            Excitation::Sweep(_) => "sweep",
+            Excitation::Noise(_) => "noise",
         }
     }
 
@@ -428,6 +456,9 @@ impl Excitation {
                 format!("step: {height} m, raised-cosine rise over {rise} s")
             }
             Excitation::Road(r) => r.describe(),
+            Excitation::Tone(s) => s.describe(),
+            Excitation::Sweep(s) => s.describe(),
+            Excitation::Noise(n) => n.describe(),
             Excitation::Csv {
                 path,
                 v_derived,
@@ -507,6 +538,8 @@ pub struct Floor {
     pub dx: Vec<f64>,
     pub dv: Vec<f64>,
     pub da: Vec<f64>,
+    /// What it excites, where known (frequency metrics check their frequencies against it).
+    pub excited: Option<Excited>,
 }
 
 impl Floor {
@@ -530,7 +563,26 @@ impl Floor {
                 }
                 r.sample(h, n)
             }
+            Excitation::Noise(noise) => noise.sample(h, n).map_err(|what| ExcitationError::Bad {
+                spec: "noise".into(),
+                what,
+            })?,
             _ => {
+                let nyquist = 0.5 / h;
+                let top = match e {
+                    Excitation::Tone(s) => Some(s.f),
+                    Excitation::Sweep(s) => Some(s.f1),
+                    _ => None,
+                };
+                if let Some(f) = top.filter(|&f| f >= nyquist) {
+                    return Err(ExcitationError::Bad {
+                        spec: e.name().into(),
+                        what: format!(
+                            "{f} Hz is at or above the Nyquist frequency {nyquist} Hz of --step {h} s: \
+                             expected a smaller step or a lower frequency"
+                        ),
+                    });
+                }
                 let (mut x, mut v, mut a) = (
                     Vec::with_capacity(n + 1),
                     Vec::with_capacity(n + 1),
@@ -546,7 +598,24 @@ impl Floor {
             }
         };
         let slope = |s: &[f64]| s.windows(2).map(|w| (w[1] - w[0]) / h).collect();
+        let excited = match e {
+            Excitation::Tone(s) => Some(Excited::Tone(s.f)),
+            Excitation::Sweep(s) => Some(Excited::Sweep {
+                f0: s.f0,
+                f1: s.f1,
+                octaves_per_s: s.octaves_per_s(),
+                t1: s.t1(),
+            }),
+            Excitation::Noise(n) => Some(Excited::Band { f0: n.f0, f1: n.f1 }),
+            Excitation::Road(r) => Some(Excited::Band {
+                f0: r.speed * road::N_LO,
+                f1: r.max_frequency(),
+            }),
+            Excitation::Sine { d, v, .. } => Some(Excited::Tone(v / (2.0 * d))),
+            _ => None,
+        };
         Ok(Floor {
+            excited,
             h,
             dx: slope(&x),
             dv: slope(&v),

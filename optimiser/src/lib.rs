@@ -49,6 +49,7 @@ pub mod paper;
 pub mod report;
 pub mod results;
 pub mod road;
+pub mod shaker;
 pub mod run;
 pub mod scratch;
 pub mod signals;
