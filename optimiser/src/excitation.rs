@@ -23,11 +23,22 @@ pub enum Excitation {
     /// No floor motion: for an FMU that needs none. No input may follow `x`, `v` or `a`.
     None,
     /// `x = a sin(ωt)`, `ω = πv/d`, for all `t ≥ 0`.
-    Sine { a: f64, d: f64, v: f64 },
+    Sine {
+        a: f64,
+        d: f64,
+        v: f64,
+    },
     /// One half sine: as `Sine` for `0 ≤ t ≤ d/v`, 0 after.
-    Hump { a: f64, d: f64, v: f64 },
+    Hump {
+        a: f64,
+        d: f64,
+        v: f64,
+    },
     /// Raised-cosine ramp to `height` (m) over `rise` (s).
-    Step { height: f64, rise: f64 },
+    Step {
+        height: f64,
+        rise: f64,
+    },
     /// An ISO 8608 random road profile driven at a constant speed.
     Road(Road),
     /// A sine at a frequency, a logarithmic sweep, band-limited noise ([`shaker`]).
@@ -563,10 +574,12 @@ impl Floor {
                 }
                 r.sample(h, n)
             }
-            Excitation::Noise(noise) => noise.sample(h, n).map_err(|what| ExcitationError::Bad {
-                spec: "noise".into(),
-                what,
-            })?,
+            Excitation::Noise(noise) => {
+                noise.sample(h, n).map_err(|what| ExcitationError::Bad {
+                    spec: "noise".into(),
+                    what,
+                })?
+            }
             _ => {
                 let nyquist = 0.5 / h;
                 let top = match e {

@@ -79,7 +79,10 @@ pub enum Psd {
     /// (m/s²)²/Hz.
     Flat(f64),
     /// `(frequency Hz, PSD)` rows of a file, interpolated in log-log.
-    Table { path: PathBuf, rows: Vec<(f64, f64)> },
+    Table {
+        path: PathBuf,
+        rows: Vec<(f64, f64)>,
+    },
 }
 
 /// `noise:f0=HZ,f1=HZ,psd=G|rms=A|psd=FILE[,seed=N,ramp=S]`.
@@ -315,7 +318,8 @@ impl Noise {
             ));
         }
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
-        let unit = |rng: &mut ChaCha8Rng| (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+        let unit =
+            |rng: &mut ChaCha8Rng| (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
         let zero = Complex64::new(0.0, 0.0);
         let (mut cx, mut cv, mut ca) = (
             vec![zero; bins + 1],
@@ -405,16 +409,19 @@ pub fn read_psd(path: &Path) -> Result<Vec<(f64, f64)>, String> {
         .map(String::from)
         .collect();
     let col = |n: &str| {
-        header
-            .iter()
-            .position(|h| h == n)
-            .ok_or_else(|| format!("no \"{n}\" column in the header {header:?}: expected frequency,psd"))
+        header.iter().position(|h| h == n).ok_or_else(|| {
+            format!("no \"{n}\" column in the header {header:?}: expected frequency,psd")
+        })
     };
     let (fi, pi) = (col("frequency")?, col("psd")?);
     let mut rows: Vec<(f64, f64)> = vec![];
     for (i, r) in rdr.records().enumerate() {
         let r = r.map_err(|e| e.to_string())?;
-        let num = |j: usize| r.get(j).and_then(|s| s.parse::<f64>().ok()).filter(|v| v.is_finite());
+        let num = |j: usize| {
+            r.get(j)
+                .and_then(|s| s.parse::<f64>().ok())
+                .filter(|v| v.is_finite())
+        };
         let (f, g) = match (num(fi), num(pi)) {
             (Some(f), Some(g)) if f > 0.0 && g >= 0.0 => (f, g),
             _ => {
@@ -427,7 +434,10 @@ pub fn read_psd(path: &Path) -> Result<Vec<(f64, f64)>, String> {
         };
         if let Some(&(last, _)) = rows.last() {
             if f <= last {
-                return Err(format!("row {}: frequency {f} does not increase (after {last})", i + 1));
+                return Err(format!(
+                    "row {}: frequency {f} does not increase (after {last})",
+                    i + 1
+                ));
             }
         }
         rows.push((f, g));
@@ -541,8 +551,8 @@ pub fn parse(kind: &str, pairs: &[(&str, &str)]) -> Result<Parsed, String> {
                     if num.contains_key("rms") {
                         return Err("give psd or rms, not both".into());
                     }
-                    let rows = read_psd(&path)
-                        .map_err(|e| format!("psd file {}: {e}", path.display()))?;
+                    let rows =
+                        read_psd(&path).map_err(|e| format!("psd file {}: {e}", path.display()))?;
                     let f0 = num.get("f0").copied().unwrap_or(rows[0].0);
                     let f1 = num.get("f1").copied().unwrap_or(rows[rows.len() - 1].0);
                     if f0 >= f1 {

@@ -68,16 +68,28 @@ pub enum MetricKind {
     Crest,
     /// `100 · rms(wk(y))/rms(wk(exc.a))`, %.
     Seat,
+    /// `|H1(f)|` of OUT over IN at `f=` Hz (Welch, [`crate::spectral`]).
+    Tf,
+    /// The largest `|H1|` over the band `from=`..`to=` Hz.
+    PeakTf,
+    /// The frequency (Hz) of that largest `|H1|`.
+    Resonance,
+    /// `sqrt(∫ P_yy df)` over the band `from=`..`to=` Hz: the rms of y in that band.
+    BandRms,
 }
 
 impl MetricKind {
-    pub const ALL: [MetricKind; 6] = [
+    pub const ALL: [MetricKind; 10] = [
         MetricKind::Peak,
         MetricKind::Rms,
         MetricKind::Vdv,
         MetricKind::Mtvv,
         MetricKind::Crest,
         MetricKind::Seat,
+        MetricKind::Tf,
+        MetricKind::PeakTf,
+        MetricKind::Resonance,
+        MetricKind::BandRms,
     ];
 
     pub fn name(self) -> &'static str {
@@ -88,7 +100,27 @@ impl MetricKind {
             MetricKind::Mtvv => "mtvv",
             MetricKind::Crest => "crest",
             MetricKind::Seat => "seat",
+            MetricKind::Tf => "tf",
+            MetricKind::PeakTf => "peak_tf",
+            MetricKind::Resonance => "resonance",
+            MetricKind::BandRms => "band_rms",
         }
+    }
+
+    /// Whether it is estimated from spectra (its `from=`/`to=` are then frequencies).
+    pub fn is_frequency(self) -> bool {
+        matches!(
+            self,
+            MetricKind::Tf | MetricKind::PeakTf | MetricKind::Resonance | MetricKind::BandRms
+        )
+    }
+
+    /// Whether it takes an input signal as its second argument.
+    pub fn is_transfer(self) -> bool {
+        matches!(
+            self,
+            MetricKind::Tf | MetricKind::PeakTf | MetricKind::Resonance
+        )
     }
 
     pub fn from_name(name: &str) -> Option<MetricKind> {
@@ -141,6 +173,22 @@ pub struct MetricCall {
     pub from: Option<f64>,
     pub to: Option<f64>,
     pub col: Col,
+    /// A frequency metric's arguments (its time window is the study's).
+    pub freq: Option<FreqArgs>,
+}
+
+/// `tf(OUT, IN, f=HZ)`, `peak_tf(OUT, IN, from=F0, to=F1)`, `resonance(...)`,
+/// `band_rms(Y, from=F0, to=F1)`, each with an optional resolution `df=HZ`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FreqArgs {
+    /// The input of a transfer estimate; `None` for `band_rms`.
+    pub input: Option<Signal>,
+    /// `f=` (Hz) of `tf`.
+    pub f: Option<f64>,
+    /// `from=`..`to=` (Hz) of the band metrics.
+    pub band: Option<(f64, f64)>,
+    /// `df=` (Hz); `None` takes the default for the window ([`crate::spectral::Welch::default_for`]).
+    pub df: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -192,6 +240,20 @@ impl fmt::Display for Signal {
 impl fmt::Display for MetricCall {
     fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
         write!(f, "{}({}", self.kind.name(), self.signal)?;
+        if let Some(q) = &self.freq {
+            if let Some(i) = &q.input {
+                write!(f, ", {i}")?;
+            }
+            if let Some(hz) = q.f {
+                write!(f, ", f={}", number(hz))?;
+            }
+            if let Some((a, b)) = q.band {
+                write!(f, ", from={}, to={}", number(a), number(b))?;
+            }
+            if let Some(df) = q.df {
+                write!(f, ", df={}", number(df))?;
+            }
+        }
         if let Some(t) = self.from {
             write!(f, ", from={}", number(t))?;
         }

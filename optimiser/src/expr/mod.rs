@@ -111,9 +111,36 @@ impl Expr {
         self.root.metric_calls(&mut calls);
         let mut out: Vec<String> = vec![];
         for c in calls {
-            if let ast::Source::Var(name) = &c.signal.source {
-                if !out.contains(name) {
-                    out.push(name.clone());
+            let input = c.freq.as_ref().and_then(|q| q.input.as_ref());
+            for s in std::iter::once(&c.signal).chain(input) {
+                if let ast::Source::Var(name) = &s.source {
+                    if !out.contains(name) {
+                        out.push(name.clone());
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Whether it uses a frequency metric (`tf`, `peak_tf`, `resonance`, `band_rms`).
+    pub fn uses_frequency(&self) -> bool {
+        let mut calls = vec![];
+        self.root.metric_calls(&mut calls);
+        calls.iter().any(|c| c.kind.is_frequency())
+    }
+
+    /// The (output, input) pairs of its transfer metrics, in first-use order, as
+    /// `--frequency-response` names them (`a1/exc.a`).
+    pub fn transfer_pairs(&self) -> Vec<(ast::Signal, ast::Signal)> {
+        let mut calls = vec![];
+        self.root.metric_calls(&mut calls);
+        let mut out: Vec<(ast::Signal, ast::Signal)> = vec![];
+        for c in calls {
+            if let Some(i) = c.freq.as_ref().and_then(|q| q.input.clone()) {
+                let pair = (c.signal.clone(), i);
+                if !out.contains(&pair) {
+                    out.push(pair);
                 }
             }
         }
@@ -175,5 +202,7 @@ impl Expr {
     }
 }
 
+#[cfg(test)]
+mod freq_tests;
 #[cfg(test)]
 mod tests;

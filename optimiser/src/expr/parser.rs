@@ -7,12 +7,16 @@
 //! power   = atom ("^" unary)?                       right-associative: 2^3^2 = 2^9
 //! atom    = NUMBER | "(" sum ")" | FUNC "(" sum ("," sum)* ")" | metric
 //! metric  = METRIC "(" signal ("," ("from" | "to") "=" NUMBER)* ")"
+//!         | TRANSFER "(" signal "," signal ("," KEY "=" NUMBER)* ")"   KEY: f (tf) or from, to; df
+//!         | "band_rms" "(" signal ("," KEY "=" NUMBER)* ")"             KEY: from, to; df
 //! signal  = NAME | WEIGHTING "(" NAME ")"
 //! ```
 //!
 //! FUNC is `min`, `max` (two or more arguments) or `abs` (one); METRIC is `peak`, `rms`, `vdv`,
-//! `mtvv`, `crest` or `seat`; WEIGHTING is `wk`, `wd` or `wf`; NAME an FMU variable
-//! (`a1`, `body.a[1]`, or any text in double quotes) or `exc.x`, `exc.v`, `exc.a`.
+//! `mtvv`, `crest` or `seat`; TRANSFER is `tf`, `peak_tf` or `resonance` (OUT over IN; their
+//! `from`, `to`, `f` and `df` are in Hz, their time window the study's); WEIGHTING is `wk`,
+//! `wd` or `wf`; NAME an FMU variable (`a1`, `body.a[1]`, or any text in double quotes) or
+//! `exc.x`, `exc.v`, `exc.a`.
 
 use super::ast::{Col, Exc, Func, MetricCall, MetricKind, Node, Op, Signal, Source};
 use super::lexer::{lex, Tok, Token};
@@ -32,7 +36,7 @@ pub struct Parser<'a> {
     pos: usize,
 }
 
-const METRICS: &str = "peak, rms, vdv, mtvv, crest, seat";
+const METRICS: &str = "peak, rms, vdv, mtvv, crest, seat, tf, peak_tf, resonance, band_rms";
 
 impl<'a> Parser<'a> {
     pub fn new(src: &'a str) -> Result<Parser<'a>, ExprError> {
@@ -245,6 +249,9 @@ impl<'a> Parser<'a> {
     }
 
     fn metric(&mut self, kind: MetricKind) -> Result<Node, ExprError> {
+        if kind.is_frequency() {
+            return self.frequency_metric(kind);
+        }
         let name = kind.name();
         let col = self.next().col;
         self.next(); // '('
@@ -301,6 +308,119 @@ impl<'a> Parser<'a> {
             from,
             to,
             col: Col(col),
+            freq: None,
+        }))
+    }
+
+    /// `tf(OUT, IN, f=HZ)`, `peak_tf`/`resonance(OUT, IN, from=F0, to=F1)`,
+    /// `band_rms(Y, from=F0, to=F1)`, each with an optional `df=HZ`.
+    fn frequency_metric(&mut self, kind: MetricKind) -> Result<Node, ExprError> {
+        let name = kind.name();
+        let col = self.next().col;
+        self.next(); // '('
+        let signal = self.signal(kind)?;
+        let input = if kind.is_transfer() {
+            self.expect(
+                &Tok::Comma,
+                &format!("',' and the input signal after the output of {name}, e.g. {name}(a1, exc.a, ...)"),
+            )?;
+            if *self.peek_at(1) == Tok::Equals {
+                return Err(self.error_here(format!(
+                    "expected the input signal (e.g. exc.a) as the second argument of {name}, before its settings"
+                )));
+            }
+            Some(self.signal(kind)?)
+        } else {
+            None
+        };
+        let keys: &[&str] = match kind {
+            MetricKind::Tf => &["f", "df"],
+            _ => &["from", "to", "df"],
+        };
+        let mut vals: Vec<(String, f64, usize)> = vec![];
+        while self.eat(&Tok::Comma) {
+            let key = self.peek().clone();
+            let k = match &key.tok {
+                Tok::Name {
+                    text,
+                    quoted: false,
+                } if keys.contains(&text.as_str()) => text.clone(),
+                _ => {
+                    return Err(self.expected(&format!(
+                        "{} (Hz) after ',' in {name}",
+                        keys.iter()
+                            .map(|k| format!("{k}="))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )))
+                }
+            };
+            if vals.iter().any(|v| v.0 == k) {
+                return Err(ExprError::new(
+                    self.src,
+                    key.col,
+                    format!("{k} is given twice in {name}"),
+                ));
+            }
+            self.next();
+            self.expect(&Tok::Equals, &format!("'=' after {k}"))?;
+            let at = self.peek().col;
+            match self.peek().tok {
+                Tok::Num(v) if v > 0.0 => {
+                    vals.push((k, v, at));
+                    self.next();
+                }
+                _ => {
+                    return Err(
+                        self.expected(&format!("a frequency in Hz (a number > 0) after {k}="))
+                    )
+                }
+            }
+        }
+        self.expect(&Tok::RParen, &format!("')' after the arguments of {name}"))?;
+        let get = |k: &str| vals.iter().find(|v| v.0 == k).map(|v| v.1);
+        let missing = |what: &str| {
+            ExprError::new(
+                self.src,
+                col,
+                format!(
+                    "{name} needs {what}, e.g. {}",
+                    match kind {
+                        MetricKind::Tf => "tf(a1, exc.a, f=4)",
+                        MetricKind::BandRms => "band_rms(wk(a1), from=4, to=8)",
+                        _ => "peak_tf(a1, exc.a, from=0.5, to=20)",
+                    }
+                ),
+            )
+        };
+        let (f, band) = if kind == MetricKind::Tf {
+            (Some(get("f").ok_or_else(|| missing("f=HZ"))?), None)
+        } else {
+            let (a, b) = (get("from"), get("to"));
+            let (a, b) = a
+                .zip(b)
+                .ok_or_else(|| missing("a band from=F0, to=F1 (Hz)"))?;
+            if a >= b {
+                return Err(ExprError::new(
+                    self.src,
+                    col,
+                    format!("the band of {name} is empty: from={a} Hz is not below to={b} Hz"),
+                ));
+            }
+            (None, Some((a, b)))
+        };
+        Ok(Node::Metric(MetricCall {
+            kind,
+            signal,
+            from: None,
+            to: None,
+            col: Col(col),
+            freq: Some(super::ast::FreqArgs {
+                input,
+                f,
+                band,
+                df: get("df"),
+            }),
         }))
     }
 

@@ -11,14 +11,19 @@
 //! Conventions: a sample `t_k = k h` is in a window `[from, to]` when `from ≤ t_k ≤ to`;
 //! weighting filters run from `t = 0` at rest whatever the window, so a window leaves out a
 //! start-up transient without restarting the filter; `seat(y)` is
-//! `100 · rms(wk(y))/rms(wk(exc.a))` over the same window.
+//! `100 · rms(wk(y))/rms(wk(exc.a))` over the same window. Frequency metrics (`tf`,
+//! `peak_tf`, `resonance`, `band_rms`) record their signals over the study window and take
+//! Welch's estimates of them at the end ([`crate::spectral`]); a floor signal's segment
+//! transforms are taken once per study.
 
 use super::ast::{Exc, Func, MetricCall, MetricKind, Node, Op, Signal, Source};
 use super::{Expr, ExprError};
 use crate::comfort::stats::{Integral, Peak, RunningRms};
 use crate::comfort::{Filter, Weighting};
 use crate::excitation::Floor;
+use crate::spectral::{Segments, Spectra, Welch};
 use serde::Serialize;
+use std::sync::Arc;
 
 /// The integration time of the running rms behind MTVV (ISO 2631-1 §6.3.1), s.
 pub const MTVV_TAU: f64 = 1.0;
@@ -108,6 +113,8 @@ enum StatKind {
     Square,
     Fourth,
     Running,
+    /// Every sample, for a spectral estimate.
+    Record,
 }
 
 /// One statistic of one signal over communication points `k0..=k1`.
@@ -126,8 +133,44 @@ enum MetricPlan {
     Rms(usize),
     Vdv(usize),
     Mtvv(usize),
-    Crest { peak: usize, square: usize },
-    Seat { seat: usize, floor: usize },
+    Crest {
+        peak: usize,
+        square: usize,
+    },
+    Seat {
+        seat: usize,
+        floor: usize,
+    },
+    /// `freqs[i]`.
+    Freq(usize),
+}
+
+/// Where a frequency metric's samples come from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Record {
+    /// A [`StatKind::Record`] statistic.
+    Stat(usize),
+    /// `exc[exc][k0..=k1]`.
+    Exc { exc: usize, k0: usize, k1: usize },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum FreqWhat {
+    Tf(f64),
+    PeakTf(f64, f64),
+    Resonance(f64, f64),
+    BandRms(f64, f64),
+}
+
+/// One frequency metric: its output's and input's records, the estimator, and the input's
+/// segment transforms when the input is the floor's (the same for every candidate).
+#[derive(Clone, Debug)]
+struct FreqPlan {
+    what: FreqWhat,
+    out: Record,
+    input: Option<Record>,
+    welch: usize,
+    input_segments: Option<Arc<Segments>>,
 }
 
 /// The distinct metric calls of some expressions, resolved.
@@ -142,6 +185,8 @@ pub struct Plan {
     stats: Vec<StatPlan>,
     metrics: Vec<MetricPlan>,
     labels: Vec<String>,
+    freqs: Vec<FreqPlan>,
+    welch: Vec<Welch>,
     h: f64,
     running_samples: usize,
     /// Filled in once resolved ([`Plan::finish`]): the output each filter weights, the
@@ -291,6 +336,8 @@ impl Plan {
                 stats: vec![],
                 metrics: vec![],
                 labels: vec![],
+                freqs: vec![],
+                welch: vec![],
                 h: floor.h,
                 running_samples: RunningRms::window_samples(MTVV_TAU, floor.h),
                 filter_inputs: vec![],
@@ -421,6 +468,7 @@ impl Plan {
                         StatKind::Square => State::Integral(Integral::new(2)),
                         StatKind::Fourth => State::Integral(Integral::new(4)),
                         StatKind::Running => State::Running(RunningRms::new(self.running_samples)),
+                        StatKind::Record => State::Record(Vec::with_capacity(op.k1 - op.k0 + 1)),
                     },
                 })
                 .collect(),
@@ -493,6 +541,7 @@ impl Builder<'_> {
             }))
         };
         let plan = match m.kind {
+            kind if kind.is_frequency() => self.frequency(m, &label, k0, k1, src)?,
             MetricKind::Peak => MetricPlan::Peak(stat(self, &m.signal, StatKind::Peak)?),
             MetricKind::Rms => MetricPlan::Rms(stat(self, &m.signal, StatKind::Square)?),
             MetricKind::Vdv => MetricPlan::Vdv(stat(self, &m.signal, StatKind::Fourth)?),
@@ -529,10 +578,123 @@ impl Builder<'_> {
                     floor: f,
                 }
             }
+            _ => unreachable!("every metric kind is handled above"),
         };
         self.plan.metrics.push(plan);
         self.plan.labels.push(label);
         Ok(self.plan.metrics.len() - 1)
+    }
+
+    /// A frequency metric over the study window's points `k0..=k1`: its estimator (`df=` or
+    /// the default for the window), its frequencies checked against the estimator and the
+    /// floor, its signals recorded.
+    fn frequency(
+        &mut self,
+        m: &MetricCall,
+        label: &str,
+        k0: usize,
+        k1: usize,
+        src: &str,
+    ) -> Result<MetricPlan, ExprError> {
+        let err = |msg: String| ExprError::new(src, m.col.0, format!("{label}: {msg}"));
+        let q = m
+            .freq
+            .as_ref()
+            .expect("a frequency metric has its arguments");
+        let h = self.floor.h;
+        let len = k1 - k0 + 1;
+        let welch = match q.df {
+            Some(df) => Welch::for_resolution(df, h, len),
+            None => Welch::default_for(len, h),
+        }
+        .map_err(|e| {
+            err(format!(
+                "{e} (the study window {}..{} s)",
+                self.window.from, self.window.to
+            ))
+        })?;
+        let (what, lo, hi) = match (m.kind, q.f, q.band) {
+            (MetricKind::Tf, Some(f), _) => {
+                welch.check_frequency(f).map_err(|e| err(e.to_string()))?;
+                (FreqWhat::Tf(f), f, f)
+            }
+            (kind, _, Some((a, b))) => {
+                welch.check_band(a, b).map_err(|e| err(e.to_string()))?;
+                let what = match kind {
+                    MetricKind::PeakTf => FreqWhat::PeakTf(a, b),
+                    MetricKind::Resonance => FreqWhat::Resonance(a, b),
+                    _ => FreqWhat::BandRms(a, b),
+                };
+                (what, a, b)
+            }
+            _ => unreachable!("the parser gives tf its f and the others their band"),
+        };
+        if m.kind.is_transfer() {
+            if let Some(ex) = self.floor.excited {
+                ex.check(lo, hi, k0 as f64 * h, k1 as f64 * h, welch.seconds())
+                    .map_err(err)?;
+            }
+        }
+        let w = match self.plan.welch.iter().position(|w| *w == welch) {
+            Some(i) => i,
+            None => {
+                self.plan.welch.push(welch);
+                self.plan.welch.len() - 1
+            }
+        };
+        let out = self.record(&m.signal, k0, k1, src)?;
+        let input = match &q.input {
+            Some(s) => Some(self.record(s, k0, k1, src)?),
+            None => None,
+        };
+        let input_segments = match input {
+            Some(Record::Exc { exc, k0, k1 }) => {
+                let x = &self.plan.exc[exc][k0..=k1];
+                let welch = &self.plan.welch[w];
+                if x.iter().all(|&v| v == x[0]) {
+                    return Err(err(format!(
+                        "its input {} does not move over the window: no transfer to estimate",
+                        q.input
+                            .as_ref()
+                            .map(ToString::to_string)
+                            .unwrap_or_default()
+                    )));
+                }
+                Some(Arc::new(match what {
+                    FreqWhat::Tf(f) => welch.transform_at(x, f),
+                    _ => welch.transform(x),
+                }))
+            }
+            _ => None,
+        };
+        self.plan.freqs.push(FreqPlan {
+            what,
+            out,
+            input,
+            welch: w,
+            input_segments,
+        });
+        Ok(MetricPlan::Freq(self.plan.freqs.len() - 1))
+    }
+
+    /// A signal's samples over `k0..=k1`: the floor's as sampled, an FMU's recorded.
+    fn record(
+        &mut self,
+        sig: &Signal,
+        k0: usize,
+        k1: usize,
+        src: &str,
+    ) -> Result<Record, ExprError> {
+        let signal = self.signal(sig, src)?;
+        Ok(match self.plan.feeds[signal] {
+            Feed::Exc(exc) => Record::Exc { exc, k0, k1 },
+            Feed::Fmu { .. } => Record::Stat(self.stat(StatPlan {
+                signal,
+                kind: StatKind::Record,
+                k0,
+                k1,
+            })),
+        })
     }
 
     fn stat(&mut self, s: StatPlan) -> usize {
@@ -655,6 +817,7 @@ enum State {
     Peak(Peak),
     Integral(Integral),
     Running(RunningRms),
+    Record(Vec<f64>),
 }
 
 impl Accumulators<'_> {
@@ -697,6 +860,7 @@ impl Accumulators<'_> {
                 State::Peak(p) => p.push(v),
                 State::Integral(i) => i.push(v),
                 State::Running(r) => r.push(v),
+                State::Record(r) => r.push(v),
             }
         }
     }
@@ -718,10 +882,12 @@ impl Accumulators<'_> {
             _ => None,
         };
         let rms = |i: usize| integral(i).map_or(f64::NAN, Integral::rms);
+        let mut spectra: Vec<((Record, Option<Record>, usize), Spectra)> = vec![];
         self.plan
             .metrics
             .iter()
             .map(|m| match *m {
+                MetricPlan::Freq(i) => self.frequency(i, &mut spectra),
                 MetricPlan::Peak(i) => peak(i),
                 MetricPlan::Rms(i) => rms(i),
                 MetricPlan::Vdv(i) => integral(i).map_or(f64::NAN, |s| s.vdv(h)),
@@ -733,5 +899,71 @@ impl Accumulators<'_> {
                 MetricPlan::Seat { seat, floor } => 100.0 * rms(seat) / rms(floor),
             })
             .collect()
+    }
+
+    /// A record's samples.
+    fn samples(&self, r: Record) -> &[f64] {
+        match r {
+            Record::Exc { exc, k0, k1 } => &self.plan.exc[exc][k0..=k1],
+            Record::Stat(i) => match self.plan.placed[i] {
+                Place::Live(j) => match &self.live[j].state {
+                    State::Record(v) => v,
+                    _ => &[],
+                },
+                Place::Direct(_) => &[],
+            },
+        }
+    }
+
+    /// Frequency metric `i`'s value; the spectra over the FFT's grid of an (output, input,
+    /// estimator) are taken once and shared by the band metrics that read them.
+    fn frequency(
+        &self,
+        i: usize,
+        cache: &mut Vec<((Record, Option<Record>, usize), Spectra)>,
+    ) -> f64 {
+        let p = &self.plan.freqs[i];
+        let welch = &self.plan.welch[p.welch];
+        let y = self.samples(p.out);
+        // The input's transforms: the floor's taken once per study, an FMU signal's now.
+        let input = |at: Option<f64>, ys: &Segments| -> Option<Segments> {
+            match (&p.input_segments, p.input) {
+                (Some(_), _) => None,
+                (None, Some(r)) => Some(match at {
+                    Some(f) => welch.transform_at(self.samples(r), f),
+                    None => welch.transform(self.samples(r)),
+                }),
+                (None, None) => Some(ys.clone()),
+            }
+        };
+        if let FreqWhat::Tf(f) = p.what {
+            let ys = welch.transform_at(y, f);
+            let own = input(Some(f), &ys);
+            let xs = own
+                .as_ref()
+                .or(p.input_segments.as_deref())
+                .expect("an input");
+            return welch.spectra(xs, &ys, Some(f)).h1(0).norm();
+        }
+        let key = (p.out, p.input, p.welch);
+        let s = match cache.iter().position(|(k, _)| *k == key) {
+            Some(j) => &cache[j].1,
+            None => {
+                let ys = welch.transform(y);
+                let own = input(None, &ys);
+                let xs = own
+                    .as_ref()
+                    .or(p.input_segments.as_deref())
+                    .expect("an input");
+                cache.push((key, welch.spectra(xs, &ys, None)));
+                &cache[cache.len() - 1].1
+            }
+        };
+        match p.what {
+            FreqWhat::PeakTf(a, b) => s.peak(a, b).map_or(f64::NAN, |p| p.1),
+            FreqWhat::Resonance(a, b) => s.peak(a, b).map_or(f64::NAN, |p| p.0),
+            FreqWhat::BandRms(a, b) => s.band_rms(a, b),
+            FreqWhat::Tf(_) => unreachable!(),
+        }
     }
 }

@@ -12,8 +12,14 @@ fn derivatives_hold(name: &str, at: impl Fn(f64) -> (f64, f64, f64), ts: &[f64])
         let (xp, vp, _) = at(t + e);
         let dv = (xp - xm) / (2.0 * e);
         let da = (vp - vm) / (2.0 * e);
-        assert!((dv - v).abs() < 1e-6 * v.abs().max(x.abs()).max(1e-3), "{name} v at {t}: {dv} {v}");
-        assert!((da - a).abs() < 1e-5 * a.abs().max(v.abs()).max(1e-2), "{name} a at {t}: {da} {a}");
+        assert!(
+            (dv - v).abs() < 1e-6 * v.abs().max(x.abs()).max(1e-3),
+            "{name} v at {t}: {dv} {v}"
+        );
+        assert!(
+            (da - a).abs() < 1e-5 * a.abs().max(v.abs()).max(1e-2),
+            "{name} a at {t}: {da} {a}"
+        );
     }
 }
 
@@ -84,10 +90,20 @@ fn noise_has_its_psd_in_every_bin_and_exact_integrals() {
     // Seeded: the same seed, the same floor; another, another.
     let again = Floor::sample(&e, stop, h).unwrap();
     assert_eq!(again.a, f.a);
-    let other = Floor::sample(&Excitation::parse("noise:f0=0.5,f1=20,rms=1.2,seed=5").unwrap(), stop, h).unwrap();
+    let other = Floor::sample(
+        &Excitation::parse("noise:f0=0.5,f1=20,rms=1.2,seed=5").unwrap(),
+        stop,
+        h,
+    )
+    .unwrap();
     assert_ne!(other.a, f.a);
     // Started at rest when asked.
-    let r = Floor::sample(&Excitation::parse("noise:f0=0.5,f1=20,psd=0.1,ramp=1").unwrap(), 5.0, h).unwrap();
+    let r = Floor::sample(
+        &Excitation::parse("noise:f0=0.5,f1=20,psd=0.1,ramp=1").unwrap(),
+        5.0,
+        h,
+    )
+    .unwrap();
     assert_eq!((r.x[0], r.v[0], r.a[0]), (0.0, 0.0, 0.0));
     assert_eq!(r.excited, Some(Excited::Band { f0: 0.5, f1: 20.0 }));
 }
@@ -105,20 +121,37 @@ fn a_psd_table_is_read_and_interpolated_in_log_log() {
     assert!((n.psd(7.0) - 0.16).abs() < 1e-15);
     assert_eq!(n.psd(0.5), 0.0);
     std::fs::write(&p, "frequency,psd\n1,0.01\n1,0.16\n").unwrap();
-    let msg = Excitation::parse(&format!("noise:psd={}", p.display())).unwrap_err().to_string();
-    assert!(msg.contains("row 2: frequency 1 does not increase"), "{msg}");
+    let msg = Excitation::parse(&format!("noise:psd={}", p.display()))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("row 2: frequency 1 does not increase"),
+        "{msg}"
+    );
 }
 
 #[test]
 fn bad_frequency_floors_say_what_is_wrong() {
     for (spec, words) in [
-        ("sine:f=2", "expected an amplitude: a=M (displacement) or acc=M/S2"),
+        (
+            "sine:f=2",
+            "expected an amplitude: a=M (displacement) or acc=M/S2",
+        ),
         ("sine:f=2,a=1,acc=1", "a (m) or acc (m/s²), not both"),
         ("sine:f=-2,a=1", "f = \"-2\": expected a finite number > 0"),
-        ("sine:f=2,d=1,a=1", "sine has no setting \"d\" (it has f, a, acc, ramp)"),
-        ("sweep:f0=5,f1=2,rate=1,a=1", "f0 = 5 Hz is not below f1 = 2 Hz"),
+        (
+            "sine:f=2,d=1,a=1",
+            "sine has no setting \"d\" (it has f, a, acc, ramp)",
+        ),
+        (
+            "sweep:f0=5,f1=2,rate=1,a=1",
+            "f0 = 5 Hz is not below f1 = 2 Hz",
+        ),
         ("sweep:f0=1,f1=2,a=1", "expected rate=..."),
-        ("noise:f0=1,f1=2", "expected psd=(m/s²)²/Hz, rms=m/s² or psd=FILE"),
+        (
+            "noise:f0=1,f1=2",
+            "expected psd=(m/s²)²/Hz, rms=m/s² or psd=FILE",
+        ),
         ("noise:f0=1,f1=2,psd=1,rms=1", "psd or rms, not both"),
         ("noise:f0=1,f1=2,psd=1,seed=x", "seed = \"x\""),
         ("noise:psd=/nonexistent.csv", "cannot read it"),
@@ -128,29 +161,69 @@ fn bad_frequency_floors_say_what_is_wrong() {
         assert!(e.contains(words), "{spec}: {e}");
     }
     // Above the Nyquist frequency of the step.
-    for spec in ["sine:f=600,a=1e-6", "sweep:f0=1,f1=800,rate=60,a=1e-6", "noise:f0=1,f1=500,psd=1"] {
-        let e = Floor::sample(&Excitation::parse(spec).unwrap(), 1.0, 1e-3).unwrap_err().to_string();
+    for spec in [
+        "sine:f=600,a=1e-6",
+        "sweep:f0=1,f1=800,rate=60,a=1e-6",
+        "noise:f0=1,f1=500,psd=1",
+    ] {
+        let e = Floor::sample(&Excitation::parse(spec).unwrap(), 1.0, 1e-3)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("Nyquist frequency 500 Hz"), "{spec}: {e}");
     }
-    let e = Floor::sample(&Excitation::parse("noise:f0=1,f1=1.2,psd=1").unwrap(), 2.0, 1e-3).unwrap_err().to_string();
-    assert!(e.contains("fewer than two harmonics at the spacing 1/T = 0.5 Hz"), "{e}");
+    let e = Floor::sample(
+        &Excitation::parse("noise:f0=1,f1=1.2,psd=1").unwrap(),
+        2.0,
+        1e-3,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("fewer than two harmonics at the spacing 1/T = 0.5 Hz"),
+        "{e}"
+    );
     // The paper's sine stays as it was.
-    assert!(matches!(Excitation::parse("sine:a=0.01").unwrap(), Excitation::Sine { .. }));
+    assert!(matches!(
+        Excitation::parse("sine:a=0.01").unwrap(),
+        Excitation::Sine { .. }
+    ));
 }
 
 #[test]
 fn what_a_floor_excites_limits_the_metrics_on_it() {
     let tone = Excited::Tone(4.0);
     assert!(tone.check(4.0, 4.0, 0.0, 10.0, 4.0).is_ok());
-    assert!(tone.check(5.0, 5.0, 0.0, 10.0, 4.0).unwrap_err().contains("sine at 4 Hz"));
+    assert!(tone
+        .check(5.0, 5.0, 0.0, 10.0, 4.0)
+        .unwrap_err()
+        .contains("sine at 4 Hz"));
     let band = Excited::Band { f0: 1.0, f1: 20.0 };
-    assert!(band.check(0.5, 10.0, 0.0, 10.0, 4.0).unwrap_err().contains("excites 1..20 Hz"));
+    assert!(band
+        .check(0.5, 10.0, 0.0, 10.0, 4.0)
+        .unwrap_err()
+        .contains("excites 1..20 Hz"));
     // 1 octave/min over 4 s segments: 0.067 octaves a segment; 30 octaves/min: 2.
-    let sweep = Excited::Sweep { f0: 0.5, f1: 20.0, octaves_per_s: 30.0 / 60.0, t1: 10.64 };
+    let sweep = Excited::Sweep {
+        f0: 0.5,
+        f1: 20.0,
+        octaves_per_s: 30.0 / 60.0,
+        t1: 10.64,
+    };
     let e = sweep.check(1.0, 10.0, 0.0, 20.0, 4.0).unwrap_err();
-    assert!(e.contains("too fast for the window") && e.contains("rate <= 7.5000 octaves/min"), "{e}");
-    let slow = Excited::Sweep { f0: 0.5, f1: 20.0, octaves_per_s: 6.0 / 60.0, t1: 53.2 };
+    assert!(
+        e.contains("too fast for the window") && e.contains("rate <= 7.5000 octaves/min"),
+        "{e}"
+    );
+    let slow = Excited::Sweep {
+        f0: 0.5,
+        f1: 20.0,
+        octaves_per_s: 6.0 / 60.0,
+        t1: 53.2,
+    };
     assert!(slow.check(1.0, 10.0, 0.0, 60.0, 4.0).is_ok());
     let e = slow.check(1.0, 10.0, 0.0, 20.0, 4.0).unwrap_err();
-    assert!(e.contains("the sweep is at 0.5000..2.0000 Hz over the window 0..20 s"), "{e}");
+    assert!(
+        e.contains("the sweep is at 0.5000..2.0000 Hz over the window 0..20 s"),
+        "{e}"
+    );
 }

@@ -56,8 +56,14 @@ fn white_noise_through_a_first_order_filter_has_its_psd_within_the_stated_confid
         assert!((s.pxx[k] / (2.0 * h) - 1.0).abs() < 0.25, "pxx[{k}]");
     }
     let frac = outside as f64 / total as f64;
-    assert!(frac < 0.085, "{outside} of {total} bins outside the 95 % interval");
-    assert!(frac > 0.01, "{outside} of {total}: the interval is too wide to be stated");
+    assert!(
+        frac < 0.085,
+        "{outside} of {total} bins outside the 95 % interval"
+    );
+    assert!(
+        frac > 0.01,
+        "{outside} of {total}: the interval is too wide to be stated"
+    );
     // Parseval: the PSD integrates to the variance.
     let var_y = y.iter().map(|v| v * v).sum::<f64>() / y.len() as f64;
     let integral: f64 = s.pyy.iter().sum::<f64>() * w.df();
@@ -92,7 +98,11 @@ fn h1_and_coherence_of_a_known_filter() {
         .collect();
     let n = w.estimate(&x, &noisy);
     let k = n.f.iter().position(|&f| f == 100.0).unwrap();
-    assert!(n.coherence(k) < 0.99 && n.coherence(k) > 0.5, "{}", n.coherence(k));
+    assert!(
+        n.coherence(k) < 0.99 && n.coherence(k) > 0.5,
+        "{}",
+        n.coherence(k)
+    );
 }
 
 #[test]
@@ -146,7 +156,13 @@ fn peak_and_band_rms() {
                 Complex64::new(1.0, 0.0) / Complex64::new(1.0 - r * r, 2.0 * z * r)
             })
             .collect(),
-    .. Spectra { f: vec![], pxx: vec![], pyy: vec![], pxy: vec![], segments: 8 }
+        ..Spectra {
+            f: vec![],
+            pxx: vec![],
+            pyy: vec![],
+            pxy: vec![],
+            segments: 8,
+        }
     };
     let (fp, hp) = s.peak(1.0, 19.0).unwrap();
     let truth_f = 6.3 * (1.0f64 - 2.0 * 0.04).sqrt();
@@ -170,15 +186,30 @@ fn limits_are_refused_with_the_limit_named() {
     let e = w.check_frequency(0.1).unwrap_err().to_string();
     assert!(e.contains("below the resolution df = 0.25 Hz"), "{e}");
     let e = w.check_band(4.0, 4.3).unwrap_err().to_string();
-    assert!(e.contains("narrower than twice the resolution df = 0.25 Hz"), "{e}");
+    assert!(
+        e.contains("narrower than twice the resolution df = 0.25 Hz"),
+        "{e}"
+    );
     assert!(w.check_band(4.0, 4.5).is_ok());
-    let e = Welch::for_resolution(0.05, h, 20_001).unwrap_err().to_string();
-    assert!(e.contains("segments of 20 s") && e.contains("df >= 0.1 Hz"), "{e}");
+    let e = Welch::for_resolution(0.05, h, 20_001)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("segments of 20 s") && e.contains("df >= 0.1 Hz"),
+        "{e}"
+    );
     assert!(Welch::for_resolution(0.1, h, 20_001).is_ok());
-    let e = Welch::for_resolution(-1.0, h, 20_001).unwrap_err().to_string();
+    let e = Welch::for_resolution(-1.0, h, 20_001)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("df = -1 Hz"), "{e}");
     // Defaults: 8 segments or more on the 1-2-2.5-5 series.
-    for (len, df) in [(5_001, 1.0), (20_001, 0.25), (60_001, 0.1), (200_001, 0.025)] {
+    for (len, df) in [
+        (5_001, 1.0),
+        (20_001, 0.25),
+        (60_001, 0.1),
+        (200_001, 0.025),
+    ] {
         let d = Welch::default_for(len, h).unwrap();
         assert_eq!(d.df(), df, "{len}");
         assert!(d.segments(len) >= DEFAULT_SEGMENTS);
