@@ -47,6 +47,7 @@ pub mod limits;
 pub mod objective;
 pub mod paper;
 pub mod report;
+pub mod response;
 pub mod results;
 pub mod road;
 pub mod run;

@@ -18,7 +18,7 @@ const PASSIVE: RGBColor = RGBColor(205, 70, 40);
 const OPTIMUM: RGBColor = RGBColor(30, 95, 200);
 const FONT: &str = "sans-serif";
 
-fn fonts() {
+pub(super) fn fonts() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // The fonts are valid TrueType files shipped by the dejavu crate.
@@ -28,7 +28,7 @@ fn fonts() {
 }
 
 /// The path `stem.EXT`, keeping any dots already in the stem's name.
-fn with_ext(stem: &Path, ext: &str) -> PathBuf {
+pub(super) fn with_ext(stem: &Path, ext: &str) -> PathBuf {
     let mut name = stem.file_name().unwrap_or_default().to_os_string();
     name.push(".");
     name.push(ext);
@@ -57,6 +57,7 @@ macro_rules! render {
         Ok::<_, String>(vec![svg, png])
     }};
 }
+pub(super) use render;
 
 /// A unit as printed: `m/s2` as `m/s²`, `N.s/m` as `N·s/m`.
 pub(super) fn unit(u: &str) -> String {

@@ -7,7 +7,9 @@ mod console;
 mod document;
 mod figures;
 mod files;
+mod frequency;
 
 pub use console::print;
 pub use document::write_report;
 pub use files::{write, write_histories};
+pub use frequency::frequency_response;
