@@ -69,7 +69,11 @@ pub struct Args {
     /// classes A-H, or gd=Gd(n0) in m³ instead of class; speed m/s, default 20; seed,
     /// default 1); csv:FILE with columns time, x_b[, v_b, a_b] (the study is named after the
     /// file and its window defaults to the file's length); none, for an FMU that needs no
-    /// floor. Repeat for several studies. [default: the paper's two, sine and step]
+    /// floor. For frequency work: sine:f=HZ,a=M or sine:f=HZ,acc=M/S2 (a sine at a
+    /// frequency, displacement or acceleration amplitude); sweep:f0=HZ,f1=HZ,rate=OCT/MIN,acc=..
+    /// (a logarithmic sweep); noise:f0=HZ,f1=HZ,rms=M/S2 (or psd=(M/S2)²/HZ or psd=FILE with
+    /// columns frequency,psd; seed=N): band-limited random acceleration; each takes ramp=S to
+    /// start at rest. Repeat for several studies. [default: the paper's two, sine and step]
     #[arg(long, value_name = "SPEC")]
     pub excitation: Vec<String>,
     /// Binds an FMU input to the floor: NAME=SIGNAL, SIGNAL x (displacement, m), v
@@ -90,7 +94,11 @@ pub struct Args {
     /// A signal is an FMU output or calculated parameter, exc.x, exc.v, exc.a (the floor's
     /// displacement, velocity, acceleration), or one weighted by ISO 2631-1: wk(y), wd(y),
     /// wf(y). A metric takes its own window with from=T, to=T (s), e.g.
-    /// "rms(wk(a1), from=0.5) + 10*peak(ssws)".
+    /// "rms(wk(a1), from=0.5) + 10*peak(ssws)". Frequency metrics (Welch estimates over the
+    /// study window; Hz): tf(OUT, IN, f=HZ) (|H1| of OUT over IN, e.g. tf(a1, exc.a, f=4)),
+    /// peak_tf(OUT, IN, from=F0, to=F1) (its largest value in the band), resonance(OUT, IN,
+    /// from=F0, to=F1) (the frequency of that peak), band_rms(Y, from=F0, to=F1) (the rms of
+    /// Y in the band, from its PSD); each takes df=HZ, the resolution.
     /// [default: 1.5*peak(a1) + 1.0*peak(ssws) + 1.1*peak(a_se)]
     /// Give it several times for several objectives: the study then looks for their Pareto
     /// front with NSGA-II and writes OUT/NAME-pareto.csv.
@@ -194,6 +202,18 @@ pub struct Args {
     /// terms, metrics and constraints and writes them to OUT/NAME-evaluation.json.
     #[arg(long, value_name = "NAME=VALUE,...", conflicts_with_all = ["report", "save_histories"])]
     pub evaluate: Vec<String>,
+    /// Also write each study's frequency response, OUT/NAME-frequency-response.csv and
+    /// .svg/.png: for each OUT/IN pair (an FMU output or exc.x, exc.v, exc.a over another)
+    /// Welch's H1 estimate (magnitude, phase, coherence) over the window, for the passive
+    /// design, the --evaluate designs or the optimum, and the reference, e.g.
+    /// a1/exc.a,a_se/exc.a,F_b/exc.a. A study whose objective or constraints use a frequency
+    /// metric writes it for their pairs without this flag.
+    #[arg(long, value_name = "OUT/IN,...")]
+    pub frequency_response: Option<String>,
+    /// The resolution of --frequency-response, Hz. [default: the finest of 0.1, 0.2, 0.25,
+    /// 0.5, 1, ... Hz that gives at least 8 Welch segments in the window]
+    #[arg(long, value_name = "HZ")]
+    pub resolution: Option<f64>,
     /// No progress bar (it is shown only when stderr is a terminal anyway).
     #[arg(long)]
     pub no_progress: bool,
@@ -304,6 +324,9 @@ pub struct Config {
     pub save_histories: bool,
     /// Designs to score instead of searching (`--evaluate`), in the parameters' order.
     pub evaluate: Vec<Vec<f64>>,
+    /// `--frequency-response` and `--resolution`.
+    pub frequency_response: Option<Vec<crate::response::Pair>>,
+    pub resolution: Option<f64>,
     pub progress: bool,
     pub fmu_log: bool,
     pub limits: Limits,
@@ -609,6 +632,13 @@ impl Config {
             report_grid,
             save_histories: args.save_histories,
             evaluate,
+            frequency_response: args
+                .frequency_response
+                .as_deref()
+                .map(crate::response::Pair::parse_list)
+                .transpose()
+                .map_err(input)?,
+            resolution: args.resolution,
             progress: !args.no_progress && std::io::stderr().is_terminal(),
             fmu_log: args.fmu_log,
             limits: args.limits.limits(),
@@ -795,6 +825,14 @@ pub fn main(args: Args) -> u8 {
                 EXIT_ALL_FAILED => code = EXIT_ALL_FAILED,
                 failed => return failed,
             }
+            let designs: Vec<(String, Vec<f64>)> = config
+                .evaluate
+                .iter()
+                .map(|x| (crate::response::label(study, x), x.clone()))
+                .collect();
+            if let Err(c) = frequency_response(&fmu, study, &config, &designs) {
+                return c;
+            }
             continue;
         }
         let bar = progress_bar(&config, study);
@@ -881,6 +919,12 @@ pub fn main(args: Args) -> u8 {
                 }
             }
         }
+        let optimum: Vec<f64> = result.optimum.params.iter().map(|p| p.value).collect();
+        let frequency =
+            match frequency_response(&fmu, study, &config, &[("optimum".into(), optimum)]) {
+                Ok(f) => f,
+                Err(c) => return c,
+            };
         if let Some(dir) = &config.report {
             let heat =
                 match analysis::objective_map(&fmu, &result, &engine, index, config.report_grid) {
@@ -893,7 +937,14 @@ pub fn main(args: Args) -> u8 {
                         None
                     }
                 };
-            done.push((result, Analysis { histories, heat }));
+            done.push((
+                result,
+                Analysis {
+                    histories,
+                    heat,
+                    frequency,
+                },
+            ));
             match report::write_report(dir, &done, &command) {
                 Ok(_) => eprintln!("optimiser: wrote {}", dir.join("report.md").display()),
                 Err(e) => return fail(EXIT_FAILED, &format!("cannot write the report: {e}")),
@@ -943,6 +994,64 @@ fn evaluate(
     } else {
         EXIT_OK
     }
+}
+
+/// The study's frequency response (`--frequency-response`, or the pairs of its frequency
+/// metrics) for the passive design, `designs` and the reference: its CSV and figure in OUT.
+/// `Ok(None)` when there is nothing to do; `Err(exit code)` on bad pairs or a failed write.
+fn frequency_response(
+    fmu: &Arc<Fmu>,
+    study: &Study,
+    config: &Config,
+    designs: &[(String, Vec<f64>)],
+) -> Result<Option<crate::response::FrequencyResponse>, u8> {
+    let pairs = match &config.frequency_response {
+        Some(p) => p.clone(),
+        None => {
+            let mut pairs = vec![];
+            for e in study
+                .objectives()
+                .into_iter()
+                .map(|o| &o.expr)
+                .chain(study.constraints.iter().map(|c| &c.expr))
+            {
+                for (o, i) in e.transfer_pairs() {
+                    let p = crate::response::Pair {
+                        out: o.source.to_string(),
+                        input: i.source.to_string(),
+                    };
+                    if !pairs.contains(&p) {
+                        pairs.push(p);
+                    }
+                }
+            }
+            pairs
+        }
+    };
+    if pairs.is_empty() {
+        return Ok(None);
+    }
+    let designs = crate::response::designs(fmu, study, designs);
+    let fr = crate::response::compute(fmu, study, &designs, &pairs, config.resolution)
+        .map_err(|e| fail(EXIT_INPUT, &format!("study {}: {e}", study.name)))?;
+    let cannot = |e: &dyn std::fmt::Display| {
+        fail(
+            EXIT_FAILED,
+            &format!(
+                "cannot write the frequency response to {}: {e}",
+                config.out.display()
+            ),
+        )
+    };
+    let csv = crate::response::write_csv(&config.out, &fr).map_err(|e| cannot(&e))?;
+    eprintln!("optimiser: wrote {}", csv.display());
+    let stem = config
+        .out
+        .join(format!("{}-frequency-response", study.name));
+    for p in report::frequency_response(&stem, &fr).map_err(|e| cannot(&e))? {
+        eprintln!("optimiser: wrote {}", p.display());
+    }
+    Ok(Some(fr))
 }
 
 fn fail(code: u8, msg: &str) -> u8 {

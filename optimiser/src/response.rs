@@ -114,6 +114,8 @@ fn frequencies(welch: &Welch, excited: Option<Excited>) -> Vec<f64> {
         .frequencies()
         .into_iter()
         .filter(|&f| f >= welch.df() - tol && f >= lo - tol && f <= hi + tol && f < welch.nyquist())
+        // k·df as printed: 0.6, not 0.6000000000000001.
+        .map(|f| (f * 1e9).round() / 1e9)
         .collect()
 }
 

@@ -316,4 +316,6 @@ pub struct Analysis {
     pub histories: Option<Histories>,
     /// `None` without a map (not two parameters, or not asked for).
     pub heat: Option<HeatMap>,
+    /// The frequency response, when asked for or when a frequency metric is used.
+    pub frequency: Option<crate::response::FrequencyResponse>,
 }

@@ -340,6 +340,10 @@ fn study(
         };
         figure(md, map, &format!("The objective on a {}×{} grid, computed with the FMU; the white frame is the bounds{shaded}", heat.x.len(), heat.y.len()));
     }
+    if let Some(fr) = &an.frequency {
+        let drawn = super::frequency::frequency_response(&stem("frequency-response"), fr)?;
+        figure(md, drawn, &super::frequency::caption(fr));
+    }
 
     if let Some(pb) = published {
         paper_differences(md, r, pb, differences);

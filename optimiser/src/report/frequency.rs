@@ -31,9 +31,29 @@ pub fn frequency_response(stem: &Path, fr: &FrequencyResponse) -> Result<Vec<Pat
     render!(stem, (1100, 90 + 300 * rows), draw(fr))
 }
 
-/// Tick labels that read as numbers: 0.5, 1, 2, 10, 20, 1e-3.
+/// The figure's caption in the report.
+pub fn caption(fr: &FrequencyResponse) -> String {
+    let pairs: Vec<String> = fr.pairs.iter().map(|p| format!("`{p}`")).collect();
+    format!(
+        "Frequency response {} of {}: Welch's H1 estimate over {} to {} s (Hann window, 50 % overlap, {} segments of {} s, resolution {} Hz); faded dots where the coherence is below {TRUSTED}",
+        pairs.join(", "),
+        fr.designs.join(", "),
+        fr.window.0,
+        fr.window.1,
+        fr.segments,
+        fr.segment,
+        fr.df
+    )
+}
+
+/// Tick labels that read as numbers, on a log axis only at 1, 2 and 5 of each decade (0.5,
+/// 1, 2, 5, 10, 20, 1e-3), so that they do not crowd.
 fn tick(v: &f64) -> String {
     let a = v.abs();
+    let mantissa = a / 10f64.powf(a.log10().floor());
+    if ![1.0, 2.0, 5.0].iter().any(|m| (mantissa - m).abs() < 1e-6) {
+        return String::new();
+    }
     if a != 0.0 && !(1e-3..1e5).contains(&a) {
         format!("{v:.0e}")
     } else {
@@ -79,7 +99,12 @@ where
         let per = if ou == iu {
             String::new()
         } else {
-            format!(" ({}/{})", unit(ou), unit(iu))
+            let iu = if iu.contains('/') {
+                format!("({})", unit(iu))
+            } else {
+                unit(iu)
+            };
+            format!(" ({}/{iu})", unit(ou))
         };
         let mut mag = ChartBuilder::on(&panels[2 * p])
             .caption(format!("|{pair}|"), (FONT, 18))
@@ -94,7 +119,7 @@ where
             .y_label_formatter(&tick)
             .label_style((FONT, 13))
             .axis_desc_style((FONT, 14))
-            .light_line_style(RGBColor(240, 240, 240))
+            .light_line_style(TRANSPARENT)
             .bold_line_style(RGBColor(215, 215, 215))
             .draw()?;
         let mut phase = ChartBuilder::on(&panels[2 * p + 1])
@@ -109,9 +134,10 @@ where
             .y_desc("phase (°)")
             .x_label_formatter(&tick)
             .y_labels(9)
+            .y_label_formatter(&|v: &f64| format!("{v:.0}"))
             .label_style((FONT, 13))
             .axis_desc_style((FONT, 14))
-            .light_line_style(RGBColor(240, 240, 240))
+            .light_line_style(TRANSPARENT)
             .bold_line_style(RGBColor(215, 215, 215))
             .draw()?;
         for c in &curves {
