@@ -1,0 +1,165 @@
+"""The optimiser's frequency analyses of seat.fmu against the model's matrices in numpy.
+
+The seat's transmissibilities a1/x_b'' and a_se/x_b'' and the apparent mass F_b/x_b'' are
+computed here from the state-space matrices assembled link by link (test_optimiser_reference's
+oracle, written from docs/model.md), as H(jw) = (jwI - A)^-1 B [1, jw] per unit floor
+displacement, over 0.5-20 Hz. The optimiser estimates them from simulations on a random floor
+(Welch's H1, `--frequency-response`); where its coherence exceeds 0.99 the magnitude must agree
+within 1 %. The passive seat's resonance (`resonance(a1, exc.a, ...)`) must lie within the
+estimate's resolution of the true peak, and `tf` on a sine floor must be the steady-state ratio.
+Every body parameter is set to its own random value (seeded), so a mix-up shows.
+"""
+import csv
+import json
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from test_optimiser_reference import BODY, MASSES, model, fmus, optimiser  # noqa: F401
+
+SEED = 20261221
+PAPER = dict(m_se=15.0, m1=5.55, m2=6.94, m3=33.33, m4=1.389, m5=0.4629, m6=6.02, m7=27.7,
+             k1=53640.0, k2=53640.0, k3=8941.0, k4=8941.0, k5=8941.0, k6=8941.0, k7=53640.0,
+             k8=25500.0, c1=3651.0, c2=3651.0, c3=298.0, c4=298.0, c5=298.0, c6=298.0,
+             c7=3651.0, c8=378.0)
+PAIRS = ["a1/exc.a", "a_se/exc.a", "F_b/exc.a"]
+H_STEP = 1e-3  # the optimiser's default communication step, s
+
+
+def parameters(rng):
+    """The paper's body, each value moved by its own random factor in 0.7-1.3, and a random
+    seat inside the optimiser's bounds."""
+    p = {k: float(v * rng.uniform(0.7, 1.3)) for k, v in PAPER.items()}
+    p["k_se"] = float(rng.uniform(1e4, 6e4))
+    p["c_se"] = float(rng.uniform(200.0, 1000.0))
+    assert len(set(p.values())) == len(p)
+    return p
+
+
+def exact(p, f):
+    """a1/a_b, a_se/a_b, F_b/a_b at f (Hz) from the matrices: with X_b = 1, a_b = -w^2."""
+    A, B = model(p)
+    out = {name: [] for name in PAIRS}
+    for fk in f:
+        w = 2 * np.pi * fk
+        z = np.linalg.solve(1j * w * np.eye(16) - A, B @ np.array([1.0, 1j * w]))
+        ab = -w * w
+        out["a1/exc.a"].append(-w * w * z[1] / ab)
+        out["a_se/exc.a"].append(-w * w * z[0] / ab)
+        out["F_b/exc.a"].append((p["k_se"] * (z[0] - 1) + p["c_se"] * 1j * w * (z[0] - 1)) / ab)
+    return {k: np.array(v) for k, v in out.items()}
+
+
+def run(exe, fmu, p, tmp, excitation, objective, stop, extra=()):
+    cmd = [exe, "--fmu", fmu, "--excitation", excitation, "--objective", objective,
+           "--stop-time", repr(stop), "--out", str(tmp), "--threads", "1",
+           "--evaluate", f"k_se={p['k_se']!r},c_se={p['c_se']!r}", *extra]
+    for name in BODY:
+        if name not in ("k_se", "c_se"):
+            cmd += ["--set", f"{name}={p[name]!r}"]
+    done = subprocess.run(cmd, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    return done
+
+
+def metrics(tmp):
+    (path,) = Path(tmp).glob("*-evaluation.json")
+    d = json.loads(path.read_text())["designs"][0]
+    return {m["name"]: m["value"] for m in d["metrics"]}
+
+
+@pytest.fixture(scope="module")
+def p():
+    rng = np.random.default_rng(SEED)
+    print(f"seed {SEED}")
+    return parameters(rng)
+
+
+def test_the_estimate_agrees_with_the_matrices_where_coherent(optimiser, fmus, p, tmp_path):
+    # 0.1 Hz (segments of 10 s, 37 of them over 10..200 s): at 0.25 Hz the H1 estimate's
+    # resolution bias near the seat's resonance reaches 1-2 % where the coherence still
+    # exceeds 0.99 (docs/frequency.md).
+    run(optimiser, fmus["foh"], p, tmp_path, "noise:f0=0.2,f1=30,rms=2,seed=5",
+        "rms(wk(a1))", 200.0,
+        ["--window", "10..", "--frequency-response", ",".join(PAIRS), "--resolution", "0.1"])
+    rows = list(csv.DictReader(open(tmp_path / "noise-frequency-response.csv")))
+    checked = 0
+    for pair in PAIRS:
+        mine = [r for r in rows if r["pair"] == pair and r["design"] != "passive"]
+        assert mine, (pair, {r["design"] for r in rows})
+        f = np.array([float(r["frequency [Hz]"]) for r in mine])
+        mag = np.array([float(r["magnitude"]) for r in mine])
+        coh = np.array([float(r["coherence"]) for r in mine])
+        assert np.all(np.diff(f) > 0) and abs(f[1] - f[0] - 0.1) < 1e-9
+        band = (f >= 0.5) & (f <= 20)
+        truth = np.abs(exact(p, f)[pair])
+        good = band & (coh > 0.99)
+        assert good.sum() > 0.8 * band.sum(), f"{pair}: coherence > 0.99 at {good.sum()} of {band.sum()}"
+        err = np.abs(mag[good] / truth[good] - 1)
+        assert err.max() < 0.01, f"{pair}: {err.max():.4f} at {f[good][err.argmax()]} Hz"
+        checked += good.sum()
+    assert checked > 500
+
+
+def test_the_passive_resonance_lies_within_the_resolution(optimiser, fmus, p, tmp_path):
+    df = 0.1
+    objective = (f"resonance(a1, exc.a, from=0.5, to=20, df={df}) + peak_tf(a1, exc.a, from=0.5, to=20, df={df})"
+                 f" + resonance(F_b, exc.a, from=0.5, to=20, df={df})")
+    run(optimiser, fmus["foh"], p, tmp_path, "noise:f0=0.2,f1=30,rms=2,seed=8", objective, 200.0,
+        ["--window", "10.."])
+    m = metrics(tmp_path)
+    f = np.linspace(0.5, 20, 39001)
+    h = exact(p, f)
+    for name, pair in [("a1", "a1/exc.a"), ("F_b", "F_b/exc.a")]:
+        peak = f[np.abs(h[pair]).argmax()]
+        got = m[f"resonance({name}, exc.a, from=0.5, to=20, df={df})"]
+        assert abs(got - peak) <= df, f"{name}: {got} Hz, the matrices' peak at {peak} Hz"
+    # The peak's height: Welch's H1 for a flat input PSD expects H smoothed by the Hann
+    # window's |W|^2 (its resolution bias, a few % under a resonance as sharp as this seat's),
+    # with a scatter of sqrt((1 - coh)/(2 M coh)) about it (~2 % at the peak, 37 segments).
+    n = round(1 / (df * H_STEP))
+    w = np.sin(np.pi * np.arange(n) / n) ** 2
+    nu = np.arange(-1.5, 1.5001, 0.002)
+    kernel = np.abs(np.exp(-2j * np.pi * np.outer(nu, np.arange(n) * H_STEP)) @ w) ** 2
+    fk = f[np.abs(h["a1/exc.a"]).argmax()]
+    grid = np.arange(fk - 0.3, fk + 0.3, 0.01)
+    smooth = max(abs((kernel * exact(p, g + nu)["a1/exc.a"]).sum() / kernel.sum()) for g in grid)
+    top = np.abs(h["a1/exc.a"]).max()
+    got = m[f"peak_tf(a1, exc.a, from=0.5, to=20, df={df})"]
+    assert abs(got / smooth - 1) < 0.04, (got, smooth, top)
+    assert smooth < top
+
+
+def test_a_sine_gives_the_steady_state_ratio(optimiser, fmus, p, tmp_path):
+    # Windowed from when the start-up transient has decayed to 1e-6 of itself (the slowest
+    # mode's decay rate from the matrices' eigenvalues).
+    A, _ = model(p)
+    t0 = float(np.ceil(14 / -np.linalg.eigvals(A).real.max()))
+    objective = "tf(a1, exc.a, f=3.3) + tf(a_se, exc.a, f=3.3) + tf(F_b, exc.a, f=3.3)"
+    # At a quarter of the default step: the floor's first-order hold between samples is off
+    # the sine by ~(wh)^2/12, which a_se's direct feedthrough from v_b amplifies (1.6e-4 at
+    # 1 ms, 16 times less here).
+    run(optimiser, fmus["foh"], p, tmp_path, "sine:f=3.3,acc=1.5", objective, t0 + 12,
+        ["--window", f"{t0}..", "--step", "0.00025"])
+    m = metrics(tmp_path)
+    h = exact(p, [3.3])
+    for name, pair in [("a1", "a1/exc.a"), ("a_se", "a_se/exc.a"), ("F_b", "F_b/exc.a")]:
+        got = m[f"tf({name}, exc.a, f=3.3)"]
+        want = abs(h[pair][0])
+        assert abs(got / want - 1) < 2e-5, f"{name}: {got} vs {want}"
+
+
+def test_bad_frequency_input_is_refused_with_the_limit(optimiser, fmus, p, tmp_path):
+    for excitation, objective, words in [
+        ("noise:f0=0.5,f1=20,rms=1", "tf(a1, exc.a, f=700)", "Nyquist frequency 500 Hz"),
+        ("noise:f0=0.5,f1=20,rms=1", "peak_tf(a1, exc.a, from=4, to=4.3)", "narrower than twice the resolution"),
+        ("sweep:f0=0.5,f1=20,rate=60,acc=1", "peak_tf(a1, exc.a, from=1, to=10)", "too fast for the window"),
+        ("sine:f=800,acc=1", "rms(a1)", "Nyquist frequency 500 Hz"),
+    ]:
+        cmd = [optimiser, "--fmu", fmus["foh"], "--excitation", excitation, "--objective", objective,
+               "--stop-time", "20", "--out", str(tmp_path), "--evaluate", "k_se=20000,c_se=500"]
+        done = subprocess.run(cmd, capture_output=True, text=True)
+        assert done.returncode == 2, (objective, done.stderr)
+        assert words in done.stderr, (objective, done.stderr)
