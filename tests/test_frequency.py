@@ -41,15 +41,16 @@ def parameters(rng):
 def exact(p, f):
     """a1/a_b, a_se/a_b, F_b/a_b at f (Hz) from the matrices: with X_b = 1, a_b = -w^2."""
     A, B = model(p)
-    out = {name: [] for name in PAIRS}
-    for fk in f:
-        w = 2 * np.pi * fk
-        z = np.linalg.solve(1j * w * np.eye(16) - A, B @ np.array([1.0, 1j * w]))
-        ab = -w * w
-        out["a1/exc.a"].append(-w * w * z[1] / ab)
-        out["a_se/exc.a"].append(-w * w * z[0] / ab)
-        out["F_b/exc.a"].append((p["k_se"] * (z[0] - 1) + p["c_se"] * 1j * w * (z[0] - 1)) / ab)
-    return {k: np.array(v) for k, v in out.items()}
+    w = 2 * np.pi * np.asarray(f, dtype=float)
+    lhs = 1j * w[:, None, None] * np.eye(16) - A
+    rhs = B @ np.stack([np.ones_like(w), 1j * w])  # 16 x N
+    z = np.linalg.solve(lhs, rhs.T[:, :, None])[:, :, 0]
+    ab = -w * w
+    return {
+        "a1/exc.a": -w * w * z[:, 1] / ab,
+        "a_se/exc.a": -w * w * z[:, 0] / ab,
+        "F_b/exc.a": (p["k_se"] + p["c_se"] * 1j * w) * (z[:, 0] - 1) / ab,
+    }
 
 
 def run(exe, fmu, p, tmp, excitation, objective, stop, extra=()):
