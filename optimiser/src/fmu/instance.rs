@@ -48,6 +48,17 @@ macro_rules! fmi {
 
 impl<'a> UnitInstance<'a> {
     pub fn new(fmu: &'a Unit, name: &str, echo_log: bool) -> Result<UnitInstance<'a>, CallError> {
+        UnitInstance::of_type(fmu, name, echo_log, sys::fmi2Type_fmi2CoSimulation)
+    }
+
+    /// An instance of the interface `kind` (Co-Simulation, or Model Exchange for
+    /// [`super::linear`]).
+    pub(crate) fn of_type(
+        fmu: &'a Unit,
+        name: &str,
+        echo_log: bool,
+        kind: sys::fmi2Type,
+    ) -> Result<UnitInstance<'a>, CallError> {
         let log = Box::new(LogSink::new(echo_log));
         let callbacks = Box::new(sys::fmi2CallbackFunctions {
             logger: Some(optimiser_fmu_logger),
@@ -64,7 +75,7 @@ impl<'a> UnitInstance<'a> {
         let c = unsafe {
             (fmu.api().instantiate)(
                 name.as_ptr(),
-                sys::fmi2Type_fmi2CoSimulation,
+                kind,
                 guid.as_ptr(),
                 resources.as_ptr(),
                 &*callbacks,
@@ -87,8 +98,13 @@ impl<'a> UnitInstance<'a> {
         })
     }
 
+    /// The component, for calls made outside this file ([`super::linear`]).
+    pub(crate) fn component(&self) -> sys::fmi2Component {
+        self.c
+    }
+
     #[inline]
-    fn check(&self, call: &'static str, s: sys::fmi2Status) -> Result<(), CallError> {
+    pub(crate) fn check(&self, call: &'static str, s: sys::fmi2Status) -> Result<(), CallError> {
         if s == sys::fmi2Status_fmi2OK || s == sys::fmi2Status_fmi2Warning {
             Ok(())
         } else {

@@ -7,6 +7,7 @@
 mod archive;
 mod description;
 mod instance;
+pub mod linear;
 mod logger;
 pub mod system;
 
