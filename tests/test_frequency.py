@@ -5,7 +5,8 @@ computed here from the state-space matrices assembled link by link (test_optimis
 oracle, written from docs/model.md), as H(jw) = (jwI - A)^-1 B [1, jw] per unit floor
 displacement, over 0.5-20 Hz. The optimiser estimates them from simulations on a random floor
 (Welch's H1, `--frequency-response`); where its coherence exceeds 0.99 the magnitude must agree
-within 1 %. The passive seat's resonance (`resonance(a1, exc.a, ...)`) must lie within the
+within 1 %, and the exact response the optimiser computes from the FMU's Model Exchange
+directional derivatives, C(jwI - A)^-1 B + D, within 1e-9. The passive seat's resonance (`resonance(a1, exc.a, ...)`) must lie within the
 estimate's resolution of the true peak, and `tf` on a sine floor must be the steady-state ratio.
 Every body parameter is set to its own random value (seeded), so a mix-up shows.
 """
@@ -101,6 +102,12 @@ def test_the_estimate_agrees_with_the_matrices_where_coherent(optimiser, fmus, p
         err = np.abs(mag[good] / truth[good] - 1)
         assert err.max() < 0.01, f"{pair}: {err.max():.4f} at {f[good][err.argmax()]} Hz"
         checked += good.sum()
+        # The exact response from the FMU's Model Exchange directional derivatives.
+        ex = np.array([float(r["exact magnitude"]) * np.exp(1j * np.radians(float(r["exact phase [deg]"])))
+                       for r in mine])
+        h = exact(p, f)[pair]
+        rel = np.abs(ex[band] - h[band]) / np.abs(h[band])
+        assert rel.max() < 1e-9, f"{pair}: exact path off by {rel.max():.2e} at {f[band][rel.argmax()]} Hz"
     assert checked > 500
 
 

@@ -6,6 +6,8 @@
 //! plain data ([`FrequencyResponse`]) that the CSV and the figure render.
 
 use crate::atomic;
+use crate::excitation::Signal;
+use crate::fmu::linear::{self, StateSpace};
 use crate::fmu::{Fmu, Instance};
 use crate::run;
 use crate::shaker::Excited;
@@ -99,6 +101,49 @@ pub struct FrequencyResponse {
     /// The designs' labels (`passive`, `k_se=5000, c_se=50`).
     pub designs: Vec<String>,
     pub curves: Vec<Curve>,
+    /// Why there is no exact response beside the estimate, when there is none.
+    pub no_exact: Option<String>,
+}
+
+/// A floor signal's phasor per unit floor displacement at `w` rad/s (0 for a constant).
+fn phasor(s: Signal, w: f64) -> Complex64 {
+    match s {
+        Signal::X => Complex64::new(1.0, 0.0),
+        Signal::V => Complex64::new(0.0, w),
+        Signal::A => Complex64::new(-w * w, 0.0),
+        Signal::Const(_) => Complex64::new(0.0, 0.0),
+    }
+}
+
+/// The exact `OUT/IN` of a linearised FMU at `f` Hz, its inputs driven by the floor as
+/// `bound` says.
+fn exact_ratio(
+    ss: &StateSpace,
+    bound: &[Signal],
+    pair: &Pair,
+    f: f64,
+) -> Result<Complex64, String> {
+    let w = 2.0 * std::f64::consts::PI * f;
+    let h = ss.response(f)?;
+    let of = |name: &str| -> Complex64 {
+        match name {
+            "exc.x" => phasor(Signal::X, w),
+            "exc.v" => phasor(Signal::V, w),
+            "exc.a" => phasor(Signal::A, w),
+            n => {
+                let r = ss
+                    .outputs
+                    .iter()
+                    .position(|o| o == n)
+                    .expect("linearised output");
+                h[r].iter()
+                    .zip(bound)
+                    .map(|(hj, &s)| hj * phasor(s, w))
+                    .sum()
+            }
+        }
+    };
+    Ok(of(&pair.out) / of(&pair.input))
 }
 
 /// The frequencies to report: the grid's from `df` to the top of what the floor excites (all
@@ -173,6 +218,21 @@ pub fn compute(
             .unwrap_or_default(),
     };
     let tone = matches!(floor.excited, Some(Excited::Tone(_)));
+    // The exact response where the FMU can be linearised (Model Exchange with directional
+    // derivatives): the study's held parameters, then each design's.
+    let held: Vec<(u32, f64)> = study
+        .set
+        .iter()
+        .filter_map(|s| md.parameter(&s.name).ok().map(|v| (v.vr, s.value)))
+        .collect();
+    let param_vrs: Vec<u32> = study
+        .params
+        .iter()
+        .filter_map(|p| md.parameter(&p.name).ok().map(|v| v.vr))
+        .collect();
+    let input_names: Vec<String> = problem.inputs.iter().map(|b| b.input.clone()).collect();
+    let bound: Vec<Signal> = problem.inputs.iter().map(|b| b.signal).collect();
+    let mut no_exact = None;
     let mut inst = Instance::new(fmu, "frequency-response", false).map_err(|e| e.to_string())?;
     let mut curves = vec![];
     for (d, (label, x)) in designs.iter().enumerate() {
@@ -191,7 +251,29 @@ pub fn compute(
             };
             &all[k0..=k1]
         };
+        let ss = if no_exact.is_none() {
+            let mut set = held.clone();
+            set.extend(param_vrs.iter().copied().zip(x.iter().copied()));
+            match linear::linearise(fmu, &set, &input_names, &traced) {
+                Ok(ss) => Some(ss),
+                Err(e) => {
+                    no_exact = Some(e);
+                    None
+                }
+            }
+        } else {
+            None
+        };
         for (p, pair) in pairs.iter().enumerate() {
+            let exact = match &ss {
+                Some(ss) => Some(
+                    f.iter()
+                        .map(|&fk| exact_ratio(ss, &bound, pair, fk))
+                        .collect::<Result<Vec<_>, _>>()
+                        .map_err(|e| format!("design {label}: {pair}: {e}"))?,
+                ),
+                None => None,
+            };
             let (xs, ys): (Segments, Segments) = if tone {
                 (
                     welch.transform_at(signal(&pair.input), f[0]),
@@ -218,7 +300,7 @@ pub fn compute(
                 magnitude: h.iter().map(|h| h.norm()).collect(),
                 phase: h.iter().map(|h| h.arg().to_degrees()).collect(),
                 coherence: f.iter().map(|&fk| s.coherence(index(fk))).collect(),
-                exact: None,
+                exact: exact.clone(),
             });
         }
     }
@@ -236,6 +318,7 @@ pub fn compute(
         pairs: pairs.to_vec(),
         designs: designs.iter().map(|d| d.0.clone()).collect(),
         curves,
+        no_exact,
     })
 }
 

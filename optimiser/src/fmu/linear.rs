@@ -124,7 +124,8 @@ pub fn linearise(
                 out.as_mut_ptr(),
             )
         };
-        inst.check("fmi2GetDirectionalDerivative", s).map_err(fail)?;
+        inst.check("fmi2GetDirectionalDerivative", s)
+            .map_err(fail)?;
         columns.push(out);
     }
     let (n, m) = (states.len(), inputs.len());
