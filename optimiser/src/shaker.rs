@@ -31,7 +31,7 @@ use std::path::{Path, PathBuf};
 pub const MAX_OCTAVES_PER_SEGMENT: f64 = 0.5;
 
 /// An amplitude, of displacement (m) or of acceleration (m/s²).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Amplitude {
     Displacement(f64),
     Acceleration(f64),
@@ -55,7 +55,7 @@ impl Amplitude {
 }
 
 /// `sine:f=HZ,a=M|acc=M/S2[,ramp=S]`.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Tone {
     pub f: f64,
     pub amplitude: Amplitude,
@@ -63,7 +63,7 @@ pub struct Tone {
 }
 
 /// `sweep:f0=HZ,f1=HZ,rate=OCT/MIN,a=M|acc=M/S2[,ramp=S]`.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Sweep {
     pub f0: f64,
     pub f1: f64,
@@ -74,7 +74,7 @@ pub struct Sweep {
 }
 
 /// The noise's acceleration PSD over its band.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Psd {
     /// (m/s²)²/Hz.
     Flat(f64),
@@ -86,7 +86,7 @@ pub enum Psd {
 }
 
 /// `noise:f0=HZ,f1=HZ,psd=G|rms=A|psd=FILE[,seed=N,ramp=S]`.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Noise {
     pub f0: f64,
     pub f1: f64,

@@ -3,6 +3,7 @@
 //! linear FMU dashed beside the estimate), frequencies below coherence 0.9 faded.
 
 use super::figures::{fonts, render, unit, with_ext};
+use crate::atomic;
 use crate::response::FrequencyResponse;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -181,4 +182,50 @@ where
             .draw()?;
     }
     Ok(())
+}
+
+/// `OUT/NAME-frequency-response.csv`: one row per pair, design and frequency.
+pub fn write_frequency_response(dir: &Path, fr: &FrequencyResponse) -> std::io::Result<PathBuf> {
+    std::fs::create_dir_all(dir)?;
+    let path = dir.join(format!("{}-frequency-response.csv", fr.study));
+    let exact = fr.curves.iter().any(|c| c.exact.is_some());
+    atomic::write(&path, |w| {
+        let mut w = csv::Writer::from_writer(w);
+        let mut head = vec![
+            "pair",
+            "design",
+            "frequency [Hz]",
+            "magnitude",
+            "phase [deg]",
+            "coherence",
+        ];
+        if exact {
+            head.extend(["exact magnitude", "exact phase [deg]"]);
+        }
+        w.write_record(&head)?;
+        for c in &fr.curves {
+            for (k, f) in fr.f.iter().enumerate() {
+                let mut row = vec![
+                    fr.pairs[c.pair].to_string(),
+                    fr.designs[c.design].clone(),
+                    f.to_string(),
+                    c.magnitude[k].to_string(),
+                    c.phase[k].to_string(),
+                    c.coherence[k].to_string(),
+                ];
+                if exact {
+                    match &c.exact {
+                        Some(e) => {
+                            row.push(e[k].norm().to_string());
+                            row.push(e[k].arg().to_degrees().to_string());
+                        }
+                        None => row.extend([String::new(), String::new()]),
+                    }
+                }
+                w.write_record(&row)?;
+            }
+        }
+        w.flush()
+    })?;
+    Ok(path)
 }

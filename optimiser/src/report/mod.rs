@@ -12,4 +12,4 @@ mod frequency;
 pub use console::print;
 pub use document::write_report;
 pub use files::{write, write_histories};
-pub use frequency::frequency_response;
+pub use frequency::{frequency_response, write_frequency_response};
