@@ -8,6 +8,8 @@ mod document;
 mod figures;
 mod files;
 mod frequency;
+mod html;
+pub mod style;
 
 pub use console::print;
 pub use document::write_report;
