@@ -242,6 +242,11 @@ pub fn unit_of(node: &Node, unit: &dyn Fn(&str) -> String) -> Option<String> {
                 MetricKind::Vdv => acceleration(&u).then(|| "m/s1.75".into()),
                 MetricKind::Crest => Some("1".into()),
                 MetricKind::Seat => Some("%".into()),
+                // The rms of the signal in a band keeps its unit; a resonance is in Hz; a
+                // transfer's unit is OUT's over IN's, not told here.
+                MetricKind::BandRms => (!u.is_empty()).then_some(u),
+                MetricKind::Resonance => Some("Hz".into()),
+                MetricKind::Tf | MetricKind::PeakTf => None,
             }
         }
         Node::Neg(a) => unit_of(a, unit),

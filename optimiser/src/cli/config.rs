@@ -35,6 +35,9 @@ pub struct Config {
     pub save_histories: bool,
     /// Designs to score instead of searching (`--evaluate`), in the parameters' order.
     pub evaluate: Vec<Vec<f64>>,
+    /// `--frequency-response` and `--resolution`.
+    pub frequency_response: Option<Vec<crate::response::Pair>>,
+    pub resolution: Option<f64>,
     pub progress: bool,
     pub fmu_log: bool,
     pub limits: Limits,
@@ -391,6 +394,13 @@ impl Config {
             report_grid,
             save_histories: args.save_histories,
             evaluate,
+            frequency_response: args
+                .frequency_response
+                .as_deref()
+                .map(crate::response::Pair::parse_list)
+                .transpose()
+                .map_err(input)?,
+            resolution: args.resolution,
             progress: !args.no_progress && std::io::stderr().is_terminal(),
             fmu_log: args.fmu_log,
             limits: args.limits.limits(),

@@ -50,7 +50,11 @@ pub struct Args {
     /// classes A-H, or gd=Gd(n0) in m³ instead of class; speed m/s, default 20; seed,
     /// default 1); csv:FILE with columns time, x_b[, v_b, a_b] (the study is named after the
     /// file and its window defaults to the file's length); none, for an FMU that needs no
-    /// floor. Repeat for several studies. [default: the FMU's default studies', else none]
+    /// floor. For frequency work: sine:f=HZ,a=M or sine:f=HZ,acc=M/S2 (a sine at a
+    /// frequency, displacement or acceleration amplitude); sweep:f0=HZ,f1=HZ,rate=OCT/MIN,acc=..
+    /// (a logarithmic sweep); noise:f0=HZ,f1=HZ,rms=M/S2 (or psd=(M/S2)²/HZ or psd=FILE with
+    /// columns frequency,psd; seed=N): band-limited random acceleration; each takes ramp=S to
+    /// start at rest. Repeat for several studies. [default: the FMU's default studies', else none]
     #[arg(help_heading = STUDY, long, value_name = "SPEC")]
     pub excitation: Vec<String>,
     /// Binds an FMU input to the floor: NAME=SIGNAL, SIGNAL x (displacement, m), v
@@ -72,7 +76,11 @@ pub struct Args {
     /// A signal is an FMU output or calculated parameter, exc.x, exc.v, exc.a (the floor's
     /// displacement, velocity, acceleration), or one weighted by ISO 2631-1: wk(y), wd(y),
     /// wf(y). A metric takes its own window with from=T, to=T (s), e.g.
-    /// "rms(wk(a1), from=0.5) + 10*peak(ssws)".
+    /// "rms(wk(a1), from=0.5) + 10*peak(ssws)". Frequency metrics (Welch estimates over the
+    /// study window; Hz): tf(OUT, IN, f=HZ) (|H1| of OUT over IN, e.g. tf(a1, exc.a, f=4)),
+    /// peak_tf(OUT, IN, from=F0, to=F1) (its largest value in the band), resonance(OUT, IN,
+    /// from=F0, to=F1) (the frequency of that peak), band_rms(Y, from=F0, to=F1) (the rms of
+    /// Y in the band, from its PSD); each takes df=HZ, the resolution.
     /// [default: the FMU's default studies']
     /// Give it several times for several objectives: the study then looks for their Pareto
     /// front with NSGA-II and writes OUT/NAME-pareto.csv.
@@ -176,6 +184,19 @@ pub struct Args {
     /// terms, metrics and constraints and writes them to OUT/NAME-evaluation.json.
     #[arg(help_heading = SEARCH, long, value_name = "NAME=VALUE,...", conflicts_with_all = ["report", "save_histories"])]
     pub evaluate: Vec<String>,
+    /// Also write each study's frequency response, OUT/NAME-frequency-response.csv and
+    /// .svg/.png: for each OUT/IN pair (an FMU output or exc.x, exc.v, exc.a over another)
+    /// Welch's H1 estimate (magnitude, phase, coherence) over the window, and the exact
+    /// response of an FMU with Model Exchange directional derivatives, for the passive
+    /// design, the --evaluate designs or the optimum, and the reference, e.g.
+    /// a1/exc.a,a_se/exc.a,F_b/exc.a. A study whose objective or constraints use a transfer
+    /// metric writes it for their pairs without this flag.
+    #[arg(help_heading = OUTPUT, long, value_name = "OUT/IN,...")]
+    pub frequency_response: Option<String>,
+    /// The resolution of --frequency-response, Hz. [default: the finest of 0.1, 0.2, 0.25,
+    /// 0.5, 1, ... Hz that gives at least 8 Welch segments in the window]
+    #[arg(help_heading = OUTPUT, long, value_name = "HZ")]
+    pub resolution: Option<f64>,
     /// No progress bar (it is shown only when stderr is a terminal anyway).
     #[arg(long, help_heading = OUTPUT)]
     pub no_progress: bool,

@@ -9,6 +9,7 @@ mod archive;
 mod description;
 mod fmi3;
 mod instance;
+pub mod linear;
 mod logger;
 pub mod system;
 

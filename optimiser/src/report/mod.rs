@@ -7,9 +7,11 @@ mod console;
 mod document;
 mod figures;
 mod files;
+mod frequency;
 mod html;
 pub mod style;
 
 pub use console::print;
 pub use document::write_report;
 pub use files::{write, write_histories};
+pub use frequency::{frequency_response, write_frequency_response};
