@@ -85,8 +85,7 @@ unsafe fn instantiate<M: Model>(
         }
         let token = M::DESCRIPTION.guid;
         // SAFETY: invariant 3.
-        let given =
-            unsafe { string(instantiationToken) }.map(|g| g.to_string_lossy().into_owned());
+        let given = unsafe { string(instantiationToken) }.map(|g| g.to_string_lossy().into_owned());
         if given.as_deref() != Some(token) {
             return refuse(format!(
                 "instantiationToken = {}: expected {token}, this binary's; the \
@@ -318,13 +317,20 @@ pub unsafe fn get_float64<M: Model>(
         call::<M>(instance, "fmi3GetFloat64", allowed::GET3, |inst| {
             same_length("nValueReferences", nvr, "nValues", nValues)?;
             // SAFETY: invariant 2.
-            let (vrs, out) = (slice(vr, nvr, "valueReferences")?, slice_mut(values, nvr, "values")?);
+            let (vrs, out) = (
+                slice(vr, nvr, "valueReferences")?,
+                slice_mut(values, nvr, "values")?,
+            );
             let time = time_vr::<M>();
             if !vrs.contains(&time) {
                 return inst.get_real(vrs, out);
             }
             for (&r, o) in vrs.iter().zip(out.iter_mut()) {
-                *o = if r == time { inst.time() } else { inst.value(r)? };
+                *o = if r == time {
+                    inst.time()
+                } else {
+                    inst.value(r)?
+                };
             }
             Ok(())
         })
@@ -344,7 +350,10 @@ pub unsafe fn set_float64<M: Model>(
         call::<M>(instance, "fmi3SetFloat64", allowed::SET, |inst| {
             same_length("nValueReferences", nvr, "nValues", nValues)?;
             // SAFETY: invariant 2.
-            let (vrs, vals) = (slice(vr, nvr, "valueReferences")?, slice(values, nvr, "values")?);
+            let (vrs, vals) = (
+                slice(vr, nvr, "valueReferences")?,
+                slice(values, nvr, "values")?,
+            );
             if vrs.contains(&time_vr::<M>()) {
                 return Err(time_is_read_only());
             }
@@ -437,12 +446,17 @@ pub unsafe fn serialize_fmu_state<M: Model>(
 ) -> fmi3Status {
     // SAFETY: invariant 1 for `instance`.
     unsafe {
-        call::<M>(instance, "fmi3SerializeFMUState", allowed::FMU_STATE, |inst| {
-            can_serialize::<M>()?;
-            // SAFETY: invariant 2 (writable, `size` bytes).
-            let buf = slice_mut(serializedState, size, "serializedState")?;
-            inst.serialize(state, buf)
-        })
+        call::<M>(
+            instance,
+            "fmi3SerializeFMUState",
+            allowed::FMU_STATE,
+            |inst| {
+                can_serialize::<M>()?;
+                // SAFETY: invariant 2 (writable, `size` bytes).
+                let buf = slice_mut(serializedState, size, "serializedState")?;
+                inst.serialize(state, buf)
+            },
+        )
     }
 }
 
@@ -454,13 +468,18 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 ) -> fmi3Status {
     // SAFETY: invariant 1 for `instance`.
     unsafe {
-        call::<M>(instance, "fmi3DeserializeFMUState", allowed::FMU_STATE, |inst| {
-            can_serialize::<M>()?;
-            // SAFETY: invariant 2 (`size` readable bytes).
-            let bytes = slice(serializedState, size, "serializedState")?;
-            // SAFETY: invariant 4.
-            inst.deserialize(bytes, out(state, "FMUState")?)
-        })
+        call::<M>(
+            instance,
+            "fmi3DeserializeFMUState",
+            allowed::FMU_STATE,
+            |inst| {
+                can_serialize::<M>()?;
+                // SAFETY: invariant 2 (`size` readable bytes).
+                let bytes = slice(serializedState, size, "serializedState")?;
+                // SAFETY: invariant 4.
+                inst.deserialize(bytes, out(state, "FMUState")?)
+            },
+        )
     }
 }
 
@@ -533,7 +552,10 @@ pub unsafe fn get_adjoint_derivative<M: Model>(
 }
 
 /// Dependencies are in the model description's `<ModelStructure>`, not per element.
-pub unsafe fn variable_dependencies<M: Model>(instance: fmi3Instance, func: &'static str) -> fmi3Status {
+pub unsafe fn variable_dependencies<M: Model>(
+    instance: fmi3Instance,
+    func: &'static str,
+) -> fmi3Status {
     // SAFETY: invariant 1 for `instance`.
     unsafe {
         call::<M>(instance, func, allowed::ANY, |_| {
@@ -629,7 +651,10 @@ pub unsafe fn update_discrete_states<M: Model>(
                     nominalsOfContinuousStatesChanged,
                     "nominalsOfContinuousStatesChanged",
                 )? = false;
-                *out(valuesOfContinuousStatesChanged, "valuesOfContinuousStatesChanged")? = false;
+                *out(
+                    valuesOfContinuousStatesChanged,
+                    "valuesOfContinuousStatesChanged",
+                )? = false;
                 *out(nextEventTimeDefined, "nextEventTimeDefined")? = false;
                 *out(nextEventTime, "nextEventTime")? = 0.0;
                 Ok(())
@@ -661,7 +686,11 @@ pub unsafe fn completed_integrator_step<M: Model>(
 
 pub unsafe fn set_time<M: Model>(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status {
     // SAFETY: invariant 1 for `instance`.
-    unsafe { call::<M>(instance, "fmi3SetTime", allowed::SET_TIME, |inst| inst.set_time(time)) }
+    unsafe {
+        call::<M>(instance, "fmi3SetTime", allowed::SET_TIME, |inst| {
+            inst.set_time(time)
+        })
+    }
 }
 
 pub unsafe fn set_continuous_states<M: Model>(

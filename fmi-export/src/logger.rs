@@ -185,7 +185,9 @@ impl Logger {
                 )
             },
             // SAFETY: as for FMI 2.0, from fmi3Instantiate...; FMI 3.0 has no format string.
-            Sink::Fmi3(callback) => unsafe { callback(self.env, status, category, message.as_ptr()) },
+            Sink::Fmi3(callback) => unsafe {
+                callback(self.env, status, category, message.as_ptr())
+            },
             Sink::None => {}
         }
     }

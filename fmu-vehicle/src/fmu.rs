@@ -215,8 +215,10 @@ mod tests {
     fn a_u_is_the_systems_row() {
         let mut m = VehicleModel::new().unwrap();
         m.set_time(1.37).unwrap();
-        m.set_continuous_states(&[0.011, -0.004, 0.21, -0.33]).unwrap();
-        m.set_real(&[vr::F_SEAT], &[-800.0], Stage::Simulation).unwrap();
+        m.set_continuous_states(&[0.011, -0.004, 0.21, -0.33])
+            .unwrap();
+        m.set_real(&[vr::F_SEAT], &[-800.0], Stage::Simulation)
+            .unwrap();
         let c = &m.car;
         let sys = crate::model::System::new(c.params());
         let u = [c.z_r(), -800.0 - c.params().f_static];
@@ -224,11 +226,22 @@ mod tests {
         let z = c.state();
         let row = |i: usize| {
             (0..4).map(|j| sys.a[(i, j)] * z[j]).sum::<f64>()
-                + (0..2).map(|j| sys.b0[(i, j)] * u[j] + sys.b1[(i, j)] * du[j]).sum::<f64>()
+                + (0..2)
+                    .map(|j| sys.b0[(i, j)] * u[j] + sys.b1[(i, j)] * du[j])
+                    .sum::<f64>()
         };
-        for (vr, i) in [(vr::A_FLOOR, 2), (vr::A_U, 3), (vr::V_FLOOR, 0), (vr::V_U, 1)] {
+        for (vr, i) in [
+            (vr::A_FLOOR, 2),
+            (vr::A_U, 3),
+            (vr::V_FLOOR, 0),
+            (vr::V_U, 1),
+        ] {
             let got = m.get_real(vr, Stage::Simulation).unwrap();
-            assert!((got - row(i)).abs() <= 1e-12 * row(i).abs().max(1.0), "vr {vr}: {got} vs {}", row(i));
+            assert!(
+                (got - row(i)).abs() <= 1e-12 * row(i).abs().max(1.0),
+                "vr {vr}: {got} vs {}",
+                row(i)
+            );
         }
     }
 }

@@ -431,7 +431,8 @@ impl QuarterCar {
         } else {
             self.road.velocity(self.t)
         };
-        (p.k_s * (z[0] - z[1]) + p.c_s * (z[2] - z[3]) - p.k_t * (z[1] - self.zr)
+        (p.k_s * (z[0] - z[1]) + p.c_s * (z[2] - z[3])
+            - p.k_t * (z[1] - self.zr)
             - p.c_t * (z[3] - dzr))
             / p.m_u
     }
