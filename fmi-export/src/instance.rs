@@ -460,7 +460,21 @@ impl<M: Model> Instance<M> {
 
     // ---- Model Exchange ------------------------------------------------------------------
 
+    /// Model Exchange's functions are refused by a Co-Simulation instance, also in the
+    /// states both interfaces share (initialisation, Terminated).
+    fn me_only(&self) -> Outcome {
+        if self.model_exchange {
+            Ok(())
+        } else {
+            Err(Failure::error(
+                "a Co-Simulation instance has no continuous states, derivatives or event \
+                 indicators: instantiate for Model Exchange to use them",
+            ))
+        }
+    }
+
     fn states_len(&self, n: usize, what: &str) -> Outcome {
+        self.me_only()?;
         let want = M::DESCRIPTION.states.len();
         if n == want {
             Ok(())
@@ -473,6 +487,7 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2SetTime`: any finite time from startTime on (a solver may go back within a step).
     pub fn set_time(&mut self, t: f64) -> Outcome {
+        self.me_only()?;
         let start = self.clock.start_time;
         if !(t.is_finite() && t >= start - TIME_TOL * (1.0 + start.abs())) {
             return Err(Failure::error(format!(
@@ -516,6 +531,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_event_indicators(&self, n: usize) -> Outcome {
+        self.me_only()?;
         if n == 0 {
             Ok(())
         } else {
@@ -526,11 +542,13 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn enter_event_mode(&mut self) -> Outcome {
+        self.me_only()?;
         self.phase = Phase::EventMode;
         Ok(())
     }
 
     pub fn enter_continuous_time_mode(&mut self) -> Outcome {
+        self.me_only()?;
         self.phase = Phase::ContinuousTimeMode;
         Ok(())
     }

@@ -1,0 +1,202 @@
+"""The new interfaces in FMPy, an independent master: FMI 2.0 Model Exchange (the same
+seat.fmu and vehicle.fmu as Co-Simulation) with CVODE at rtol 1e-10, and the FMI 3.0 archives
+(target/fmu/fmi3/) in Co-Simulation and Model Exchange, each against the independent exact
+solution of tests/test_fmpy.py (numpy/scipy, written from the paper):
+
+- fmpy validate reports nothing for any archive;
+- Co-Simulation to 1e-10 of each output's peak, as for FMI 2.0;
+- Model Exchange within what CVODE's tolerance gives: at rtol 1e-10 (absolute tolerance rtol
+  times each state's nominal) the global error stays below ME_TOL = 1e-7 of each output's
+  peak (measured: 5e-8, the same for FMI 2.0 and 3.0);
+- the directional derivatives through the Model Exchange interface (FMI 2.0 and 3.0) equal
+  the paper's A, B, C, D.
+
+FMPy 0.3's Model Exchange loop sets inputs only at communication points, so CVODE would see
+them jump there; a master that integrates the vehicle and the seat together gives the solver
+inputs that move with time. `continuous_inputs` makes FMPy's CVODE right-hand side apply the
+input at the solver's time too (FMPy's own interpolation of the input table).
+"""
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+import fmpy.sundials
+from fmpy import read_model_description, simulate_fmu, extract
+from fmpy.validation import validate_fmu
+
+from test_fmpy import P, DOFS, state_space, outputs, sine_floor, reference, random_parameters
+
+ROOT = Path(__file__).resolve().parent.parent
+FMU_DIR = Path(os.environ.get("FMU_DIR", ROOT / "target" / "fmu"))
+SEAT2, VEHICLE2 = FMU_DIR / "seat.fmu", FMU_DIR / "vehicle.fmu"
+SEAT3, VEHICLE3 = FMU_DIR / "fmi3" / "seat.fmu", FMU_DIR / "fmi3" / "vehicle.fmu"
+RTOL = 1e-10
+ME_TOL = 1e-7
+CS_TOL = 1e-10
+NAMES = [f"{q}{'_se' if d == 'se' else d}" for q in "xva" for d in DOFS] + ["ssws", "F_b", "F_total"]
+
+
+@pytest.fixture
+def continuous_inputs(monkeypatch):
+    rhs = fmpy.sundials.CVodeSolver.f
+
+    def f(self, t, y, ydot, user_data):
+        self.input.apply(t)
+        return rhs(self, t, y, ydot, user_data)
+
+    monkeypatch.setattr(fmpy.sundials.CVodeSolver, "f", f)
+
+
+@pytest.mark.parametrize("fmu", [SEAT2, VEHICLE2, SEAT3, VEHICLE3], ids=lambda p: f"{p.parent.name}/{p.name}")
+def test_fmpy_validate_reports_nothing(fmu):
+    assert fmu.is_file(), f"{fmu} is missing: scripts/build-fmu.sh builds it"
+    assert validate_fmu(str(fmu)) == []
+
+
+def test_every_archive_offers_both_interfaces():
+    for fmu, version in [(SEAT2, "2.0"), (VEHICLE2, "2.0"), (SEAT3, "3.0"), (VEHICLE3, "3.0")]:
+        md = read_model_description(str(fmu))
+        assert md.fmiVersion == version
+        assert md.modelExchange is not None and md.coSimulation is not None, fmu
+        assert md.numberOfEventIndicators == 0
+        assert md.numberOfContinuousStates == (16 if "seat" in fmu.name else 4)
+        if version == "3.0":
+            cs = md.coSimulation
+            assert not cs.providesIntermediateUpdate and not cs.mightReturnEarlyFromDoStep
+            assert not cs.hasEventMode
+            assert not md.modelExchange.needsCompletedIntegratorStep
+
+
+def floor_table(stop, h=1e-3):
+    t = np.arange(0.0, stop + h / 2, h)
+    xb, vb = sine_floor(t)
+    signals = np.array(list(zip(t, xb, vb)), dtype=[("time", float), ("x_b", float), ("v_b", float)])
+    return t, xb, vb, signals
+
+
+def check(result, ref, tol, label):
+    for name in NAMES:
+        peak = np.max(np.abs(ref[name]))
+        err = np.max(np.abs(result[name] - ref[name])) / peak
+        assert err <= tol, f"{label}: {name} off by {err:.2e} of its peak {peak:.4g} (allowed {tol:.0e})"
+
+
+@pytest.mark.parametrize("seed", [None, 31])
+def test_fmi3_co_simulation_is_exact(seed):
+    """FMI 3.0 Co-Simulation in FMPy (inputs held over each step) against the exact ZOH solution."""
+    p = P if seed is None else random_parameters(seed)
+    t, xb, vb, signals = floor_table(2.0)
+    r = simulate_fmu(str(SEAT3), fmi_type="CoSimulation", stop_time=2.0, output_interval=1e-3,
+                     start_values=p, input=signals, output=NAMES)
+    check(r, reference(p, t, xb, vb, 1e-3, hold="zoh"), CS_TOL, f"FMI 3.0 CS, seed {seed}")
+
+
+@pytest.mark.parametrize("fmu", [SEAT2, SEAT3], ids=["fmi2", "fmi3"])
+def test_model_exchange_with_cvode_is_within_its_tolerance(fmu, continuous_inputs):
+    """ME with CVODE at rtol 1e-10 over 0.5 s of the sine floor (interpolated linearly between
+    1 ms points) against the exact solution for that piecewise-linear floor."""
+    p = random_parameters(7)
+    t, xb, vb, signals = floor_table(0.5)
+    r = simulate_fmu(str(fmu), fmi_type="ModelExchange", solver="CVode", relative_tolerance=RTOL,
+                     stop_time=0.5, output_interval=1e-3, start_values=p, input=signals, output=NAMES)
+    check(r, reference(p, t, xb, vb, 1e-3, hold="foh"), ME_TOL, f"{fmu}: ME")
+
+
+def quarter_car_reference(p, t, zr, h):
+    """The quarter car written from its equations (sprung mass m_s on k_s, c_s over the unsprung
+    m_u on the tyre k_t; c_t = 0), seat force at its static value, the road linear between the
+    points of t: exact by the augmented exponential. States [x_s, x_u, v_s, v_u]."""
+    from scipy.linalg import expm
+    ms, mu, ks, cs, kt = p["m_s"], p["m_u"], p["k_s"], p["c_s"], p["k_t"]
+    A = np.array([[0, 0, 1, 0], [0, 0, 0, 1],
+                  [-ks / ms, ks / ms, -cs / ms, cs / ms],
+                  [ks / mu, -(ks + kt) / mu, cs / mu, -cs / mu]])
+    B = np.array([0, 0, 0, kt / mu])
+    E = np.zeros((6, 6))
+    E[:4, :4], E[:4, 4], E[4, 5] = A * h, B * h, h
+    F = expm(E)
+    Phi, G0, G1 = F[:4, :4], F[:4, 4], F[:4, 5]
+    z = np.array([zr[0], zr[0], 0.0, 0.0])
+    rows = [z]
+    for k in range(len(t) - 1):
+        z = Phi @ z + G0 * zr[k] + G1 * (zr[k + 1] - zr[k]) / h
+        rows.append(z)
+    z = np.array(rows)
+    a_s = (-ks * (z[:, 0] - z[:, 1]) - cs * (z[:, 2] - z[:, 3])) / ms
+    return {"x_floor": z[:, 0], "x_u": z[:, 1], "v_floor": z[:, 2], "v_u": z[:, 3], "a_floor": a_s,
+            "d_tyre": z[:, 1] - zr}
+
+
+def test_vehicle_model_exchange_is_within_its_tolerance(continuous_inputs):
+    """vehicle.fmu (FMI 2.0 and 3.0) in Model Exchange on an external road (two sines, linear
+    between 1 ms points), the seat force at its static value, against the exact solution."""
+    t = np.arange(0.0, 0.5 + 5e-4, 1e-3)
+    z = 0.01 * np.sin(2 * np.pi * 3.1 * t) + 0.004 * np.sin(2 * np.pi * 11.3 * t)
+    md = read_model_description(str(VEHICLE2))
+    p = {v.name: float(v.start) for v in md.modelVariables if v.causality == "parameter"}
+    assert p["c_t"] == 0.0
+    f_seat = np.full_like(t, p["F_static"])
+    signals = np.array(list(zip(t, f_seat, z)), dtype=[("time", float), ("F_seat", float), ("z_r_in", float)])
+    ref = quarter_car_reference(p, t, z, 1e-3)
+    for fmu in [VEHICLE2, VEHICLE3]:
+        me = simulate_fmu(str(fmu), fmi_type="ModelExchange", solver="CVode", relative_tolerance=RTOL,
+                          stop_time=0.5, output_interval=1e-3, start_values={"road_external": 1.0},
+                          input=signals, output=list(ref))
+        for name in ref:
+            peak = np.max(np.abs(ref[name]))
+            err = np.max(np.abs(me[name] - ref[name])) / peak
+            assert err <= ME_TOL, f"{fmu}: {name} off by {err:.2e} of its peak"
+
+
+def jacobians(fmu_path, version, p):
+    """∂(derivatives, outputs)/∂(states, inputs) through FMPy's ME interface, column by column."""
+    md = read_model_description(str(fmu_path))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    states = [f"{q}{'_se' if d == 'se' else d}" for q in "xv" for d in DOFS]
+    ders = [f"{q}{'_se' if d == 'se' else d}" for q in "va" for d in DOFS]
+    unzipped = extract(str(fmu_path))
+    if version == 2:
+        from fmpy.fmi2 import FMU2Model as Model
+        fmu = Model(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="seat", instanceName="jac")
+        fmu.instantiate()
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+    else:
+        from fmpy.fmi3 import FMU3Model as Model
+        fmu = Model(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="seat", instanceName="jac")
+        fmu.instantiate()
+        fmu.enterInitializationMode(startTime=0.0)
+    fmu.setReal([vr[n] for n in p], list(p.values())) if version == 2 else \
+        fmu.setFloat64([vr[n] for n in p], list(p.values()))
+    fmu.exitInitializationMode()
+    if version == 2:
+        fmu.newDiscreteStates()
+    else:
+        fmu.updateDiscreteStates()
+    fmu.enterContinuousTimeMode()
+    knowns = [vr[n] for n in states] + [vr["x_b"], vr["v_b"]]
+    unknowns = [vr[n] for n in ders + NAMES]
+    cols = []
+    for k in knowns:
+        if version == 2:
+            cols.append(fmu.getDirectionalDerivative(unknowns, [k], [1.0]))
+        else:
+            cols.append(fmu.getDirectionalDerivative(unknowns, [k], [1.0]))
+    fmu.terminate()
+    fmu.freeInstance()
+    return np.column_stack(cols)
+
+
+@pytest.mark.parametrize("version,fmu", [(2, SEAT2), (3, SEAT3)], ids=["fmi2", "fmi3"])
+def test_directional_derivatives_are_the_papers_a_b_c_d(version, fmu):
+    p = random_parameters(11)
+    A, B, rhs = state_space(p)
+    J = jacobians(fmu, version, p)
+    AB = np.hstack([A, B])
+    assert np.allclose(J[:16], AB, rtol=1e-13, atol=1e-13 * np.abs(AB).max()), "A, B"
+    # C, D of every output: its value at each unit known, less the constant (F_total's weight).
+    zero = outputs(p, np.zeros(16), np.zeros(2), rhs)
+    CD = np.column_stack([
+        [outputs(p, e[:16], e[16:], rhs)[n] - zero[n] for n in NAMES] for e in np.eye(18)])
+    assert np.allclose(J[16:], CD, rtol=1e-13, atol=1e-13 * np.abs(CD).max()), "C, D"
