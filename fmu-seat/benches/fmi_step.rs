@@ -1,11 +1,13 @@
 //! One communication step as a master does it, through the FMI C API of the built seat.so
-//! (set x_b, v_b; fmi2DoStep of 1 ms; get a1, a_se, ssws), beside the bare in-process model
+//! (set x_b, v_b; fmi2DoStep of 1 ms; get a1, a_se, ssws), the same through FMI 3.0
+//! (fmi3SetFloat64, fmi3DoStep, fmi3GetFloat64, the same library), beside the bare in-process model
 //! step, so the FMI overhead shows, and the step's matrix–vector product alone, beside the
 //! serial form it replaced. Measures `SEAT_FMU` (e.g. target/fmu/seat.fmu, scripts/build-fmu.sh),
 //! else this build's own library.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
+
 use common::*;
 use criterion::{criterion_group, criterion_main, Criterion};
 use seat::description::start_params;
@@ -34,6 +36,49 @@ fn bench(c: &mut Criterion) {
             })
         },
     );
+
+    // The same step through FMI 3.0 (the same library exports fmi3*), in the same run.
+    let lib3 = unsafe {
+        fmi_export::fmi_sys::fmi3::Fmi3Binding::new(fmu.library_path()).unwrap()
+    };
+    let token = std::ffi::CString::new(fmu.guid()).unwrap();
+    let c3 = unsafe {
+        lib3.fmi3InstantiateCoSimulation(
+            c"bench3".as_ptr(),
+            token.as_ptr(),
+            std::ptr::null(),
+            false,
+            false,
+            false,
+            false,
+            std::ptr::null(),
+            0,
+            std::ptr::null_mut(),
+            None,
+            None,
+        )
+    };
+    assert!(!c3.is_null());
+    unsafe {
+        lib3.fmi3EnterInitializationMode(c3, false, 0.0, 0.0, false, 0.0);
+        lib3.fmi3ExitInitializationMode(c3);
+    }
+    let mut t3 = 0.0;
+    let (mut event, mut stop, mut early, mut last) = (false, false, false, 0.0);
+    c.bench_function(
+        "fmi3: set x_b v_b + fmi3DoStep 1 ms + get a1 a_se ssws",
+        |b| {
+            b.iter(|| unsafe {
+                let u = [black_box(0.01), black_box(0.1)];
+                lib3.fmi3SetFloat64(c3, inputs.as_ptr(), 2, u.as_ptr(), 2);
+                lib3.fmi3DoStep(c3, t3, 1e-3, true, &mut event, &mut stop, &mut early, &mut last);
+                t3 += 1e-3;
+                lib3.fmi3GetFloat64(c3, outputs.as_ptr(), 3, y.as_mut_ptr(), 3);
+                black_box(y)
+            })
+        },
+    );
+    unsafe { lib3.fmi3FreeInstance(c3) };
 
     let orders = [1, 1];
     c.bench_function(

@@ -40,14 +40,17 @@ fn logged(words: &[&str]) {
     );
 }
 
+/// The FMI 3.0 functions of the binary the FMI 2.0 tests load (`SEAT_FMU`'s, or this build's).
 fn lib() -> &'static Fmi3Binding {
-    static LIB: OnceLock<Fmi3Binding> = OnceLock::new();
-    LIB.get_or_init(|| unsafe { Fmi3Binding::new(fmu_file::built_library("seat")) }.unwrap())
+    static LIB: OnceLock<(Fmu, Fmi3Binding)> = OnceLock::new();
+    &LIB.get_or_init(|| {
+        let fmu = Fmu::load();
+        let lib = unsafe { Fmi3Binding::new(fmu.library_path()) }.unwrap();
+        (fmu, lib)
+    })
+    .1
 }
 
-#[allow(dead_code)]
-#[path = "common/fmu_file.rs"]
-mod fmu_file;
 
 struct I3 {
     c: f3::fmi3Instance,

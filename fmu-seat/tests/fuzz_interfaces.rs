@@ -24,9 +24,6 @@ use std::ffi::{c_void, CString};
 use std::ptr::null_mut;
 use std::sync::OnceLock;
 
-#[allow(dead_code)]
-#[path = "common/fmu_file.rs"]
-mod fmu_file;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Api {
@@ -96,7 +93,7 @@ fn op() -> impl Strategy<Value = Op> {
 
 fn lib3() -> &'static Fmi3Binding {
     static LIB: OnceLock<Fmi3Binding> = OnceLock::new();
-    LIB.get_or_init(|| unsafe { Fmi3Binding::new(fmu_file::built_library("seat")) }.unwrap())
+    LIB.get_or_init(|| unsafe { Fmi3Binding::new(fmu2().library_path()) }.unwrap())
 }
 
 fn fmu2() -> &'static Fmu {

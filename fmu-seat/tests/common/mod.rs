@@ -44,6 +44,11 @@ impl Fmu {
             .value_reference
     }
 
+    /// The loaded binary's path (FMI 3.0 tests load its fmi3* functions from the same file).
+    pub fn library_path(&self) -> PathBuf {
+        self.import.shared_lib_path("seat").expect("the binary's path")
+    }
+
     pub fn guid(&self) -> String {
         self.import.model_description().guid.clone()
     }
