@@ -170,10 +170,9 @@ impl Logger {
         let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
         let category = self.names[self.index[category as usize]].as_ptr();
         match self.sink {
-            // SAFETY: the master gave this callback and environment at fmi2Instantiate and
-            // they stay valid for the instance's life; every string is NUL-terminated and
-            // outlives the call, and "%s" keeps '%' in the message from being read as a
-            // format directive.
+            // The master gave the callback and environment at instantiation; they stay valid
+            // for the instance's life; every string is NUL-terminated and outlives the call.
+            // SAFETY: as above; "%s" keeps '%' in the message from being a format directive.
             Sink::Fmi2(callback) => unsafe {
                 callback(
                     self.env,
@@ -184,7 +183,7 @@ impl Logger {
                     message.as_ptr(),
                 )
             },
-            // SAFETY: as for FMI 2.0, from fmi3Instantiate...; FMI 3.0 has no format string.
+            // SAFETY: as above (from fmi3Instantiate…); FMI 3.0 has no format string.
             Sink::Fmi3(callback) => unsafe {
                 callback(self.env, status, category, message.as_ptr())
             },

@@ -1,5 +1,5 @@
 //! The unsafe convention, checked on the source: all of the layer's unsafe code is in
-//! `abi.rs` and the export macro (`lib.rs`), every other module forbids it, and every
+//! `abi.rs`, `abi3.rs` and the export macros (`lib.rs`), every other module forbids it, and every
 //! `unsafe` block has a `// SAFETY:` comment on one of the lines just above it.
 
 use std::path::Path;
@@ -11,7 +11,7 @@ fn source(name: &str) -> String {
 #[test]
 fn every_unsafe_block_says_why_it_is_sound() {
     let mut blocks = 0;
-    for file in ["abi.rs", "lib.rs", "logger.rs"] {
+    for file in ["abi.rs", "abi3.rs", "lib.rs", "logger.rs"] {
         let text = source(file);
         let lines: Vec<&str> = text.lines().collect();
         for (i, line) in lines.iter().enumerate() {
