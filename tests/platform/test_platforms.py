@@ -188,6 +188,57 @@ def win64(fmu_dir, masters, case):
     return parse(out.replace("\r\n", "\n"), case, "win64")
 
 
+FMU3 = FMU.parent / "fmi3" / FMU.name
+
+
+@pytest.fixture(scope="module")
+def fmu3_dir(tmp_path_factory):
+    if not FMU3.exists():
+        pytest.fail(f"{FMU3} does not exist: build it with scripts/build-fmu.sh")
+    d = tmp_path_factory.mktemp("seat-fmu3")
+    with zipfile.ZipFile(FMU3) as z:
+        z.extractall(d)
+    return d
+
+
+def wine_env():
+    WINE_PREFIX.mkdir(parents=True, exist_ok=True)
+    env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
+    env.update(WINEPREFIX=str(WINE_PREFIX), WINEDEBUG="-all", WINEDLLOVERRIDES="mscoree,mshtml=")
+    return env
+
+
+@pytest.fixture(scope="module", params=["me2", "cs3"])
+def other(request, fmu_dir, fmu3_dir, masters, case):
+    """FMI 2.0 Model Exchange (the master integrating with RK4) on the FMI 2.0 archive's
+    binaries, and FMI 3.0 Co-Simulation on the FMI 3.0 archive's, on both platforms."""
+    mode = request.param
+    so, dll = ((fmu_dir / "binaries" / "linux64" / "seat.so", fmu_dir / "binaries" / "win64" / "seat.dll")
+               if mode == "me2" else
+               (fmu3_dir / "binaries" / "x86_64-linux" / "seat.so",
+                fmu3_dir / "binaries" / "x86_64-windows" / "seat.dll"))
+    lin = run([masters / "master", so, case["guid"], case["floor"], "-m", mode, *case["options"]])
+    win = run([tool("wine"), masters / "master.exe", windows_path(dll), case["guid"],
+               windows_path(case["floor"]), "-m", mode, *case["options"]], env=wine_env(), cwd=masters)
+    return mode, parse(lin, case, f"linux64 {mode}"), parse(win.replace("\r\n", "\n"), case, f"win64 {mode}")
+
+
+def test_model_exchange_and_fmi3_under_wine_agree_with_linux64(other, linux64, case):
+    mode, lin, win = other
+    for name in case["outputs"]:
+        a, b = lin[name], win[name]
+        assert np.all(np.isfinite(a)) and np.all(np.isfinite(b)), f"{mode}: {name}"
+        peak = np.max(np.abs(a))
+        assert np.max(np.abs(a - b)) <= 1e-12 * peak, f"{mode}: {name}: win64 differs from linux64"
+        if mode == "cs3":  # FMI 3.0 Co-Simulation is FMI 2.0's, bit for bit
+            assert np.array_equal(a.view(np.uint64), linux64[name].view(np.uint64)), name
+        else:  # RK4 in 10 substeps of 0.1 ms against the exact solution for held inputs
+            ref = reference(dict(P, **case["params"]), case["t"], case["xb"], case["vb"], H)
+            if name in ref:
+                err = np.max(np.abs(a - ref[name])) / np.max(np.abs(ref[name]))
+                assert err <= 1e-6, f"me2: {name} off by {err:.2e} of its peak"
+
+
 def test_linux64_agrees_with_an_independent_implementation(linux64, case):
     p = dict(P, **case["params"])
     ref = reference(p, case["t"], case["xb"], case["vb"], H)
