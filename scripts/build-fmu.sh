@@ -102,6 +102,9 @@ for fmu in seat vehicle; do
     esac
   done
   cp -r "$from/documentation" "$s3/"
+  # FMI 3.0 keeps licences in documentation/licenses/.
+  mkdir -p "$s3/documentation/licenses"
+  mv "$s3/documentation/license.txt" "$s3/documentation/licenses/license.txt"
   target/debug/fmi3-description "$xml" "$s3/modelDescription.xml"
   rm -f "$dir/fmi3/$fmu.fmu"
   (cd "$s3" && python3 -m zipfile -c "$dir/fmi3/$fmu.fmu" modelDescription.xml binaries documentation)
