@@ -38,9 +38,7 @@ fn bench(c: &mut Criterion) {
     );
 
     // The same step through FMI 3.0 (the same library exports fmi3*), in the same run.
-    let lib3 = unsafe {
-        fmi_export::fmi_sys::fmi3::Fmi3Binding::new(fmu.library_path()).unwrap()
-    };
+    let lib3 = unsafe { fmi_export::fmi_sys::fmi3::Fmi3Binding::new(fmu.library_path()).unwrap() };
     let token = std::ffi::CString::new(fmu.guid()).unwrap();
     let c3 = unsafe {
         lib3.fmi3InstantiateCoSimulation(
@@ -71,7 +69,9 @@ fn bench(c: &mut Criterion) {
             b.iter(|| unsafe {
                 let u = [black_box(0.01), black_box(0.1)];
                 lib3.fmi3SetFloat64(c3, inputs.as_ptr(), 2, u.as_ptr(), 2);
-                lib3.fmi3DoStep(c3, t3, 1e-3, true, &mut event, &mut stop, &mut early, &mut last);
+                lib3.fmi3DoStep(
+                    c3, t3, 1e-3, true, &mut event, &mut stop, &mut early, &mut last,
+                );
                 t3 += 1e-3;
                 lib3.fmi3GetFloat64(c3, outputs.as_ptr(), 3, y.as_mut_ptr(), 3);
                 black_box(y)

@@ -51,7 +51,6 @@ fn lib() -> &'static Fmi3Binding {
     .1
 }
 
-
 struct I3 {
     c: f3::fmi3Instance,
 }

@@ -24,7 +24,6 @@ use std::ffi::{c_void, CString};
 use std::ptr::null_mut;
 use std::sync::OnceLock;
 
-
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Api {
     Me2,
