@@ -46,9 +46,8 @@ impl Fmu {
 
     /// The loaded binary's path (FMI 3.0 tests load its fmi3* functions from the same file).
     pub fn library_path(&self) -> PathBuf {
-        self.import
-            .shared_lib_path("seat")
-            .expect("the binary's path")
+        let relative = self.import.shared_lib_path("seat").expect("the binary's path");
+        self.import.archive_path().join(relative)
     }
 
     pub fn guid(&self) -> String {
