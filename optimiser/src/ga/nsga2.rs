@@ -17,7 +17,7 @@
 //! points of the front).
 
 use super::pareto::{self, constrained_dominates};
-use super::rng::Rng;
+use super::rng::{Rng, RngState};
 use super::{check, Bounds, SettingError};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -106,7 +106,71 @@ pub struct Nsga2 {
     archive: Vec<Member>,
 }
 
+/// Everything an [`Nsga2`] holds between generations, as plain data, so a run can be
+/// stopped after any generation and continued exactly ([`Nsga2::state`], [`Nsga2::restore`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Nsga2State {
+    pub members: Vec<Member>,
+    /// Each member's front and crowding distance, beside `members`.
+    pub front: Vec<usize>,
+    pub crowding: Vec<f64>,
+    pub rng: RngState,
+    /// Populations told so far (1: the initial one).
+    pub told: usize,
+    pub archive: Vec<Member>,
+}
+
 impl Nsga2 {
+    /// The state between generations. Panics between [`Nsga2::ask`] and [`Nsga2::tell`].
+    pub fn state(&self) -> Nsga2State {
+        assert!(self.pending.is_none(), "state() between ask() and tell()");
+        Nsga2State {
+            members: self.members.clone(),
+            front: self.front.clone(),
+            crowding: self.crowding.clone(),
+            rng: self.rng.state(),
+            told: self.told,
+            archive: self.archive.clone(),
+        }
+    }
+
+    /// An NSGA-II continuing from `state` (taken from one with the same settings and bounds).
+    pub fn restore(
+        population: usize,
+        generations: usize,
+        ops: Operators,
+        bounds: Bounds,
+        state: Nsga2State,
+    ) -> Result<Nsga2, SettingError> {
+        let mut ga = Nsga2::new(population, generations, ops, bounds, 0)?;
+        let n = if state.told == 0 { 0 } else { population };
+        let dim = ga.bounds.dim();
+        check(
+            state.members.len() == n
+                && state.front.len() == n
+                && state.crowding.len() == n
+                && state
+                    .members
+                    .iter()
+                    .chain(&state.archive)
+                    .all(|m| m.x.len() == dim),
+            "state",
+            format!(
+                "{} members after {} populations",
+                state.members.len(),
+                state.told
+            ),
+            &format!("{n} of {dim} variables each"),
+        )?;
+        ga.rng = Rng::from_state(&state.rng);
+        ga.members = state.members;
+        ga.front = state.front;
+        ga.crowding = state.crowding;
+        ga.told = state.told;
+        ga.archive = state.archive;
+        Ok(ga)
+    }
+
     pub fn new(
         population: usize,
         generations: usize,
@@ -449,22 +513,57 @@ pub fn hypervolume(front: &[&Member], reference: &[f64]) -> f64 {
     pareto::hypervolume_2d(&pts, [reference[0], reference[1]])
 }
 
+/// What the loop has done so far besides NSGA-II's own state: with [`Nsga2State`] it is all
+/// a stopped run needs to go on.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Progress {
+    /// Candidates evaluated so far.
+    pub evaluations: usize,
+    /// One per generation told so far.
+    pub records: Vec<Record>,
+    /// Seconds spent so far.
+    pub elapsed: f64,
+    /// The hypervolume's reference point, once known.
+    pub reference: Option<Vec<f64>>,
+}
+
 /// Runs NSGA-II to its generation limit. `evaluate` gives each candidate's objectives and
 /// total violation, in order; `observe` sees each generation.
 pub fn minimise(
-    mut ga: Nsga2,
+    ga: Nsga2,
     reference: Reference,
-    mut evaluate: impl FnMut(&[Vec<f64>]) -> (Vec<Vec<f64>>, Vec<f64>),
+    evaluate: impl FnMut(&[Vec<f64>]) -> (Vec<Vec<f64>>, Vec<f64>),
     mut observe: impl FnMut(&Record),
 ) -> Outcome {
+    minimise_from(ga, reference, Progress::default(), evaluate, |_, p| {
+        observe(p.records.last().expect("a record per generation"))
+    })
+}
+
+/// Runs NSGA-II to its generation limit from where `ga` and `progress` stand (a new NSGA-II
+/// and `Progress::default()` for a new run). After each generation `observe` sees NSGA-II,
+/// between generations (so [`Nsga2::state`] may be taken), and the progress including that
+/// generation's record. One that had already reached its limit returns at once.
+pub fn minimise_from(
+    mut ga: Nsga2,
+    reference: Reference,
+    progress: Progress,
+    mut evaluate: impl FnMut(&[Vec<f64>]) -> (Vec<Vec<f64>>, Vec<f64>),
+    mut observe: impl FnMut(&Nsga2, &Progress),
+) -> Outcome {
     let start = Instant::now();
-    let mut evaluations = 0;
-    let mut records = vec![];
-    let mut point = match reference {
-        Reference::Fixed(r) => Some(r),
-        Reference::FirstNadir => None,
-    };
-    loop {
+    let Progress {
+        mut evaluations,
+        mut records,
+        elapsed,
+        reference: mut point,
+    } = progress;
+    if point.is_none() {
+        if let Reference::Fixed(r) = reference {
+            point = Some(r);
+        }
+    }
+    while !ga.done() {
         let batch = ga.ask();
         let (objs, viol) = evaluate(&batch);
         evaluations += batch.len();
@@ -490,23 +589,30 @@ pub fn minimise(
             feasible: ga.members().iter().filter(|m| m.feasible()).count(),
             hypervolume: point.as_ref().map_or(f64::NAN, |r| hypervolume(&front, r)),
             evaluations,
-            time: start.elapsed().as_secs_f64(),
+            time: elapsed + start.elapsed().as_secs_f64(),
         };
-        observe(&record);
+        let now = record.time;
         records.push(record);
-        if ga.done() {
-            let front: Vec<Member> = ga.front().into_iter().cloned().collect();
-            let least_violating = front.is_empty().then(|| ga.least_violating().clone());
-            return Outcome {
-                front,
-                population_front: ga.population_front().into_iter().cloned().collect(),
-                least_violating,
-                generations: ga.generation(),
-                evaluations,
-                reference: point,
-                records,
-            };
-        }
+        let progress = Progress {
+            evaluations,
+            records,
+            elapsed: now,
+            reference: point,
+        };
+        observe(&ga, &progress);
+        records = progress.records;
+        point = progress.reference;
+    }
+    let front: Vec<Member> = ga.front().into_iter().cloned().collect();
+    let least_violating = front.is_empty().then(|| ga.least_violating().clone());
+    Outcome {
+        front,
+        population_front: ga.population_front().into_iter().cloned().collect(),
+        least_violating,
+        generations: ga.generation(),
+        evaluations,
+        reference: point,
+        records,
     }
 }
 
@@ -586,6 +692,108 @@ mod tests {
         };
         assert_eq!(run(3), run(3));
         assert_ne!(run(3), run(4));
+    }
+
+    #[test]
+    fn a_run_stopped_after_any_generation_and_restored_ends_the_same() {
+        let bounds = || Bounds::new(vec![0.0, -1.0, 0.5], vec![1.0, 2.0, 3.0]).unwrap();
+        let new = || Nsga2::new(12, 9, Operators::default(), bounds(), 11).unwrap();
+        // Two objectives, a constraint (x1 <= 1.2) and a failed region (x2 > 2.8: +inf).
+        let evaluate = |batch: &[Vec<f64>]| -> (Vec<Vec<f64>>, Vec<f64>) {
+            batch
+                .iter()
+                .map(|x| {
+                    if x[2] > 2.8 {
+                        (vec![f64::INFINITY; 2], f64::INFINITY)
+                    } else {
+                        let g = 1.0 + (x[1] - 0.5).powi(2) + (x[2] - 1.0).powi(2);
+                        (
+                            vec![x[0], g * (1.0 - (x[0] / g).sqrt())],
+                            (x[1] - 1.2).max(0.0),
+                        )
+                    }
+                })
+                .unzip()
+        };
+        let whole = minimise(new(), Reference::FirstNadir, evaluate, |_| {});
+        let key = |o: &Outcome| {
+            let m = |v: &[Member]| -> Vec<Vec<u64>> {
+                v.iter()
+                    .map(|m| {
+                        m.x.iter()
+                            .chain(&m.objectives)
+                            .map(|v| v.to_bits())
+                            .collect()
+                    })
+                    .collect()
+            };
+            let r: Vec<(usize, usize, usize, u64, usize)> = o
+                .records
+                .iter()
+                .map(|r| {
+                    (
+                        r.generation,
+                        r.front,
+                        r.feasible,
+                        r.hypervolume.to_bits(),
+                        r.evaluations,
+                    )
+                })
+                .collect();
+            (
+                m(&o.front),
+                m(&o.population_front),
+                o.evaluations,
+                o.generations,
+                r,
+                o.reference.clone(),
+            )
+        };
+        for stop in [0, 1, 5, 9] {
+            let mut kept = None;
+            minimise_from(
+                new(),
+                Reference::FirstNadir,
+                Progress::default(),
+                evaluate,
+                |ga, p| {
+                    if ga.generation() == stop {
+                        kept = Some((ga.state(), p.clone()));
+                    }
+                },
+            );
+            let (state, progress) = kept.unwrap();
+            assert_eq!(progress.records.len(), stop + 1);
+            let ga = Nsga2::restore(12, 9, Operators::default(), bounds(), state).unwrap();
+            let rest = if stop == 9 {
+                minimise_from(
+                    ga,
+                    Reference::FirstNadir,
+                    progress,
+                    |_| panic!("nothing to evaluate"),
+                    |_, _| {},
+                )
+            } else {
+                minimise_from(ga, Reference::FirstNadir, progress, evaluate, |_, _| {})
+            };
+            assert_eq!(key(&rest), key(&whole), "stopped after generation {stop}");
+        }
+        // A state of another population size or dimension is refused.
+        let mut ga = new();
+        let b = ga.ask();
+        let (o, v) = evaluate(&b);
+        ga.tell(o, v);
+        let good = ga.state();
+        assert!(Nsga2::restore(12, 9, Operators::default(), bounds(), good.clone()).is_ok());
+        let mut short = good.clone();
+        short.crowding.pop();
+        for (what, pop, state) in [
+            ("another population", 10, good.clone()),
+            ("a crowding short", 12, short),
+        ] {
+            let err = Nsga2::restore(pop, 9, Operators::default(), bounds(), state).err();
+            assert_eq!(err.map(|e| e.name), Some("state"), "{what}");
+        }
     }
 
     /// The Kolmogorov–Smirnov distance of `samples` from the CDF `f`.
