@@ -15,6 +15,7 @@
 
 use crate::atomic;
 use crate::evaluate::{Evaluation, Outcome};
+use crate::ga::nsga2::{self, Member, Nsga2State};
 use crate::ga::rng::RngState;
 use crate::ga::{GaState, Progress, Record};
 use serde::{Deserialize, Serialize};
@@ -42,6 +43,73 @@ pub struct State {
     pub failure_examples: Vec<String>,
     /// The GA has ended and the points after it (optimum, passive, reference) are scored.
     pub finished: bool,
+    /// A study of several objectives: NSGA-II's state besides the random-number position,
+    /// count of evaluations and time, which `ga` and `progress` hold (their GA fields empty).
+    pub nsga2: Option<Nsga2Part>,
+}
+
+/// What NSGA-II's state and progress hold beyond a GA's.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Nsga2Part {
+    pub members: Vec<Member>,
+    pub front: Vec<usize>,
+    pub crowding: Vec<f64>,
+    pub told: usize,
+    pub archive: Vec<Member>,
+    pub records: Vec<nsga2::Record>,
+    pub reference: Option<Vec<f64>>,
+}
+
+impl Nsga2Part {
+    /// NSGA-II's state and progress split into the checkpoint's shared fields and its own.
+    pub fn split(state: Nsga2State, p: nsga2::Progress) -> (GaState, Progress, Nsga2Part) {
+        let ga = GaState {
+            population: vec![],
+            scores: vec![],
+            violations: vec![],
+            rng: state.rng,
+            history: vec![],
+            history_violations: vec![],
+        };
+        let progress = Progress {
+            evaluations: p.evaluations,
+            records: vec![],
+            elapsed: p.elapsed,
+        };
+        let part = Nsga2Part {
+            members: state.members,
+            front: state.front,
+            crowding: state.crowding,
+            told: state.told,
+            archive: state.archive,
+            records: p.records,
+            reference: p.reference,
+        };
+        (ga, progress, part)
+    }
+}
+
+impl State {
+    /// NSGA-II's state and progress, for a checkpoint of a study of several objectives.
+    pub fn nsga2(&self) -> Option<(Nsga2State, nsga2::Progress)> {
+        let n = self.nsga2.clone()?;
+        Some((
+            Nsga2State {
+                members: n.members,
+                front: n.front,
+                crowding: n.crowding,
+                rng: self.ga.rng.clone(),
+                told: n.told,
+                archive: n.archive,
+            },
+            nsga2::Progress {
+                evaluations: self.progress.evaluations,
+                records: n.records,
+                elapsed: self.progress.elapsed,
+                reference: n.reference,
+            },
+        ))
+    }
 }
 
 /// `OUT/NAME.checkpoint.json`.
@@ -98,6 +166,103 @@ struct StudyFile {
     failure_examples: Vec<String>,
     /// Sorted by `x`, so the same state gives the same file.
     evaluated: Vec<Entry>,
+    /// NSGA-II's own state (a study of several objectives).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    nsga2: Option<Nsga2File>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct Nsga2File {
+    members: Vec<MemberBits>,
+    front: Vec<usize>,
+    crowding: Vec<u64>,
+    told: usize,
+    archive: Vec<MemberBits>,
+    records: Vec<ParetoRecordBits>,
+    reference: Option<Vec<u64>>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct MemberBits {
+    x: Vec<u64>,
+    objectives: Vec<u64>,
+    violation: u64,
+}
+
+impl MemberBits {
+    fn of(m: &Member) -> MemberBits {
+        MemberBits {
+            x: bits(&m.x),
+            objectives: bits(&m.objectives),
+            violation: m.violation.to_bits(),
+        }
+    }
+
+    fn member(&self) -> Member {
+        Member {
+            x: floats(&self.x),
+            objectives: floats(&self.objectives),
+            violation: f64::from_bits(self.violation),
+        }
+    }
+}
+
+#[derive(Serialize, Deserialize)]
+struct ParetoRecordBits {
+    generation: usize,
+    front: usize,
+    feasible: usize,
+    hypervolume: u64,
+    evaluations: usize,
+    time: u64,
+}
+
+impl Nsga2File {
+    fn of(n: &Nsga2Part) -> Nsga2File {
+        Nsga2File {
+            members: n.members.iter().map(MemberBits::of).collect(),
+            front: n.front.clone(),
+            crowding: bits(&n.crowding),
+            told: n.told,
+            archive: n.archive.iter().map(MemberBits::of).collect(),
+            records: n
+                .records
+                .iter()
+                .map(|r| ParetoRecordBits {
+                    generation: r.generation,
+                    front: r.front,
+                    feasible: r.feasible,
+                    hypervolume: r.hypervolume.to_bits(),
+                    evaluations: r.evaluations,
+                    time: r.time.to_bits(),
+                })
+                .collect(),
+            reference: n.reference.as_deref().map(bits),
+        }
+    }
+
+    fn part(&self) -> Nsga2Part {
+        Nsga2Part {
+            members: self.members.iter().map(MemberBits::member).collect(),
+            front: self.front.clone(),
+            crowding: floats(&self.crowding),
+            told: self.told,
+            archive: self.archive.iter().map(MemberBits::member).collect(),
+            records: self
+                .records
+                .iter()
+                .map(|r| nsga2::Record {
+                    generation: r.generation,
+                    front: r.front,
+                    feasible: r.feasible,
+                    hypervolume: f64::from_bits(r.hypervolume),
+                    evaluations: r.evaluations,
+                    time: f64::from_bits(r.time),
+                })
+                .collect(),
+            reference: self.reference.as_deref().map(floats),
+        }
+    }
 }
 
 #[derive(Serialize, Deserialize)]
@@ -180,7 +345,10 @@ pub fn save(path: &Path, settings: &Fingerprint, s: &State, sync: bool) -> io::R
         fmu_sha256: Some(settings.fmu_sha256.clone()),
         floor_sha256: settings.floor_sha256.clone(),
         finished: s.finished,
-        generation: s.ga.history.len().saturating_sub(1),
+        generation: match &s.nsga2 {
+            Some(n) => n.told.saturating_sub(1),
+            None => s.ga.history.len().saturating_sub(1),
+        },
         population: s.ga.population.iter().map(|x| bits(x)).collect(),
         scores: bits(&s.ga.scores),
         violations: bits(&s.ga.violations),
@@ -210,6 +378,7 @@ pub fn save(path: &Path, settings: &Fingerprint, s: &State, sync: bool) -> io::R
         failures: s.failures,
         failure_examples: s.failure_examples.clone(),
         evaluated,
+        nsga2: s.nsga2.as_ref().map(Nsga2File::of),
     };
     let text = serde_json::to_string(&file).map_err(io::Error::other)?;
     atomic::write_bytes_synced(path, (text + "\n").as_bytes(), sync)
@@ -336,6 +505,7 @@ pub fn load(path: &Path, settings: &Fingerprint) -> io::Result<Option<State>> {
         failures: f.failures,
         failure_examples: f.failure_examples,
         finished: f.finished,
+        nsga2: f.nsga2.as_ref().map(Nsga2File::part),
     }))
 }
 
@@ -481,6 +651,7 @@ mod tests {
             failures: 1,
             failure_examples: vec!["at (NaN, -0): worker killed by SIGSEGV".into()],
             finished: true,
+            nsga2: None,
         };
         let dir = tempfile::tempdir().unwrap();
         let p = path(dir.path(), "sine");
@@ -526,6 +697,83 @@ mod tests {
             .is_none());
         std::fs::write(&p, "{\"format\": 1").unwrap();
         assert!(load(&p, &this).is_err());
+
+        // NSGA-II's state: members with +inf objectives (failed) and NaN crowding come back
+        // bit for bit, beside the random-number position and counts in the shared fields.
+        let member = |k: usize| Member {
+            x: vec![odd[k], odd[(k + 1) % 7]],
+            objectives: vec![odd[(k + 2) % 7], odd[(k + 3) % 7]],
+            violation: odd[(k + 4) % 7].abs(),
+        };
+        let nsga = Nsga2State {
+            members: (0..4).map(member).collect(),
+            front: vec![0, 0, 1, 3],
+            crowding: vec![f64::INFINITY, odd[5], f64::NAN, 0.0],
+            rng: s.ga.rng.clone(),
+            told: 6,
+            archive: vec![member(5), member(6)],
+        };
+        let progress = nsga2::Progress {
+            evaluations: 31,
+            records: vec![nsga2::Record {
+                generation: 5,
+                front: 2,
+                feasible: 3,
+                hypervolume: f64::NAN,
+                evaluations: 31,
+                time: odd[6],
+            }],
+            elapsed: 1.75,
+            reference: Some(vec![odd[5], 1.1]),
+        };
+        let (ga, shared, part) = Nsga2Part::split(nsga.clone(), progress.clone());
+        let n = State {
+            ga,
+            progress: shared,
+            nsga2: Some(part),
+            finished: false,
+            ..s.clone()
+        };
+        let q = path(dir.path(), "pareto");
+        save(&q, &this, &n, false).unwrap();
+        let (back_state, back_progress) = load(&q, &this).unwrap().unwrap().nsga2().unwrap();
+        let key = |m: &[Member]| -> Vec<Vec<u64>> {
+            m.iter()
+                .map(|m| {
+                    bits(&m.x)
+                        .into_iter()
+                        .chain(bits(&m.objectives))
+                        .chain([m.violation.to_bits()])
+                        .collect()
+                })
+                .collect()
+        };
+        assert_eq!(key(&back_state.members), key(&nsga.members));
+        assert_eq!(key(&back_state.archive), key(&nsga.archive));
+        assert_eq!(bits(&back_state.crowding), bits(&nsga.crowding));
+        assert_eq!(
+            (back_state.front, back_state.rng, back_state.told),
+            (nsga.front, nsga.rng, nsga.told)
+        );
+        assert_eq!(
+            back_progress.records[0].hypervolume.to_bits(),
+            f64::NAN.to_bits()
+        );
+        assert_eq!(back_progress.records[0].time.to_bits(), odd[6].to_bits());
+        assert_eq!(
+            (
+                back_progress.evaluations,
+                back_progress.elapsed,
+                back_progress.reference
+            ),
+            (31, 1.75, progress.reference)
+        );
+        let text = std::fs::read_to_string(&q).unwrap();
+        assert!(text.contains("\"generation\":5"), "{text}");
+        // A GA's checkpoint has no NSGA-II part.
+        assert!(!std::fs::read_to_string(dir.path().join("again.json"))
+            .unwrap()
+            .contains("nsga2"));
     }
 
     #[test]

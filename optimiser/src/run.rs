@@ -59,6 +59,40 @@ struct Evaluator {
 }
 
 impl Evaluator {
+    /// An evaluator on `pool`, with what a checkpoint's state had evaluated.
+    fn new(pool: Box<dyn Pool>, labels: Vec<String>, resume: Option<&State>) -> Evaluator {
+        Evaluator {
+            pool,
+            labels,
+            cache: resume.map(|s| s.cache.clone()).unwrap_or_default(),
+            simulations: resume.map_or(0, |s| s.simulations),
+            failures: resume.map_or(0, |s| s.failures),
+            failure_examples: resume
+                .map(|s| s.failure_examples.clone())
+                .unwrap_or_default(),
+        }
+    }
+
+    /// The study's state for a checkpoint: the algorithm's, the loop's and the evaluations'.
+    fn snapshot(
+        &self,
+        ga: ga::GaState,
+        progress: Progress,
+        nsga2: Option<checkpoint::Nsga2Part>,
+        finished: bool,
+    ) -> State {
+        State {
+            ga,
+            progress,
+            cache: self.cache.clone(),
+            simulations: self.simulations,
+            failures: self.failures,
+            failure_examples: self.failure_examples.clone(),
+            finished,
+            nsga2,
+        }
+    }
+
     /// The design at the FMU's start values (the passive design) and the study's reference
     /// point, each scored when it can be.
     fn passive_and_reference(
@@ -269,6 +303,42 @@ pub fn fingerprint(study: &Study, identity: &FmuIdentity) -> checkpoint::Fingerp
     }
 }
 
+/// Writes a study's checkpoints (when it has a path), synced at most every
+/// [`checkpoint::SYNC_EVERY`] and at the end; a failure to write is warned of once.
+struct Checkpointer<'a> {
+    path: Option<&'a std::path::Path>,
+    fingerprint: checkpoint::Fingerprint,
+    study: &'a str,
+    warned: bool,
+    synced: Option<Instant>,
+}
+
+impl Checkpointer<'_> {
+    fn on(&self) -> bool {
+        self.path.is_some()
+    }
+
+    fn save(&mut self, state: &State, last: bool) {
+        let Some(path) = self.path else { return };
+        let sync = last
+            || self
+                .synced
+                .is_none_or(|t| t.elapsed() >= checkpoint::SYNC_EVERY);
+        if sync {
+            self.synced = Some(Instant::now());
+        }
+        if let Err(e) = checkpoint::save(path, &self.fingerprint, state, sync) {
+            if !std::mem::replace(&mut self.warned, true) {
+                eprintln!(
+                    "optimiser: warning: study {}: cannot write its checkpoint {}: {e}",
+                    self.study,
+                    path.display()
+                );
+            }
+        }
+    }
+}
+
 /// Runs `study` as `options` say: from
 /// the start or from a checkpoint's state, writing its state after every generation.
 pub fn run_study_with(
@@ -287,75 +357,39 @@ pub fn run_study_with(
     )
     .map_err(|e| input(&e))?;
     let threads = options.engine.workers();
+    let labels = problem.metric_labels().to_vec();
+    let ev = Evaluator::new(pool, labels, options.resume.as_ref());
+    let mut ck = Checkpointer {
+        path: options.checkpoint.as_deref(),
+        fingerprint: fingerprint(study, &options.identity),
+        study: &study.name,
+        warned: false,
+        synced: None,
+    };
+    if study.is_pareto() {
+        return pareto(
+            fmu,
+            study,
+            threads,
+            inputs,
+            bounds,
+            ev,
+            options.resume.as_ref(),
+            &mut ck,
+            observe,
+        );
+    }
     // The GA's state after its last generation, for the final checkpoint.
     let mut final_state = options.resume.as_ref().map(|s| s.ga.clone());
-    let labels = problem.metric_labels().to_vec();
-    if study.is_pareto() {
-        // NSGA-II runs whole: it is not checkpointed (a resumed run starts it again).
-        let ev = Evaluator {
-            labels,
-            pool,
-            cache: HashMap::new(),
-            simulations: 0,
-            failures: 0,
-            failure_examples: vec![],
-        };
-        return pareto(fmu, study, threads, inputs, bounds, ev, observe);
-    }
-    let (ga, progress, ev) = match options.resume {
-        Some(s) => {
-            let ga = Ga::restore(study.ga.clone(), bounds, s.ga).map_err(|e| input(&e))?;
-            let ev = Evaluator {
-                labels: labels.clone(),
-                pool,
-                cache: s.cache,
-                simulations: s.simulations,
-                failures: s.failures,
-                failure_examples: s.failure_examples,
-            };
-            (ga, s.progress, ev)
-        }
-        None => {
-            let ga = Ga::new(study.ga.clone(), bounds, study.seed).map_err(|e| input(&e))?;
-            let ev = Evaluator {
-                labels: labels.clone(),
-                pool,
-                cache: HashMap::new(),
-                simulations: 0,
-                failures: 0,
-                failure_examples: vec![],
-            };
-            (ga, Progress::default(), ev)
-        }
-    };
-    let settings = fingerprint(study, &options.identity);
-    let mut warned = false;
-    let mut synced: Option<Instant> = None;
-    let mut save = |state: &State, last: bool| {
-        if let Some(path) = &options.checkpoint {
-            let sync = last || synced.is_none_or(|t| t.elapsed() >= checkpoint::SYNC_EVERY);
-            if sync {
-                synced = Some(Instant::now());
-            }
-            if let Err(e) = checkpoint::save(path, &settings, state, sync) {
-                if !std::mem::replace(&mut warned, true) {
-                    eprintln!(
-                        "optimiser: warning: study {}: cannot write its checkpoint {}: {e}",
-                        study.name,
-                        path.display()
-                    );
-                }
-            }
-        }
-    };
-    let snapshot = |ev: &Evaluator, ga: ga::GaState, progress: Progress, finished: bool| State {
-        ga,
-        progress,
-        cache: ev.cache.clone(),
-        simulations: ev.simulations,
-        failures: ev.failures,
-        failure_examples: ev.failure_examples.clone(),
-        finished,
+    let (ga, progress) = match options.resume {
+        Some(s) => (
+            Ga::restore(study.ga.clone(), bounds, s.ga).map_err(|e| input(&e))?,
+            s.progress,
+        ),
+        None => (
+            Ga::new(study.ga.clone(), bounds, study.seed).map_err(|e| input(&e))?,
+            Progress::default(),
+        ),
     };
     let start = Instant::now();
     let before = progress.elapsed;
@@ -374,9 +408,11 @@ pub fn run_study_with(
         },
         |ga, p| {
             observe(p.records.last().expect("a record per generation"));
-            if options.checkpoint.is_some() {
-                let state = snapshot(&ev_cell.borrow(), ga.state(), p.clone(), false);
-                save(&state, false);
+            if ck.on() {
+                let state = ev_cell
+                    .borrow()
+                    .snapshot(ga.state(), p.clone(), None, false);
+                ck.save(&state, false);
                 final_state = Some(state.ga);
             }
         },
@@ -394,8 +430,8 @@ pub fn run_study_with(
     let (passive, reference) = ev.passive_and_reference(&fmu, &names, study);
     let on_bounds = on_bounds(study, &optimum);
     if let Some(state) = final_state {
-        let state = snapshot(&ev, state, final_progress, true);
-        save(&state, true);
+        let state = ev.snapshot(state, final_progress, None, true);
+        ck.save(&state, true);
     }
     Ok(StudyResult {
         study: study.clone(),
@@ -467,38 +503,68 @@ fn compromise(front: &[nsga2::Member]) -> usize {
         .unwrap_or(0)
 }
 
-/// A study of several objectives: NSGA-II's front, its compromise design as the optimum.
+/// A study of several objectives: NSGA-II's front, its compromise design as the optimum;
+/// from the start or from a checkpoint's state, checkpointed after every generation.
+#[allow(clippy::too_many_arguments)]
 fn pareto(
     fmu: Arc<Fmu>,
     study: &Study,
     threads: usize,
     inputs: Vec<crate::study::Binding>,
     bounds: Bounds,
-    mut ev: Evaluator,
+    ev: Evaluator,
+    resume: Option<&State>,
+    ck: &mut Checkpointer,
     mut observe: impl FnMut(&Record),
 ) -> Result<StudyResult, StudyError> {
     let input = |e: &dyn std::fmt::Display| InputError(format!("study {}: {e}", study.name));
     let names: Vec<String> = study.params.iter().map(|p| p.name.clone()).collect();
     let n_obj = study.objectives().len();
     let ops = study.nsga2.clone().unwrap_or_default();
-    let ga = Nsga2::new(
-        study.ga.population,
-        study.ga.generations,
-        ops,
-        bounds,
-        study.seed,
-    )
-    .map_err(|e| input(&e))?;
+    let (ga, progress) = match resume {
+        Some(s) => {
+            let (state, progress) = s.nsga2().ok_or_else(|| {
+                input(&"the checkpoint is a single-objective GA's, not NSGA-II's")
+            })?;
+            let ga = Nsga2::restore(
+                study.ga.population,
+                study.ga.generations,
+                ops,
+                bounds,
+                state,
+            )
+            .map_err(|e| input(&e))?;
+            (ga, progress)
+        }
+        None => {
+            let ga = Nsga2::new(
+                study.ga.population,
+                study.ga.generations,
+                ops,
+                bounds,
+                study.seed,
+            )
+            .map_err(|e| input(&e))?;
+            (ga, nsga2::Progress::default())
+        }
+    };
+    // NSGA-II's state after its last generation, for the final checkpoint.
+    let mut final_state = resume.and_then(|s| s.nsga2()).map(|(s, _)| s);
     let reference = match &study.hv_reference {
         Some(r) => nsga2::Reference::Fixed(r.clone()),
         None => nsga2::Reference::FirstNadir,
     };
     let start = Instant::now();
-    let outcome = nsga2::minimise(
+    let before = progress.elapsed;
+    let ev_cell = std::cell::RefCell::new(ev);
+    let outcome = nsga2::minimise_from(
         ga,
         reference,
+        progress,
         |batch| {
-            ev.outcomes(batch)
+            ev_cell
+                .borrow_mut()
+                .outcomes(batch)
                 .iter()
                 .map(|r| match r {
                     Ok(e) => (
@@ -509,7 +575,16 @@ fn pareto(
                 })
                 .unzip()
         },
-        |r| {
+        |ga, p| {
+            let r = p.records.last().expect("a record per generation");
+            if ck.on() {
+                let (g, shared, part) = checkpoint::Nsga2Part::split(ga.state(), p.clone());
+                ck.save(
+                    &ev_cell.borrow().snapshot(g, shared, Some(part), false),
+                    false,
+                );
+                final_state = Some(ga.state());
+            }
             // The progress shows the hypervolume where a single objective shows the best.
             observe(&Record {
                 generation: r.generation,
@@ -523,7 +598,8 @@ fn pareto(
             })
         },
     );
-    let time = start.elapsed().as_secs_f64();
+    let mut ev = ev_cell.into_inner();
+    let time = before + start.elapsed().as_secs_f64();
     let mut front = vec![];
     for m in &outcome.front {
         if let Some(p) = ev.point(&names, study, &m.x) {
@@ -546,6 +622,16 @@ fn pareto(
         })
     });
     let on_bounds = on_bounds(study, &optimum);
+    if let Some(state) = final_state {
+        let progress = nsga2::Progress {
+            evaluations: outcome.evaluations,
+            records: outcome.records.clone(),
+            elapsed: time,
+            reference: outcome.reference.clone(),
+        };
+        let (g, shared, part) = checkpoint::Nsga2Part::split(state, progress);
+        ck.save(&ev.snapshot(g, shared, Some(part), true), true);
+    }
     Ok(StudyResult {
         study: study.clone(),
         fmu: FmuInfo::of(&fmu),
