@@ -128,7 +128,8 @@ fn killed_and_resumed_equals_left_alone() {
     ok(&last);
     let err = String::from_utf8_lossy(&last.stderr);
     assert!(
-        err.contains("study sine: finished before, not run again"),
+        err.contains("study sine: finished before, not run again")
+            && err.contains("study step: resumed after generation"),
         "{err}"
     );
     // The finished study's files are left as they were.
@@ -235,4 +236,82 @@ fn resume_refuses_a_changed_fmu_and_a_refused_run_leaves_no_run_json() {
         !out2.join("run.json").exists(),
         "a refused run left run.json"
     );
+}
+
+/// An NSGA-II study: two objectives, two constraints.
+fn pareto_args(out: &Path) -> Vec<String> {
+    let fmu = common::seat_fmu();
+    [
+        "--fmu",
+        fmu.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--excitation",
+        "sine",
+        "--stop-time",
+        "1",
+        "--objective",
+        "rms(wk(a1))",
+        "--objective",
+        "peak(ssws)",
+        "--constraint",
+        "peak(ssws) <= 0.015",
+        "--constraint",
+        "peak(sag) <= 0.05",
+        "--population",
+        "16",
+        "--generations",
+        "14",
+        "--seed",
+        "9",
+        "--threads",
+        "2",
+        "--no-report",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect()
+}
+
+#[test]
+fn a_killed_nsga2_study_resumes_and_ends_as_if_left_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let whole = dir.path().join("whole");
+    ok(&run(&pareto_args(&whole)));
+
+    let cut = dir.path().join("cut");
+    kill_after(&pareto_args(&cut), &cut, "sine", 4);
+    let ck = cut.join("sine.checkpoint.json");
+    let at = generation(&ck).unwrap();
+    assert!((4..14).contains(&at), "killed at generation {at}");
+    let resumed = run(&["--resume".into(), cut.to_str().unwrap().into()]);
+    ok(&resumed);
+    // It went on from the checkpoint (a restart would end the same, deterministic as it is).
+    let err = String::from_utf8_lossy(&resumed.stderr);
+    assert!(
+        err.contains(&format!("study sine: resumed after generation {at} of 14")),
+        "{err}"
+    );
+    let (a, b) = (results(&whole, "sine"), results(&cut, "sine"));
+    assert!(
+        a.0["front"].as_array().is_some_and(|f| f.len() > 1),
+        "a front"
+    );
+    assert_eq!(a.0["front"], b.0["front"], "the front");
+    assert_eq!(a.0["hypervolume"], b.0["hypervolume"]);
+    assert_eq!(a.0, b.0, "the JSON but for its time");
+    assert_eq!(a.1, b.1, "the generations CSV but for its time");
+    assert_eq!(a.1.len(), 16, "a header and 15 populations");
+    let front = |d: &Path| std::fs::read_to_string(d.join("sine-pareto.csv")).unwrap();
+    assert_eq!(front(&whole), front(&cut));
+    // The finished checkpoint is NSGA-II's; resuming again runs nothing.
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&ck).unwrap()).unwrap();
+    assert_eq!(v["finished"], true);
+    assert_eq!(v["generation"], 14);
+    assert_eq!(v["nsga2"]["told"], 15);
+    let again = run(&["--resume".into(), cut.to_str().unwrap().into()]);
+    ok(&again);
+    assert!(String::from_utf8_lossy(&again.stderr).contains("study sine: finished before"));
+    assert_eq!(results(&cut, "sine"), results(&whole, "sine"));
 }

@@ -269,6 +269,16 @@ fn run(args: Args, ranks: Option<usize>) -> Result<u8, Error> {
                 continue;
             }
         }
+        if let Some(s) = state.as_ref().filter(|s| !s.finished) {
+            let generation = match &s.nsga2 {
+                Some(n) => n.told.saturating_sub(1),
+                None => s.ga.history.len().saturating_sub(1),
+            };
+            eprintln!(
+                "optimiser: study {}: resumed after generation {generation} of {}",
+                study.name, study.ga.generations
+            );
+        }
         let options = run::Options {
             engine: engine.clone(),
             identity: identity.clone(),
