@@ -11,7 +11,7 @@
 //! long as the process lives; [`sweep`] removes the folders whose lock nobody holds.
 
 use std::fs::File;
-use std::io;
+use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, MutexGuard};
 
@@ -48,7 +48,8 @@ pub fn create<T>(
     Ok((made, Registration(path)))
 }
 
-/// The lock file in each scratch folder, held by the process that made the folder.
+/// The lock file in each scratch folder, held by the process that made the folder; it holds
+/// that process's id ([`owner`]).
 pub const LOCK: &str = ".optimiser-owner.lock";
 
 /// A temporary folder in the system's temporary folder (`TMPDIR`), named `PREFIX…`, removed
@@ -70,8 +71,10 @@ impl ScratchDir {
         // Locked under another name, then renamed: a sweep never finds the lock file free
         // before its owner has taken it.
         let new = dir.path().join(format!("{LOCK}.new"));
-        let lock = File::create(&new)?;
+        let mut lock = File::create(&new)?;
         lock.lock()?;
+        // Whose folder it is, for whoever looks (a run's worker processes each have one).
+        writeln!(lock, "{}", std::process::id())?;
         std::fs::rename(&new, dir.path().join(LOCK))?;
         Ok(ScratchDir {
             _registration: registration,
@@ -83,6 +86,16 @@ impl ScratchDir {
     pub fn path(&self) -> &Path {
         self.dir.path()
     }
+}
+
+/// The id of the process that made the scratch folder `dir` (alive or not), as its lock
+/// file says.
+pub fn owner(dir: &Path) -> Option<u32> {
+    std::fs::read_to_string(dir.join(LOCK))
+        .ok()?
+        .trim()
+        .parse()
+        .ok()
 }
 
 /// Removes every registered file and folder and returns how many there were. The lock stays
@@ -143,6 +156,7 @@ mod tests {
         // Its own process holds it: a sweep leaves it.
         assert_eq!(sweep("optimiser-scratch-test-"), 0);
         assert!(path.join(LOCK).is_file());
+        assert_eq!(owner(&path), Some(std::process::id()));
         drop(d);
         assert!(!path.exists());
         assert!(!registered().contains(&path));

@@ -478,7 +478,8 @@ fn long_study(tmp: &Path, fmu: &Path, out: &Path) -> (Running, PathBuf) {
         "2",
         "--no-report",
         // One process, one unpacked folder: these tests follow that folder (worker
-        // processes, each with a folder of its own, are tests/isolation.rs's).
+        // processes, each with a folder of its own, are tests/isolation.rs's and
+        // a_killed_runs_dying_worker_folder_is_not_a_live_runs_...'s).
         "--in-process",
     ]);
     let child = Running(Some(c.spawn().unwrap()));
@@ -498,12 +499,17 @@ fn long_study(tmp: &Path, fmu: &Path, out: &Path) -> (Running, PathBuf) {
                     .starts_with("optimiser-fmu-")
             })
             .collect();
-        if let [dir] = dirs.as_slice() {
+        // The run's own folder, by the process its lock names (not another run's worker's).
+        let own: Vec<&PathBuf> = dirs
+            .iter()
+            .filter(|d| optimiser::scratch::owner(d) == Some(child.0.as_ref().unwrap().id()))
+            .collect();
+        if let [dir] = own.as_slice() {
             let so = dir.join("binaries/linux64/seat.so");
             if std::fs::metadata(&so).map(|m| m.len()).ok() == Some(so_len) {
                 // Give it a moment to load the binary and start simulating.
                 std::thread::sleep(Duration::from_millis(300));
-                return (child, dir.clone());
+                return (child, (*dir).clone());
             }
         }
         assert!(start.elapsed() < GENEROUS, "the FMU was never unpacked");
@@ -740,4 +746,134 @@ fn long_study_beside(tmp: &Path, fmu: &Path, out: &Path, other: &Path) -> (Runni
     std::fs::rename(&parked, other).unwrap();
     std::fs::remove_dir(&hidden).unwrap();
     started
+}
+
+/// The unpacked FMU folders in `tmp` whose binary is there whole and whose lock file names
+/// their process, with that process's id.
+fn unpacked_with_owners(tmp: &Path, fmu: &Path) -> Vec<(PathBuf, u32)> {
+    let so_len = zip::ZipArchive::new(std::fs::File::open(fmu).unwrap())
+        .unwrap()
+        .by_name("binaries/linux64/seat.so")
+        .unwrap()
+        .size();
+    entries_in(tmp)
+        .into_iter()
+        .filter(|p| {
+            p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with("optimiser-fmu-")
+                && std::fs::metadata(p.join("binaries/linux64/seat.so"))
+                    .is_ok_and(|m| m.len() == so_len)
+        })
+        .filter_map(|p| optimiser::scratch::owner(&p).map(|o| (p, o)))
+        .collect()
+}
+
+/// Waits until `cond` holds (or fails after [`GENEROUS`], saying `what`).
+fn wait_for(what: &str, mut cond: impl FnMut() -> bool) {
+    let start = Instant::now();
+    while !cond() {
+        assert!(start.elapsed() < GENEROUS, "{what}");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+/// With worker processes a run has a folder of its own and one per worker. After `kill -9`
+/// of a run its workers remove their folders a moment later: the kill -9 test, following
+/// "the one folder there is", took such a dying worker's folder for the next live run's and
+/// saw it go. The sweep itself removes only the killed run's folder, never a live run's
+/// nor a live run's workers'. Folders are told apart here by the process their lock names
+/// (the test's fault, not the sweep's).
+#[test]
+fn a_killed_runs_dying_worker_folder_is_not_a_live_runs_and_a_sweep_spares_live_workers() {
+    let dir = tempfile::tempdir().unwrap();
+    let (d, tmp) = (dir.path(), dir.path().join("tmp"));
+    std::fs::create_dir(&tmp).unwrap();
+    let fmu = common::seat_fmu();
+    let start = |out: &str| {
+        let mut c = optimiser(&tmp);
+        c.arg("--fmu")
+            .arg(&fmu)
+            .arg("--out")
+            .arg(d.join(out))
+            .args([
+                "--excitation",
+                "sine",
+                "--generations",
+                "100000",
+                "--stall-generations",
+                "100000",
+                "--threads",
+                "2",
+                "--no-report",
+            ]);
+        Running(Some(c.spawn().unwrap()))
+    };
+    // A run and its two workers, each with its folder.
+    let mut killed = start("out-killed");
+    let k = killed.0.as_ref().unwrap().id();
+    let mut folders = vec![];
+    wait_for("the killed run's three folders", || {
+        folders = unpacked_with_owners(&tmp, &fmu);
+        folders.len() == 3 && folders.iter().filter(|(_, o)| *o == k).count() == 1
+    });
+    let left = folders.iter().find(|(_, o)| *o == k).unwrap().0.clone();
+    let c = killed.0.as_mut().unwrap();
+    c.kill().unwrap();
+    c.wait().unwrap();
+    // Its workers see it gone and remove their own folders; the run's own stays.
+    wait_for("the killed run's workers' folders to go", || {
+        folders.iter().all(|(p, o)| *o == k || !p.exists())
+    });
+    assert!(left.is_dir(), "kill -9 leaves the run's own folder");
+
+    // The live run sweeps as it starts: the killed run's folder is kept out of its sight.
+    let hidden = tmp.with_extension("aside");
+    std::fs::create_dir_all(&hidden).unwrap();
+    let parked = hidden.join(left.file_name().unwrap());
+    std::fs::rename(&left, &parked).unwrap();
+    let mut live = start("out-live");
+    let l = live.0.as_ref().unwrap().id();
+    let mut alive = vec![];
+    wait_for("the live run's three folders", || {
+        alive = unpacked_with_owners(&tmp, &fmu)
+            .into_iter()
+            .filter(|(p, _)| *p != left)
+            .collect();
+        alive.len() == 3 && alive.iter().filter(|(_, o)| *o == l).count() == 1
+    });
+    std::fs::rename(&parked, &left).unwrap();
+    std::fs::remove_dir(&hidden).unwrap();
+    // A refused run sweeps first: the killed run's folder goes, the live run's three stay.
+    let mut c = optimiser(&tmp);
+    c.arg("--fmu")
+        .arg(&fmu)
+        .args(["--population", "1000000000"]);
+    let out = run(c);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("removed 1 unpacked FMU folder(s) left by killed runs"),
+        "{err}"
+    );
+    assert!(!left.exists(), "{} is left", left.display());
+    for (p, o) in &alive {
+        assert!(
+            p.is_dir(),
+            "{} of live process {o} was removed",
+            p.display()
+        );
+    }
+    let pid = l.to_string();
+    assert!(Command::new("kill")
+        .args(["-TERM", &pid])
+        .status()
+        .unwrap()
+        .success());
+    let status = live.0.take().unwrap().wait().unwrap();
+    assert_eq!(status.code(), Some(143));
+    wait_for("the live run's workers' folders to go", || {
+        entries_in(&tmp).is_empty()
+    });
 }
