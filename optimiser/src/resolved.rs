@@ -21,7 +21,9 @@ use std::sync::Arc;
 /// Which FMU (or SSP) a study runs: where it is and what its bytes are.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FmuIdentity {
-    /// Absolute, so that it names the same file from any folder.
+    /// Absolute, so that it names the same file from any folder. As JSON: text, or its
+    /// bytes when it is not UTF-8.
+    #[serde(with = "path_json")]
     pub path: PathBuf,
     /// SHA-256 of the archive, lower-case hex.
     pub sha256: String,
@@ -29,6 +31,47 @@ pub struct FmuIdentity {
     /// its SHA-256; empty for an FMU.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub components: Vec<(String, String)>,
+}
+
+/// A path as JSON text, or as its bytes when it is not UTF-8 (a path on Unix is bytes).
+mod path_json {
+    use serde::{Deserialize, Deserializer, Serializer};
+    use std::path::{Path, PathBuf};
+
+    pub fn serialize<S: Serializer>(p: &Path, s: S) -> Result<S::Ok, S::Error> {
+        match p.to_str() {
+            Some(t) => s.serialize_str(t),
+            None => {
+                #[cfg(unix)]
+                {
+                    use std::os::unix::ffi::OsStrExt;
+                    s.collect_seq(p.as_os_str().as_bytes())
+                }
+                #[cfg(not(unix))]
+                s.serialize_str(&p.to_string_lossy())
+            }
+        }
+    }
+
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Text {
+        Text(String),
+        Bytes(Vec<u8>),
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<PathBuf, D::Error> {
+        Ok(match Text::deserialize(d)? {
+            Text::Text(t) => PathBuf::from(t),
+            #[cfg(unix)]
+            Text::Bytes(b) => {
+                use std::os::unix::ffi::OsStringExt;
+                PathBuf::from(std::ffi::OsString::from_vec(b))
+            }
+            #[cfg(not(unix))]
+            Text::Bytes(b) => PathBuf::from(String::from_utf8_lossy(&b).into_owned()),
+        })
+    }
 }
 
 /// Lower-case hex of SHA-256 over everything `r` yields.
@@ -211,6 +254,23 @@ fn build(
 mod tests {
     use super::*;
     use crate::cli::{Args, Config};
+
+    #[cfg(unix)]
+    #[test]
+    fn an_fmu_path_that_is_not_utf8_comes_back_as_it_was() {
+        use std::os::unix::ffi::OsStrExt;
+        for raw in [&b"/tmp/s\xe9at/a.fmu"[..], b"/tmp/plain/a.fmu"] {
+            let id = FmuIdentity {
+                path: PathBuf::from(std::ffi::OsStr::from_bytes(raw)),
+                sha256: "ab".repeat(32),
+                components: vec![],
+            };
+            let text = serde_json::to_string(&id).unwrap();
+            let back: FmuIdentity = serde_json::from_str(&text).unwrap();
+            assert_eq!(back.path.as_os_str().as_bytes(), raw, "{text}");
+            assert_eq!(back, id);
+        }
+    }
 
     /// `sha256sum`'s digest of `path` (coreutils: an independent implementation).
     fn sha256sum(path: &Path) -> String {
