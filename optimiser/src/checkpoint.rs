@@ -4,7 +4,9 @@
 //! - `OUT/run.json`: the run's command line and working folder, written before the first
 //!   simulation; `--resume` parses that command line again.
 //! - `OUT/NAME.checkpoint.json`: study NAME's state after its last complete generation: the
-//!   GA's population, scores, random-number position and best-score history, the loop's
+//!   GA's population, scores, random-number position and best-score history (for NSGA-II,
+//!   under `nsga2`, its members with their fronts and crowding distances, its archive, its
+//!   per-generation records and the hypervolume's reference point), the loop's
 //!   records and counts, and the evaluations made so far (every candidate simulated, with its
 //!   outcome) with the failure counts and examples. Written atomically after every
 //!   generation, and once more when the study is finished (then with the points scored after
