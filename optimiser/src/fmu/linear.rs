@@ -8,7 +8,7 @@
 //! derivative variable's `derivative=` attribute names its state).
 
 use super::instance::UnitInstance;
-use super::{Fmu, Kind};
+use super::{Fmu, Kind, Library};
 use fmi_sys::fmi2 as sys;
 use num_complex::Complex64;
 
@@ -77,7 +77,9 @@ pub fn linearise(
     };
     let input_vrs = inputs.iter().map(vr).collect::<Result<Vec<_>, _>>()?;
     let output_vrs = outputs.iter().map(vr).collect::<Result<Vec<_>, _>>()?;
-    let lib = &unit._lib;
+    let Library::Fmi2(lib) = &unit._lib else {
+        return Err("an FMI 3.0 FMU has no FMI 2.0 Model Exchange linearisation here".into());
+    };
     let missing = |name: &str| format!("the FMU's binary has no {name}");
     let Ok(dd) = &lib.fmi2GetDirectionalDerivative else {
         return Err(missing("fmi2GetDirectionalDerivative"));

@@ -201,9 +201,9 @@ pub(crate) enum Apis {
     Fmi3(fmi3::Api3),
 }
 
-/// Held only to keep the library loaded.
+/// Held to keep the library loaded (and read by [`linear`] for Model Exchange).
 #[allow(dead_code)]
-enum Library {
+pub(crate) enum Library {
     Fmi2(Fmi2Binding),
     Fmi3(fmi3::Fmi3Binding),
 }
