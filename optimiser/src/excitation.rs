@@ -3,6 +3,7 @@
 //! (`--input NAME=SIGNAL`; by default `x_b = x`, `v_b = v`).
 
 use crate::road::{self, Road};
+use crate::table::{self, Table};
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
@@ -194,7 +195,12 @@ impl Excitation {
                         ("sine" | "hump", "v") => &mut v,
                         ("step", "height") => &mut height,
                         ("step", "rise") => &mut rise,
-                        _ => return Err(bad(format!("{kind} has no setting \"{k}\""))),
+                        _ => {
+                            let keys = if kind == "step" { "height, rise" } else { "a, d, v" };
+                            return Err(bad(format!(
+                                "{kind} has no setting \"{k}\" (it has {keys})"
+                            )));
+                        }
                     };
                     *slot = val;
                 }
@@ -218,98 +224,26 @@ impl Excitation {
             path: path.display().to_string(),
             what,
         };
-        let text = std::fs::read(path).map_err(|e| err(format!("cannot read it: {e}")))?;
-        let mut rdr = csv::ReaderBuilder::new()
-            .trim(csv::Trim::All)
-            .flexible(true)
-            .comment(Some(b'#'))
-            .from_reader(text.as_slice());
-        let mut lines = Lines::new(&text);
-        let mut csv_err = |e: csv::Error| {
-            let line = e
-                .position()
-                .map(|p| format!("line {}: ", lines.of(p.byte() as usize)));
-            let what = match e.kind() {
-                csv::ErrorKind::Utf8 { .. } => "it is not UTF-8 text".into(),
-                _ => e.to_string(),
-            };
-            err(format!("{}{what}", line.unwrap_or_default()))
-        };
-        let header: Vec<String> = rdr
-            .headers()
-            .map_err(&mut csv_err)?
-            .iter()
-            .map(String::from)
-            .collect();
-        if header.iter().all(|h| h.is_empty()) {
-            return Err(err(
-                "it is empty: expected a header line such as time,x_b,v_b".into(),
-            ));
-        }
-        let col = |name: &str| header.iter().position(|h| h == name);
-        let ti = col("time")
-            .ok_or_else(|| err(format!("no \"time\" column in the header {header:?}")))?;
+        let table = Table::read(path, "time,x_b,v_b").map_err(err)?;
+        let col = |name: &str| table.column(name);
+        let header = &table.names;
         let xi =
             col("x_b").ok_or_else(|| err(format!("no \"x_b\" column in the header {header:?}")))?;
         let (vi, ai) = (col("v_b"), col("a_b"));
-        let (mut t, mut x, mut v, mut a) = (vec![], vec![], vec![], vec![]);
-        let mut lines = Lines::new(&text);
-        for record in rdr.records() {
-            let record = record.map_err(&mut csv_err)?;
-            if record.iter().all(str::is_empty) {
-                continue; // a line of spaces
-            }
-            let line = lines.of(record.position().map_or(0, |p| p.byte() as usize));
-            let num = |i: usize, name: &str| -> Result<f64, ExcitationError> {
-                let s = record
-                    .get(i)
-                    .ok_or_else(|| err(format!("line {line}: no {name} value")))?;
-                s.parse::<f64>()
-                    .ok()
-                    .filter(|v| v.is_finite())
-                    .ok_or_else(|| {
-                        err(format!(
-                            "line {line}: {name} = \"{s}\" is not a finite number"
-                        ))
-                    })
-            };
-            let tn = num(ti, "time")?;
-            if let Some(&last) = t.last() {
-                if tn <= last {
-                    return Err(err(format!(
-                        "line {line}: time {tn} does not increase (after {last})"
-                    )));
-                }
-            }
-            t.push(tn);
-            x.push(num(xi, "x_b")?);
-            if let Some(vi) = vi {
-                v.push(num(vi, "v_b")?);
-            }
-            if let Some(ai) = ai {
-                a.push(num(ai, "a_b")?);
-            }
-        }
-        if t.len() < 2 {
-            return Err(err("expected at least two rows".into()));
-        }
-        // Central differences inside, one-sided at the ends.
-        let derive = |y: &[f64]| -> Vec<f64> {
-            let n = t.len();
-            (0..n)
-                .map(|i| {
-                    let (p, q) = (i.saturating_sub(1), (i + 1).min(n - 1));
-                    (y[q] - y[p]) / (t[q] - t[p])
-                })
-                .collect()
+        let t = table.times().map_err(err)?;
+        let x = table.values(xi).map_err(err)?;
+        let given = |i: Option<usize>| i.map(|i| table.values(i)).transpose().map_err(err);
+        let (v, a) = (given(vi)?, given(ai)?);
+        let (v_derived, a_derived) = (v.is_none(), a.is_none());
+        // Central differences inside, one-sided at the ends, refused where they overflow.
+        let v = match v {
+            Some(v) => v,
+            None => table::derivative(&table, &t, &x, "x_b").map_err(err)?,
         };
-        let (v_derived, a_derived) = (vi.is_none(), ai.is_none());
-        if v_derived {
-            v = derive(&x);
-        }
-        if a_derived {
-            a = derive(&v);
-        }
+        let a = match a {
+            Some(a) => a,
+            None => table::derivative(&table, &t, &v, "v_b").map_err(err)?,
+        };
         Ok(Excitation::Csv {
             path: path.to_path_buf(),
             t,
@@ -365,8 +299,12 @@ impl Excitation {
                     return Err(ExcitationError::Csv {
                         path: path.display().to_string(),
                         what: format!(
-                            "it covers {first}..{last} s (last time {last} s), but the \
-                             simulation needs t = {t} s"
+                            "it covers {}..{} s (last time {} s), but the simulation needs \
+                             t = {} s",
+                            table::show(first),
+                            table::show(last),
+                            table::show(last),
+                            table::show(t)
                         ),
                     });
                 }
@@ -445,49 +383,6 @@ impl Excitation {
                 format!("csv: {}{derived}", path.display())
             }
         }
-    }
-}
-
-/// Line numbers of records in a CSV text, counting every line. The `csv` crate places a record
-/// at the end of the one before it, blank and comment lines in between included, so the
-/// record's own line is the first after that which is neither.
-struct Lines<'a> {
-    text: &'a [u8],
-    /// A byte offset and the line it lies on, to count on from.
-    at: (usize, usize),
-}
-
-impl<'a> Lines<'a> {
-    fn new(text: &'a [u8]) -> Self {
-        Lines { text, at: (0, 1) }
-    }
-
-    /// The line of the record placed at byte `from`.
-    fn of(&mut self, from: usize) -> usize {
-        let t = self.text;
-        let mut i = from.min(t.len());
-        loop {
-            while i < t.len() && matches!(t[i], b'\r' | b'\n') {
-                i += 1;
-            }
-            let start = i;
-            let end = t[i..]
-                .iter()
-                .position(|&c| c == b'\n')
-                .map_or(t.len(), |e| i + e);
-            let blank = t[i..end].iter().all(|c| c.is_ascii_whitespace());
-            if end < t.len() && (t.get(i) == Some(&b'#') || blank) {
-                i = end;
-            } else {
-                i = start;
-                break;
-            }
-        }
-        let (mut b, mut line) = if i >= self.at.0 { self.at } else { (0, 1) };
-        line += t[b..i].iter().filter(|&&c| c == b'\n').count();
-        b = i;
-        self.at = (b, line);
-        line
     }
 }
 
@@ -639,7 +534,7 @@ mod tests {
         let e = Excitation::parse("step:rise=-1").unwrap_err().to_string();
         assert!(e.contains("rise = -1"), "{e}");
         let e = Excitation::parse("sine:rise=1").unwrap_err().to_string();
-        assert!(e.contains("sine has no setting \"rise\""), "{e}");
+        assert!(e.contains("sine has no setting \"rise\" (it has a, d, v)"), "{e}");
         for (spec, words) in [
             ("road", "expected class=A..H or gd="),
             (
@@ -776,7 +671,7 @@ mod tests {
         );
         // Each setting belongs to its shapes.
         for (spec, words) in [
-            ("step:a=1", "step has no setting \"a\""),
+            ("step:a=1", "step has no setting \"a\" (it has height, rise)"),
             ("hump:height=1", "hump has no setting \"height\""),
             ("sine:d=0", "d = 0: expected a finite value > 0"),
             (

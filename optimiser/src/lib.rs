@@ -53,4 +53,5 @@ pub mod run;
 pub mod scratch;
 pub mod signals;
 pub mod study;
+pub mod table;
 pub mod worker;

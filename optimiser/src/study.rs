@@ -151,16 +151,17 @@ impl Study {
         {
             if self.stop_time > last + 1e-9 * last.abs().max(1.0) {
                 return Err(format!(
-                    "--stop-time {} s is past the end of {} (last time {last} s)",
+                    "--stop-time {} s is past the end of {} (last time {} s)",
                     self.stop_time,
-                    path.display()
+                    path.display(),
+                    crate::table::show(last)
                 ));
             }
             if t[0] > 1e-12 {
                 return Err(format!(
                     "{} starts at {} s: expected its first time at 0 s (the window starts at 0)",
                     path.display(),
-                    t[0]
+                    crate::table::show(t[0])
                 ));
             }
         }
