@@ -190,6 +190,8 @@ fn weigh(
                     v.clone(),
                 )
             }
+            // Measured data and signal arithmetic are not traced.
+            _ => continue,
         };
         let filter = w.discretise(floor.h).map_err(|e| e.to_string())?;
         let weigh = |y: &[f64]| {

@@ -99,7 +99,7 @@ fn constant(n: &Node) -> Option<f64> {
                 Func::Max => v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
             }
         }
-        Node::Metric(_) => return None,
+        Node::Metric(_) | Node::At(..) | Node::Cases(..) => return None,
     })
 }
 

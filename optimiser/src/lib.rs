@@ -36,6 +36,7 @@ pub mod checkpoint;
 pub mod cli;
 pub mod comfort;
 pub mod constraint;
+pub mod data;
 pub mod design;
 pub mod drive;
 pub mod evaluate;

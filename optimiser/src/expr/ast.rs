@@ -117,11 +117,78 @@ impl Exc {
     }
 }
 
-#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Source {
     /// An FMU variable by name (an output or calculated parameter).
     Var(String),
     Exc(Exc),
+    /// A column of measured data ([`crate::data`]): `data.a1` (`file` is `data`, the study's
+    /// one data file) or `FILE.a1` (the file of that stem).
+    Data { file: String, column: String },
+    /// A number, as an operand of signal arithmetic (`2*a1`).
+    Num(f64),
+    /// Signal arithmetic, sample by sample: `a1 - data.a1`.
+    Neg(Box<Source>),
+    Bin(Op, Box<Source>, Box<Source>),
+}
+
+impl Source {
+    /// Every leaf that is a signal (not a number), left to right.
+    pub fn leaves(&self) -> Vec<&Source> {
+        match self {
+            Source::Num(_) => vec![],
+            Source::Neg(x) => x.leaves(),
+            Source::Bin(_, l, r) => {
+                let mut v = l.leaves();
+                v.extend(r.leaves());
+                v
+            }
+            s => vec![s],
+        }
+    }
+
+    /// The pairs of signals added or subtracted somewhere in it (for units that must agree).
+    pub fn summed(&self) -> Vec<(&Source, &Source)> {
+        let mut out = vec![];
+        if let Source::Bin(Op::Add | Op::Sub, l, r) = self {
+            for a in l.leaves() {
+                for b in r.leaves() {
+                    out.push((a, b));
+                }
+            }
+        }
+        match self {
+            Source::Neg(x) => out.extend(x.summed()),
+            Source::Bin(_, l, r) => {
+                out.extend(l.summed());
+                out.extend(r.summed());
+            }
+            _ => {}
+        }
+        out
+    }
+
+    /// `Var("FILE.NAME")` as data when FILE is one of `files`, everywhere in it.
+    pub fn bind_data(&mut self, files: &[String]) {
+        match self {
+            Source::Var(n) => {
+                if let Some((f, c)) = n.split_once('.') {
+                    if files.iter().any(|x| x == f) && !c.is_empty() {
+                        *self = Source::Data {
+                            file: f.into(),
+                            column: c.into(),
+                        };
+                    }
+                }
+            }
+            Source::Neg(x) => x.bind_data(files),
+            Source::Bin(_, l, r) => {
+                l.bind_data(files);
+                r.bind_data(files);
+            }
+            _ => {}
+        }
+    }
 }
 
 /// A signal, weighted or not.
@@ -143,6 +210,22 @@ pub struct MetricCall {
     pub col: Col,
 }
 
+/// How `max_case(EXPR)` and `mean_case(EXPR)` aggregate an expression over a study's cases.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CaseAgg {
+    Max,
+    Mean,
+}
+
+impl CaseAgg {
+    pub fn name(self) -> &'static str {
+        match self {
+            CaseAgg::Max => "max_case",
+            CaseAgg::Mean => "mean_case",
+        }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub enum Node {
     Num(f64),
@@ -150,6 +233,10 @@ pub enum Node {
     Bin(Op, Box<Node>, Box<Node>),
     Func(Func, Vec<Node>),
     Metric(MetricCall),
+    /// `EXPR@case`: its metrics taken in that load case.
+    At(Box<Node>, String, Col),
+    /// `max_case(EXPR)`, `mean_case(EXPR)`: over every load case.
+    Cases(CaseAgg, Box<Node>),
 }
 
 /// A number as it prints: integers without a point, very small or large ones with an exponent.
@@ -170,12 +257,36 @@ fn plain_name(name: &str) -> bool {
         )
 }
 
+/// Binding strength of signal arithmetic, as [`strength`].
+fn source_strength(s: &Source) -> u8 {
+    match s {
+        Source::Bin(Op::Add | Op::Sub, ..) => 1,
+        Source::Bin(..) => 2,
+        Source::Neg(_) => 3,
+        _ => 5,
+    }
+}
+
 impl fmt::Display for Source {
     fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        let wrap = |s: &Source, w: bool| if w { format!("({s})") } else { s.to_string() };
         match self {
             Source::Exc(e) => f.write_str(e.name()),
             Source::Var(n) if plain_name(n) => f.write_str(n),
             Source::Var(n) => write!(f, "\"{n}\""),
+            Source::Data { file, column } => write!(f, "{file}.{column}"),
+            Source::Num(v) => f.write_str(&number(*v)),
+            Source::Neg(x) => write!(f, "-{}", wrap(x, source_strength(x) < 3)),
+            Source::Bin(op, l, r) => {
+                let (sym, s) = match op {
+                    Op::Add => (" + ", 1),
+                    Op::Sub => (" - ", 1),
+                    Op::Mul => ("*", 2),
+                    _ => ("/", 2),
+                };
+                let (wl, wr) = (source_strength(l) < s, source_strength(r) <= s);
+                write!(f, "{}{sym}{}", wrap(l, wl), wrap(r, wr))
+            }
         }
     }
 }
@@ -248,6 +359,8 @@ impl fmt::Display for Node {
                 write!(f, "{}({})", func.name(), args.join(", "))
             }
             Node::Metric(m) => write!(f, "{m}"),
+            Node::At(x, case, _) => write!(f, "{}@{case}", wrapped(x, strength(x) < 5)),
+            Node::Cases(agg, x) => write!(f, "{}({x})", agg.name()),
         }
     }
 }
@@ -264,6 +377,50 @@ impl Node {
             }
             Node::Func(_, args) => args.iter().for_each(|a| a.metric_calls(out)),
             Node::Metric(m) => out.push(m),
+            Node::At(x, ..) | Node::Cases(_, x) => x.metric_calls(out),
+        }
+    }
+
+    /// Whether some metric call in it is outside every `@case` and `*_case(..)`.
+    pub fn has_uncased_metric(&self) -> bool {
+        match self {
+            Node::Num(_) => false,
+            Node::Neg(x) => x.has_uncased_metric(),
+            Node::Bin(_, l, r) => l.has_uncased_metric() || r.has_uncased_metric(),
+            Node::Func(_, args) => args.iter().any(Node::has_uncased_metric),
+            Node::Metric(_) => true,
+            Node::At(..) | Node::Cases(..) => false,
+        }
+    }
+
+    /// Every `@case` name, with its column, left to right.
+    pub fn case_names(&self, out: &mut Vec<(String, usize)>) {
+        match self {
+            Node::Num(_) | Node::Metric(_) => {}
+            Node::Neg(x) | Node::Cases(_, x) => x.case_names(out),
+            Node::Bin(_, l, r) => {
+                l.case_names(out);
+                r.case_names(out);
+            }
+            Node::Func(_, args) => args.iter().for_each(|a| a.case_names(out)),
+            Node::At(x, name, col) => {
+                out.push((name.clone(), col.0));
+                x.case_names(out);
+            }
+        }
+    }
+
+    /// Data columns written `FILE.NAME` (`files` the data files' names) made data signals.
+    pub fn bind_data(&mut self, files: &[String]) {
+        match self {
+            Node::Num(_) => {}
+            Node::Neg(x) | Node::At(x, ..) | Node::Cases(_, x) => x.bind_data(files),
+            Node::Bin(_, l, r) => {
+                l.bind_data(files);
+                r.bind_data(files);
+            }
+            Node::Func(_, args) => args.iter_mut().for_each(|a| a.bind_data(files)),
+            Node::Metric(m) => m.signal.source.bind_data(files),
         }
     }
 

@@ -19,6 +19,8 @@ pub enum Tok {
     RParen,
     Comma,
     Equals,
+    /// `@`, naming a load case: `rms(a1)@heavy`.
+    At,
     /// `<=` and `>=`, for constraints.
     Le,
     Ge,
@@ -40,6 +42,7 @@ impl Tok {
             Tok::RParen => "')'".into(),
             Tok::Comma => "','".into(),
             Tok::Equals => "'='".into(),
+            Tok::At => "'@'".into(),
             Tok::Le => "'<='".into(),
             Tok::Ge => "'>='".into(),
             Tok::End => "the end of the expression".into(),
@@ -80,6 +83,7 @@ pub fn lex(src: &str) -> Result<Vec<Token>, ExprError> {
             '(' => Some(Tok::LParen),
             ')' => Some(Tok::RParen),
             ',' => Some(Tok::Comma),
+            '@' => Some(Tok::At),
             _ => None,
         };
         if c.is_whitespace() {

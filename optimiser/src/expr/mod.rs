@@ -105,19 +105,27 @@ impl Expr {
         Ok((e(left), cmp, e(right)))
     }
     /// The FMU variables the expression reads, in first-use order (the excitation's own
-    /// signals `exc.*` are not the FMU's and are left out).
+    /// signals `exc.*` and measured data are not the FMU's and are left out).
     pub fn variables(&self) -> Vec<String> {
         let mut calls = vec![];
         self.root.metric_calls(&mut calls);
         let mut out: Vec<String> = vec![];
         for c in calls {
-            if let ast::Source::Var(name) = &c.signal.source {
-                if !out.contains(name) {
-                    out.push(name.clone());
+            for leaf in c.signal.source.leaves() {
+                if let ast::Source::Var(name) = leaf {
+                    if !out.contains(name) {
+                        out.push(name.clone());
+                    }
                 }
             }
         }
         out
+    }
+
+    /// Data columns written `FILE.NAME`, `files` the data files' names, made data signals
+    /// (`data.NAME` is one already).
+    pub fn bind_data(&mut self, files: &[String]) {
+        self.root.bind_data(files);
     }
 
     /// The distinct weighted signals its metrics read, in first-use order: each `wk(y)`,

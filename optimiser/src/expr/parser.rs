@@ -4,17 +4,23 @@
 //! sum     = product (("+" | "-") product)*
 //! product = unary (("*" | "/") unary)*
 //! unary   = ("-" | "+") unary | power
-//! power   = atom ("^" unary)?                       right-associative: 2^3^2 = 2^9
-//! atom    = NUMBER | "(" sum ")" | FUNC "(" sum ("," sum)* ")" | metric
+//! power   = cased ("^" unary)?                      right-associative: 2^3^2 = 2^9
+//! cased   = atom ("@" CASE)?                        the metrics of atom in load case CASE
+//! atom    = NUMBER | "(" sum ")" | FUNC "(" sum ("," sum)* ")" | AGG "(" sum ")" | metric
 //! metric  = METRIC "(" signal ("," ("from" | "to") "=" NUMBER)* ")"
-//! signal  = NAME | WEIGHTING "(" NAME ")"
+//! signal  = WEIGHTING "(" ssum ")" | ssum
+//! ssum    = sprod (("+" | "-") sprod)*                signal arithmetic, sample by sample
+//! sprod   = sunary (("*" | "/") sunary)*
+//! sunary  = "-" sunary | NAME | NUMBER | "(" ssum ")"
 //! ```
 //!
-//! FUNC is `min`, `max` (two or more arguments) or `abs` (one); METRIC is `peak`, `rms`, `vdv`,
-//! `mtvv`, `crest` or `seat`; WEIGHTING is `wk`, `wd` or `wf`; NAME an FMU variable
-//! (`a1`, `body.a[1]`, or any text in double quotes) or `exc.x`, `exc.v`, `exc.a`.
+//! FUNC is `min`, `max` (two or more arguments) or `abs` (one); AGG is `max_case` or
+//! `mean_case`; METRIC is `peak`, `rms`, `vdv`, `mtvv`, `crest` or `seat`; WEIGHTING is
+//! `wk`, `wd` or `wf`; NAME an FMU variable (`a1`, `body.a[1]`, or any text in double
+//! quotes), `exc.x`, `exc.v`, `exc.a`, or a column of measured data, `data.a1` or `FILE.a1`.
+//! A signal holds at least one NAME.
 
-use super::ast::{Col, Exc, Func, MetricCall, MetricKind, Node, Op, Signal, Source};
+use super::ast::{CaseAgg, Col, Exc, Func, MetricCall, MetricKind, Node, Op, Signal, Source};
 use super::lexer::{lex, Tok, Token};
 use super::ExprError;
 use crate::comfort::Weighting;
@@ -149,7 +155,20 @@ impl<'a> Parser<'a> {
         if self.eat(&Tok::Plus) {
             return self.unary();
         }
-        let base = self.atom()?;
+        let mut base = self.atom()?;
+        if self.eat(&Tok::At) {
+            let t = self.peek().clone();
+            match &t.tok {
+                Tok::Name {
+                    text,
+                    quoted: false,
+                } if !text.contains('.') => {
+                    self.next();
+                    base = Node::At(Box::new(base), text.clone(), Col(t.col));
+                }
+                _ => return Err(self.expected("a case name after '@', e.g. rms(wk(a1))@heavy")),
+            }
+        }
         if self.eat(&Tok::Caret) {
             let exponent = self.unary()?;
             return Ok(Node::Bin(Op::Pow, Box::new(base), Box::new(exponent)));
@@ -186,6 +205,23 @@ impl<'a> Parser<'a> {
                     _ => None,
                 };
                 let metric = MetricKind::from_name(text);
+                let agg = match text.as_str() {
+                    "max_case" => Some(CaseAgg::Max),
+                    "mean_case" => Some(CaseAgg::Mean),
+                    _ => None,
+                };
+                if let (true, Some(agg)) = (call, agg) {
+                    self.next();
+                    self.next(); // '('
+                    let inner = self.sum()?;
+                    if !self.eat(&Tok::RParen) {
+                        return Err(self.expected(&format!(
+                            "')' after the one argument of {}",
+                            agg.name()
+                        )));
+                    }
+                    return Ok(Node::Cases(agg, Box::new(inner)));
+                }
                 match (call, func, metric) {
                     (true, Some(f), _) => self.function(f),
                     (true, _, Some(m)) => self.metric(m),
@@ -307,54 +343,130 @@ impl<'a> Parser<'a> {
     fn signal(&mut self, kind: MetricKind) -> Result<Signal, ExprError> {
         let of = kind.name();
         let t = self.peek().clone();
-        let (text, quoted) = match &t.tok {
-            Tok::Name { text, quoted } => (text.clone(), *quoted),
-            _ => {
-                return Err(self.expected(&format!(
-                    "a signal (an FMU output, exc.x, exc.v, exc.a, or wk/wd/wf(...)) as the argument of {of}"
-                )))
-            }
+        let expected = |p: &Self| {
+            p.expected(&format!(
+                "a signal (an FMU output, exc.x, exc.v, exc.a, data.NAME, or wk/wd/wf(...)) as the argument of {of}"
+            ))
         };
-        if !quoted && *self.peek_at(1) == Tok::LParen {
-            let Some(w) = Weighting::from_name(&text) else {
-                return Err(self.error_here(format!(
-                    "'{text}' is not a weighting: expected wk, wd or wf, or a signal name, as the argument of {of}"
-                )));
-            };
-            if kind == MetricKind::Seat {
-                return Err(self.error_here(
-                    "seat applies the Wk weighting itself: expected an unweighted signal, e.g. seat(a_se)",
-                ));
-            }
-            self.next();
-            self.next(); // '('
-            let inner = self.peek().clone();
-            let source = match &inner.tok {
-                Tok::Name { text, quoted } => {
-                    if !quoted && *self.peek_at(1) == Tok::LParen {
-                        return Err(self.error_here(format!(
-                            "a signal takes one weighting: expected a signal name inside {w}(...)"
-                        )));
-                    }
-                    self.source(text, *quoted, inner.col)?
-                }
-                _ => return Err(self.expected(&format!("a signal name inside {w}(...)"))),
-            };
-            self.next();
-            self.expect(&Tok::RParen, &format!("')' after the signal of {w}"))?;
-            return Ok(Signal {
-                source,
-                weighting: Some(w),
-                col: Col(t.col),
-            });
+        if !matches!(t.tok, Tok::Name { .. } | Tok::Minus | Tok::LParen) {
+            return Err(expected(self));
         }
-        let source = self.source(&text, quoted, t.col)?;
-        self.next();
+        if let Tok::Name {
+            text,
+            quoted: false,
+        } = &t.tok
+        {
+            if *self.peek_at(1) == Tok::LParen {
+                let Some(w) = Weighting::from_name(text) else {
+                    return Err(self.error_here(format!(
+                        "'{text}' is not a weighting: expected wk, wd or wf, or a signal name, as the argument of {of}"
+                    )));
+                };
+                if kind == MetricKind::Seat {
+                    return Err(self.error_here(
+                        "seat applies the Wk weighting itself: expected an unweighted signal, e.g. seat(a_se)",
+                    ));
+                }
+                self.next();
+                self.next(); // '('
+                let inner = self.peek().col;
+                let source = self.ssum(&format!("{w}(...)"))?;
+                if source.leaves().is_empty() {
+                    return Err(ExprError::new(
+                        self.src,
+                        inner,
+                        format!("expected a signal name inside {w}(...), not only numbers"),
+                    ));
+                }
+                self.expect(&Tok::RParen, &format!("')' after the signal of {w}"))?;
+                return Ok(Signal {
+                    source,
+                    weighting: Some(w),
+                    col: Col(t.col),
+                });
+            }
+        }
+        let source = self.ssum(of)?;
+        if source.leaves().is_empty() {
+            return Err(ExprError::new(
+                self.src,
+                t.col,
+                format!(
+                    "expected a signal (an FMU output, exc.x, exc.v, exc.a or data.NAME) as the argument of {of}, not only numbers"
+                ),
+            ));
+        }
         Ok(Signal {
             source,
             weighting: None,
             col: Col(t.col),
         })
+    }
+
+    /// Signal arithmetic inside `within` (a metric's or a weighting's argument).
+    fn ssum(&mut self, within: &str) -> Result<Source, ExprError> {
+        let mut l = self.sprod(within)?;
+        loop {
+            let op = match self.peek().tok {
+                Tok::Plus => Op::Add,
+                Tok::Minus => Op::Sub,
+                _ => return Ok(l),
+            };
+            self.next();
+            let r = self.sprod(within)?;
+            l = Source::Bin(op, Box::new(l), Box::new(r));
+        }
+    }
+
+    fn sprod(&mut self, within: &str) -> Result<Source, ExprError> {
+        let mut l = self.sunary(within)?;
+        loop {
+            let op = match self.peek().tok {
+                Tok::Star => Op::Mul,
+                Tok::Slash => Op::Div,
+                _ => return Ok(l),
+            };
+            self.next();
+            let r = self.sunary(within)?;
+            l = Source::Bin(op, Box::new(l), Box::new(r));
+        }
+    }
+
+    fn sunary(&mut self, within: &str) -> Result<Source, ExprError> {
+        let t = self.peek().clone();
+        match &t.tok {
+            Tok::Minus => {
+                self.next();
+                Ok(Source::Neg(Box::new(self.sunary(within)?)))
+            }
+            Tok::Num(v) => {
+                self.next();
+                Ok(Source::Num(*v))
+            }
+            Tok::LParen => {
+                self.next();
+                let s = self.ssum(within)?;
+                if !self.eat(&Tok::RParen) {
+                    return Err(
+                        self.expected(&format!("')' to close the '(' at column {}", t.col + 1))
+                    );
+                }
+                Ok(s)
+            }
+            Tok::Name { text, quoted } => {
+                if !quoted && *self.peek_at(1) == Tok::LParen {
+                    return Err(self.error_here(if Weighting::from_name(text).is_some() {
+                        "a signal takes one weighting, of the whole signal: expected a signal name here, e.g. wk(a1 - data.a1)".to_string()
+                    } else {
+                        format!("'{text}(' inside {within}: expected signal names, numbers and + - * / (a metric is not a signal)")
+                    }));
+                }
+                let s = self.source(text, *quoted, t.col)?;
+                self.next();
+                Ok(s)
+            }
+            _ => Err(self.expected(&format!("a signal name or a number in {within}"))),
+        }
     }
 
     fn source(&self, text: &str, quoted: bool, col: usize) -> Result<Source, ExprError> {
@@ -365,6 +477,10 @@ impl<'a> Parser<'a> {
             "exc.x" => Ok(Source::Exc(Exc::X)),
             "exc.v" => Ok(Source::Exc(Exc::V)),
             "exc.a" => Ok(Source::Exc(Exc::A)),
+            _ if text.starts_with("data.") => Ok(Source::Data {
+                file: "data".into(),
+                column: text["data.".len()..].into(),
+            }),
             _ if text.starts_with("exc.") => Err(ExprError::new(
                 self.src,
                 col,

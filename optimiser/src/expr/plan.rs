@@ -13,10 +13,11 @@
 //! start-up transient without restarting the filter; `seat(y)` is
 //! `100 · rms(wk(y))/rms(wk(exc.a))` over the same window.
 
-use super::ast::{Exc, Func, MetricCall, MetricKind, Node, Op, Signal, Source};
+use super::ast::{CaseAgg, Exc, Func, MetricCall, MetricKind, Node, Op, Signal, Source};
 use super::{Expr, ExprError};
 use crate::comfort::stats::{Integral, Peak, RunningRms};
 use crate::comfort::{Filter, Weighting};
+use crate::data::Data;
 use crate::excitation::Floor;
 use serde::Serialize;
 
@@ -98,8 +99,34 @@ enum Feed {
         output: usize,
         filter: Option<usize>,
     },
-    /// Sampled (and weighted) once per study: `exc[i]`.
+    /// Sampled (and weighted) once per study: `exc[i]` (the floor's signals, measured data).
     Exc(usize),
+    /// Signal arithmetic, `derived[i]` evaluated at every sample, through `filters[j]` when
+    /// weighted.
+    Derived { prog: usize, filter: Option<usize> },
+}
+
+/// Signal arithmetic over a sample: the FMU's outputs and the study's sampled signals.
+#[derive(Clone, Debug)]
+enum Prog {
+    Output(usize),
+    Exc(usize),
+    Num(f64),
+    Neg(Box<Prog>),
+    Bin(Op, Box<Prog>, Box<Prog>),
+}
+
+impl Prog {
+    #[inline]
+    fn eval(&self, y: &[f64], exc: &[Vec<f64>], k: usize) -> f64 {
+        match self {
+            Prog::Output(i) => y[*i],
+            Prog::Exc(e) => exc[*e].get(k).copied().unwrap_or(f64::NAN),
+            Prog::Num(v) => *v,
+            Prog::Neg(x) => -x.eval(y, exc, k),
+            Prog::Bin(op, l, r) => op.apply(l.eval(y, exc, k), r.eval(y, exc, k)),
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -139,13 +166,15 @@ pub struct Plan {
     /// Prototype filters at rest, one per weighted FMU signal.
     filters: Vec<Filter>,
     exc: Vec<Vec<f64>>,
+    derived: Vec<Prog>,
     stats: Vec<StatPlan>,
     metrics: Vec<MetricPlan>,
     labels: Vec<String>,
     h: f64,
     running_samples: usize,
-    /// Filled in once resolved ([`Plan::finish`]): the output each filter weights, the
-    /// statistics by kind as slots of the sample buffer, and where each statistic went.
+    /// Filled in once resolved ([`Plan::finish`]): the output each filter weights (an index
+    /// past the outputs is a derived signal's), the statistics by kind as slots of the
+    /// sample buffer, and where each statistic went.
     filter_inputs: Vec<usize>,
     /// One per statistic, in its order: which input it reads, over which points.
     ops: Vec<Slot>,
@@ -180,6 +209,7 @@ enum Code {
     Bin(Op, Box<Code>, Box<Code>),
     Func(Func, Vec<Code>),
     Metric(usize),
+    Mean(Vec<Code>),
 }
 
 impl Code {
@@ -213,6 +243,23 @@ impl Code {
                 }
             }
             Code::Metric(i) => m[*i],
+            Code::Mean(args) => {
+                args.iter().map(|a| a.eval(m)).sum::<f64>() / args.len() as f64
+            }
+        }
+    }
+
+    /// Its metric indices moved by `offset` (a case's metrics among all cases').
+    fn shift(&mut self, case: &dyn Fn(usize) -> usize) {
+        match self {
+            Code::Num(_) => {}
+            Code::Neg(x) => x.shift(case),
+            Code::Bin(_, l, r) => {
+                l.shift(case);
+                r.shift(case);
+            }
+            Code::Func(_, args) | Code::Mean(args) => args.iter_mut().for_each(|a| a.shift(case)),
+            Code::Metric(i) => *i = case(*i),
         }
     }
 }
@@ -268,6 +315,146 @@ struct Builder<'a> {
     observable: &'a [String],
     floor: &'a Floor,
     window: Window,
+    data: &'a [Data],
+}
+
+/// One load case of a study as the expressions see it: the FMU's observable variables, the
+/// floor, the window and the measured data.
+#[derive(Clone, Copy)]
+pub struct CaseInput<'a> {
+    pub name: &'a str,
+    pub observable: &'a [String],
+    pub floor: &'a Floor,
+    pub window: Window,
+    pub data: &'a [Data],
+}
+
+/// The builders of every case, and whether the cases are named (a study with `[[case]]`s):
+/// then every metric must say its case (`@case`, `max_case`, `mean_case`).
+struct Compiler<'a> {
+    cases: Vec<Builder<'a>>,
+    names: Vec<&'a str>,
+    named: bool,
+}
+
+/// Metric indices of case `c` are encoded `c * CASE + i` until every case's count is known.
+const CASE: usize = 1 << 32;
+
+impl Compiler<'_> {
+    fn compile(&mut self, n: &Node, src: &str, case: Option<usize>) -> Result<Code, ExprError> {
+        Ok(match n {
+            Node::Num(v) => Code::Num(*v),
+            Node::Neg(x) => Code::Neg(Box::new(self.compile(x, src, case)?)),
+            Node::Bin(op, l, r) => Code::Bin(
+                *op,
+                Box::new(self.compile(l, src, case)?),
+                Box::new(self.compile(r, src, case)?),
+            ),
+            Node::Func(f, args) => Code::Func(
+                *f,
+                args.iter()
+                    .map(|a| self.compile(a, src, case))
+                    .collect::<Result<_, _>>()?,
+            ),
+            Node::Metric(m) => {
+                let c = match case {
+                    Some(c) => c,
+                    None if !self.named => 0,
+                    None => {
+                        return Err(ExprError::new(
+                            src,
+                            m.col.0,
+                            format!(
+                                "{m} names no load case, and the study has cases {}: expected                                  {m}@CASE, or max_case(..) or mean_case(..) around it",
+                                self.names.join(", ")
+                            ),
+                        ))
+                    }
+                };
+                Code::Metric(c * CASE + self.cases[c].metric(m, src)?)
+            }
+            Node::At(x, name, col) => {
+                let Some(c) = self.names.iter().position(|n| n == name).filter(|_| self.named)
+                else {
+                    let msg = if self.named {
+                        format!(
+                            "the study has no case \"{name}\": its cases are {}",
+                            self.names.join(", ")
+                        )
+                    } else {
+                        format!("the study has no load cases, so \"@{name}\" names none: add [[case]] tables to the study file or --case")
+                    };
+                    return Err(ExprError::new(src, col.0, msg));
+                };
+                self.compile(x, src, Some(c))?
+            }
+            Node::Cases(agg, x) => {
+                let each = (0..self.cases.len())
+                    .map(|c| self.compile(x, src, Some(c)))
+                    .collect::<Result<Vec<_>, _>>()?;
+                match agg {
+                    CaseAgg::Max => Code::Func(Func::Max, each),
+                    CaseAgg::Mean => Code::Mean(each),
+                }
+            }
+        })
+    }
+}
+
+/// Resolves `exprs` over the load cases `cases` (each case its own plan; `named`: the
+/// study has `[[case]]`s, so every metric must name its case). The compiled expressions
+/// evaluate from every case's metrics in one slice, case after case ([`Plan::labels`]
+/// of each, in their order).
+pub fn compile_cases(
+    exprs: &[&Expr],
+    cases: &[CaseInput],
+    named: bool,
+) -> Result<(Vec<Plan>, Vec<Compiled>), ExprError> {
+    let mut c = Compiler {
+        cases: cases
+            .iter()
+            .map(|k| Builder {
+                plan: Plan::empty(k.floor.h),
+                observable: k.observable,
+                floor: k.floor,
+                window: k.window,
+                data: k.data,
+            })
+            .collect(),
+        names: cases.iter().map(|k| k.name).collect(),
+        named,
+    };
+    let mut compiled = vec![];
+    for e in exprs {
+        let code = c.compile(&e.root, &e.source, None)?;
+        let terms = e
+            .root
+            .terms()
+            .into_iter()
+            .map(|(neg, n)| {
+                Ok((
+                    super::ast::term_label(neg, n),
+                    neg,
+                    c.compile(n, &e.source, None)?,
+                ))
+            })
+            .collect::<Result<_, ExprError>>()?;
+        compiled.push(Compiled { code, terms });
+    }
+    let mut plans: Vec<Plan> = c.cases.into_iter().map(|b| b.plan).collect();
+    let mut offsets = vec![0];
+    for p in &mut plans {
+        p.finish();
+        offsets.push(offsets.last().unwrap() + p.metrics.len());
+    }
+    let shift = |i: usize| offsets[i / CASE] + i % CASE;
+    for e in &mut compiled {
+        e.code.shift(&shift);
+        for (_, _, t) in &mut e.terms {
+            t.shift(&shift);
+        }
+    }
+    Ok((plans, compiled))
 }
 
 impl Plan {
@@ -281,52 +468,41 @@ impl Plan {
         floor: &Floor,
         window: Window,
     ) -> Result<(Plan, Vec<Compiled>), ExprError> {
-        let mut b = Builder {
-            plan: Plan {
-                outputs: vec![],
-                signals: vec![],
-                feeds: vec![],
-                filters: vec![],
-                exc: vec![],
-                stats: vec![],
-                metrics: vec![],
-                labels: vec![],
-                h: floor.h,
-                running_samples: RunningRms::window_samples(MTVV_TAU, floor.h),
-                filter_inputs: vec![],
-                ops: vec![],
-                placed: vec![],
-            },
+        let case = CaseInput {
+            name: "",
             observable,
             floor,
             window,
+            data: &[],
         };
-        let mut compiled = vec![];
-        for e in exprs {
-            let code = b.compile(&e.root, &e.source)?;
-            let terms = e
-                .root
-                .terms()
-                .into_iter()
-                .map(|(neg, n)| {
-                    Ok((
-                        super::ast::term_label(neg, n),
-                        neg,
-                        b.compile(n, &e.source)?,
-                    ))
-                })
-                .collect::<Result<_, ExprError>>()?;
-            compiled.push(Compiled { code, terms });
+        let (mut plans, compiled) = compile_cases(exprs, &[case], false)?;
+        Ok((plans.remove(0), compiled))
+    }
+
+    fn empty(h: f64) -> Plan {
+        Plan {
+            outputs: vec![],
+            signals: vec![],
+            feeds: vec![],
+            filters: vec![],
+            exc: vec![],
+            derived: vec![],
+            stats: vec![],
+            metrics: vec![],
+            labels: vec![],
+            h,
+            running_samples: RunningRms::window_samples(MTVV_TAU, h),
+            filter_inputs: vec![],
+            ops: vec![],
+            placed: vec![],
         }
-        let mut plan = b.plan;
-        plan.finish();
-        Ok((plan, compiled))
     }
 
     /// Lays the statistics out by kind, reading from one buffer per sample, so that each
     /// sample costs a few tight loops and no dispatch.
     fn finish(&mut self) {
         let n_filters = self.filters.len();
+        let (n_exc, n_outputs) = (self.exc.len(), self.outputs.len());
         self.filter_inputs = vec![0; n_filters];
         // (0, output) read as it is; (1, i) from the buffer.
         let inputs: Vec<(usize, usize)> = self
@@ -345,6 +521,14 @@ impl Plan {
                     (1, i)
                 }
                 Feed::Exc(e) => (1, n_filters + e),
+                Feed::Derived { prog, filter: None } => (1, n_filters + n_exc + prog),
+                Feed::Derived {
+                    prog,
+                    filter: Some(i),
+                } => {
+                    self.filter_inputs[i] = n_outputs + prog;
+                    (1, i)
+                }
             })
             .collect();
         self.ops = self
@@ -395,7 +579,7 @@ impl Plan {
             plan: self,
             k: 0,
             filters: self.filters.clone(),
-            buffer: vec![0.0; self.filters.len() + self.exc.len()],
+            buffer: vec![0.0; self.filters.len() + self.exc.len() + self.derived.len()],
             direct: self
                 .ops
                 .iter()
@@ -429,25 +613,6 @@ impl Plan {
 }
 
 impl Builder<'_> {
-    fn compile(&mut self, n: &Node, src: &str) -> Result<Code, ExprError> {
-        Ok(match n {
-            Node::Num(v) => Code::Num(*v),
-            Node::Neg(x) => Code::Neg(Box::new(self.compile(x, src)?)),
-            Node::Bin(op, l, r) => Code::Bin(
-                *op,
-                Box::new(self.compile(l, src)?),
-                Box::new(self.compile(r, src)?),
-            ),
-            Node::Func(f, args) => Code::Func(
-                *f,
-                args.iter()
-                    .map(|a| self.compile(a, src))
-                    .collect::<Result<_, _>>()?,
-            ),
-            Node::Metric(m) => Code::Metric(self.metric(m, src)?),
-        })
-    }
-
     fn metric(&mut self, m: &MetricCall, src: &str) -> Result<usize, ExprError> {
         let label = m.to_string();
         if let Some(i) = self.plan.labels.iter().position(|l| *l == label) {
@@ -472,6 +637,17 @@ impl Builder<'_> {
                     w.from, w.to
                 ),
             ));
+        }
+        // Measured data must cover the points the metric reads, from 0 when filtered (a
+        // weighting runs from t = 0 at rest).
+        let filtered = m.signal.weighting.is_some() || m.kind == MetricKind::Seat;
+        for leaf in m.signal.source.leaves() {
+            if let Source::Data { file, column } = leaf {
+                let (d, _) = self.data_column(file, column, src, m.signal.col.0)?;
+                let from = if filtered { 0.0 } else { k0 as f64 * h };
+                d.check_covers(from, k1 as f64 * h, h)
+                    .map_err(|e| err(m.signal.col.0, format!("{label}: {e}")))?;
+            }
         }
         let n = self.plan.running_samples;
         if m.kind == MetricKind::Mtvv && k1 - k0 + 1 < n {
@@ -561,61 +737,128 @@ impl Builder<'_> {
             None => None,
         };
         let feed = match &sig.source {
-            Source::Var(name) => {
-                if !self.observable.contains(name) {
-                    let close = close_names(name, self.observable);
-                    let hint = if close.is_empty() {
-                        let mut all: Vec<&str> = self
-                            .observable
-                            .iter()
-                            .take(60)
-                            .map(String::as_str)
-                            .collect();
-                        if self.observable.len() > 60 {
-                            all.push("...");
-                        }
-                        format!("it has {}", all.join(", "))
-                    } else {
-                        format!("close names: {}", close.join(", "))
-                    };
-                    return Err(ExprError::new(
-                        src,
-                        sig.col.0,
-                        format!(
-                            "the FMU has no Real output, calculated parameter or parameter \"{name}\"; {hint}"
-                        ),
-                    ));
-                }
-                let output = match self.plan.outputs.iter().position(|o| o == name) {
-                    Some(i) => i,
-                    None => {
-                        self.plan.outputs.push(name.clone());
-                        self.plan.outputs.len() - 1
-                    }
-                };
-                let filter = filter.map(|f| {
+            Source::Var(name) => Feed::Fmu {
+                output: self.output(name, src, sig.col.0)?,
+                filter: filter.map(|f| {
                     self.plan.filters.push(f);
                     self.plan.filters.len() - 1
-                });
-                Feed::Fmu { output, filter }
-            }
-            Source::Exc(e) => {
-                let raw = match e {
-                    Exc::X => &self.floor.x,
-                    Exc::V => &self.floor.v,
-                    Exc::A => &self.floor.a,
-                };
+                }),
+            },
+            Source::Exc(_) | Source::Data { .. } => {
+                let raw = self.series(&sig.source, src, sig.col.0)?;
                 let samples = match filter {
                     Some(mut f) => raw.iter().map(|&y| f.push(y)).collect(),
-                    None => raw.clone(),
+                    None => raw,
                 };
                 self.plan.exc.push(samples);
                 Feed::Exc(self.plan.exc.len() - 1)
+            }
+            Source::Num(_) | Source::Neg(_) | Source::Bin(..) => {
+                let prog = self.prog(&sig.source, src, sig.col.0)?;
+                self.plan.derived.push(prog);
+                Feed::Derived {
+                    prog: self.plan.derived.len() - 1,
+                    filter: filter.map(|f| {
+                        self.plan.filters.push(f);
+                        self.plan.filters.len() - 1
+                    }),
+                }
             }
         };
         self.plan.signals.push(key);
         self.plan.feeds.push(feed);
         Ok(self.plan.feeds.len() - 1)
+    }
+
+    /// Signal arithmetic as a program over a sample.
+    fn prog(&mut self, s: &Source, src: &str, col: usize) -> Result<Prog, ExprError> {
+        Ok(match s {
+            Source::Var(name) => Prog::Output(self.output(name, src, col)?),
+            Source::Exc(_) | Source::Data { .. } => {
+                let raw = self.series(s, src, col)?;
+                self.plan.exc.push(raw);
+                Prog::Exc(self.plan.exc.len() - 1)
+            }
+            Source::Num(v) => Prog::Num(*v),
+            Source::Neg(x) => Prog::Neg(Box::new(self.prog(x, src, col)?)),
+            Source::Bin(op, l, r) => Prog::Bin(
+                *op,
+                Box::new(self.prog(l, src, col)?),
+                Box::new(self.prog(r, src, col)?),
+            ),
+        })
+    }
+
+    /// The samples of a floor signal or a data column at every communication point.
+    fn series(&self, s: &Source, src: &str, col: usize) -> Result<Vec<f64>, ExprError> {
+        Ok(match s {
+            Source::Exc(e) => match e {
+                Exc::X => self.floor.x.clone(),
+                Exc::V => self.floor.v.clone(),
+                Exc::A => self.floor.a.clone(),
+            },
+            Source::Data { file, column } => {
+                let (d, c) = self.data_column(file, column, src, col)?;
+                d.sample(c, self.floor.h, self.floor.steps())
+            }
+            _ => unreachable!("a sampled signal"),
+        })
+    }
+
+    fn data_column(
+        &self,
+        file: &str,
+        column: &str,
+        src: &str,
+        col: usize,
+    ) -> Result<(&Data, &crate::data::Column), ExprError> {
+        let err = |m: String| ExprError::new(src, col, m);
+        let d = crate::data::find(self.data, file).map_err(err)?;
+        let c = d.column(column).ok_or_else(|| {
+            let names: Vec<&str> = d.columns.iter().map(|c| c.name.as_str()).collect();
+            err(format!(
+                "data {} (header at line {}) has no column \"{column}\": it has {}",
+                d.path.display(),
+                d.header_line,
+                names.join(", ")
+            ))
+        })?;
+        Ok((d, c))
+    }
+
+    /// The index of FMU variable `name` among the outputs read, added if new.
+    fn output(&mut self, name: &str, src: &str, col: usize) -> Result<usize, ExprError> {
+        if !self.observable.iter().any(|o| o == name) {
+            let close = close_names(name, self.observable);
+            let hint = if close.is_empty() {
+                let mut all: Vec<&str> = self
+                    .observable
+                    .iter()
+                    .take(60)
+                    .map(String::as_str)
+                    .collect();
+                if self.observable.len() > 60 {
+                    all.push("...");
+                }
+                format!("it has {}", all.join(", "))
+            } else {
+                format!("close names: {}", close.join(", "))
+            };
+            return Err(ExprError::new(
+                src,
+                col,
+                format!(
+                    "the FMU has no Real output, calculated parameter or parameter \"{name}\"; {hint}"
+                ),
+            ));
+        }
+        Ok(match self.plan.outputs.iter().position(|o| o == name) {
+            Some(i) => i,
+            None => {
+                self.plan.outputs.push(name.into());
+                self.plan.outputs.len() - 1
+            }
+        })
     }
 }
 
@@ -666,13 +909,18 @@ impl Accumulators<'_> {
         let k = self.k as u32;
         self.k += 1;
         if !self.buffer.is_empty() {
-            let (weighted, exc) = self.buffer.split_at_mut(self.filters.len());
+            let (weighted, rest) = self.buffer.split_at_mut(self.filters.len());
+            let (exc, derived) = rest.split_at_mut(plan.exc.len());
+            for (d, p) in derived.iter_mut().zip(&plan.derived) {
+                *d = p.eval(y, &plan.exc, k as usize);
+            }
+            let n = y.len();
             for ((w, f), &i) in weighted
                 .iter_mut()
                 .zip(&mut self.filters)
                 .zip(&plan.filter_inputs)
             {
-                *w = f.push(y[i]);
+                *w = f.push(if i < n { y[i] } else { derived[i - n] });
             }
             for (v, e) in exc.iter_mut().zip(&plan.exc) {
                 *v = e.get(k as usize).copied().unwrap_or(f64::NAN);
