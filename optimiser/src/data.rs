@@ -62,8 +62,7 @@ impl Data {
         }
         if columns.is_empty() {
             return Err(err(
-                "it has only a time column: expected named signals beside it, e.g. time,a1"
-                    .into(),
+                "it has only a time column: expected named signals beside it, e.g. time,a1".into(),
             ));
         }
         let name = path
@@ -220,7 +219,10 @@ mod tests {
         }
         assert!(d.sample(a, 0.1, 11)[11].is_nan());
         let e = d.check_covers(0.0, 1.5, 0.1).unwrap_err();
-        assert!(e.contains("covers 0..1 s, but the metric needs 0..1.5 s"), "{e}");
+        assert!(
+            e.contains("covers 0..1 s, but the metric needs 0..1.5 s"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -228,8 +230,14 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         for (text, words) in [
             ("time,a1\n0,1\n0,2\n", "line 3: time 0 does not increase"),
-            ("time,a1\n0,1\n1,NaN\n", "line 3: a1 = \"NaN\" is not a finite number"),
-            ("time,a1,a1\n0,1,1\n1,2,2\n", "line 1: the column \"a1\" is named twice"),
+            (
+                "time,a1\n0,1\n1,NaN\n",
+                "line 3: a1 = \"NaN\" is not a finite number",
+            ),
+            (
+                "time,a1,a1\n0,1,1\n1,2,2\n",
+                "line 1: the column \"a1\" is named twice",
+            ),
             ("t,a1\n0,1\n1,2\n", "no \"time\" column"),
             ("time\n0\n1\n", "only a time column"),
         ] {

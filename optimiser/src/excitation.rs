@@ -196,7 +196,11 @@ impl Excitation {
                         ("step", "height") => &mut height,
                         ("step", "rise") => &mut rise,
                         _ => {
-                            let keys = if kind == "step" { "height, rise" } else { "a, d, v" };
+                            let keys = if kind == "step" {
+                                "height, rise"
+                            } else {
+                                "a, d, v"
+                            };
                             return Err(bad(format!(
                                 "{kind} has no setting \"{k}\" (it has {keys})"
                             )));
@@ -534,7 +538,10 @@ mod tests {
         let e = Excitation::parse("step:rise=-1").unwrap_err().to_string();
         assert!(e.contains("rise = -1"), "{e}");
         let e = Excitation::parse("sine:rise=1").unwrap_err().to_string();
-        assert!(e.contains("sine has no setting \"rise\" (it has a, d, v)"), "{e}");
+        assert!(
+            e.contains("sine has no setting \"rise\" (it has a, d, v)"),
+            "{e}"
+        );
         for (spec, words) in [
             ("road", "expected class=A..H or gd="),
             (
@@ -671,7 +678,10 @@ mod tests {
         );
         // Each setting belongs to its shapes.
         for (spec, words) in [
-            ("step:a=1", "step has no setting \"a\" (it has height, rise)"),
+            (
+                "step:a=1",
+                "step has no setting \"a\" (it has height, rise)",
+            ),
             ("hump:height=1", "hump has no setting \"height\""),
             ("sine:d=0", "d = 0: expected a finite value > 0"),
             (

@@ -145,9 +145,7 @@ impl Table {
                 s.parse::<f64>()
                     .ok()
                     .filter(|v| v.is_finite())
-                    .ok_or_else(|| {
-                        format!("line {line}: {name} = \"{s}\" is not a finite number")
-                    })
+                    .ok_or_else(|| format!("line {line}: {name} = \"{s}\" is not a finite number"))
             })
             .collect()
     }
@@ -281,15 +279,24 @@ mod tests {
     #[test]
     fn bad_tables_name_the_line() {
         let e = table("time,x_b,x_b\n0,0,0\n1,1,1\n").unwrap_err();
-        assert!(e.contains("line 1: the column \"x_b\" is named twice (columns 2 and 3)"), "{e}");
+        assert!(
+            e.contains("line 1: the column \"x_b\" is named twice (columns 2 and 3)"),
+            "{e}"
+        );
         let t = table("time,a\n0,1\n1,nan\n").unwrap();
         let e = t.values(1).unwrap_err();
-        assert!(e.contains("line 3: a = \"nan\" is not a finite number"), "{e}");
+        assert!(
+            e.contains("line 3: a = \"nan\" is not a finite number"),
+            "{e}"
+        );
         let t = table("time,a\n0,1\n\n1e-300,2\n").unwrap();
         assert_eq!(t.times().unwrap(), [0.0, 1e-300]);
         let t = table("time,a\n1e-300,1\n\n1e-300,2\n").unwrap();
         let e = t.times().unwrap_err();
-        assert!(e.contains("line 4: time 1e-300 does not increase (after 1e-300)"), "{e}");
+        assert!(
+            e.contains("line 4: time 1e-300 does not increase (after 1e-300)"),
+            "{e}"
+        );
         let t = table("time,x\n0,1e308\n1,-1e308\n2,0\n").unwrap();
         let (tt, x) = (t.times().unwrap(), t.values(1).unwrap());
         let e = derivative(&t, &tt, &x, "x").unwrap_err();

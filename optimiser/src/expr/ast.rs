@@ -124,7 +124,10 @@ pub enum Source {
     Exc(Exc),
     /// A column of measured data ([`crate::data`]): `data.a1` (`file` is `data`, the study's
     /// one data file) or `FILE.a1` (the file of that stem).
-    Data { file: String, column: String },
+    Data {
+        file: String,
+        column: String,
+    },
     /// A number, as an operand of signal arithmetic (`2*a1`).
     Num(f64),
     /// Signal arithmetic, sample by sample: `a1 - data.a1`.

@@ -185,3 +185,5 @@ impl Expr {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_signals;

@@ -215,10 +215,9 @@ impl<'a> Parser<'a> {
                     self.next(); // '('
                     let inner = self.sum()?;
                     if !self.eat(&Tok::RParen) {
-                        return Err(self.expected(&format!(
-                            "')' after the one argument of {}",
-                            agg.name()
-                        )));
+                        return Err(
+                            self.expected(&format!("')' after the one argument of {}", agg.name()))
+                        );
                     }
                     return Ok(Node::Cases(agg, Box::new(inner)));
                 }
@@ -348,7 +347,10 @@ impl<'a> Parser<'a> {
                 "a signal (an FMU output, exc.x, exc.v, exc.a, data.NAME, or wk/wd/wf(...)) as the argument of {of}"
             ))
         };
-        if !matches!(t.tok, Tok::Name { .. } | Tok::Minus | Tok::LParen) {
+        if !matches!(
+            t.tok,
+            Tok::Name { .. } | Tok::Num(_) | Tok::Minus | Tok::LParen
+        ) {
             return Err(expected(self));
         }
         if let Tok::Name {

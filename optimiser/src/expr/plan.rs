@@ -243,9 +243,7 @@ impl Code {
                 }
             }
             Code::Metric(i) => m[*i],
-            Code::Mean(args) => {
-                args.iter().map(|a| a.eval(m)).sum::<f64>() / args.len() as f64
-            }
+            Code::Mean(args) => args.iter().map(|a| a.eval(m)).sum::<f64>() / args.len() as f64,
         }
     }
 
@@ -374,7 +372,11 @@ impl Compiler<'_> {
                 Code::Metric(c * CASE + self.cases[c].metric(m, src)?)
             }
             Node::At(x, name, col) => {
-                let Some(c) = self.names.iter().position(|n| n == name).filter(|_| self.named)
+                let Some(c) = self
+                    .names
+                    .iter()
+                    .position(|n| n == name)
+                    .filter(|_| self.named)
                 else {
                     let msg = if self.named {
                         format!(
