@@ -218,6 +218,24 @@ pub struct Args {
     /// other flag.
     #[arg(long, value_name = "DIR", exclusive = true)]
     pub resume: Option<PathBuf>,
+    /// Measured data: a CSV with a time column (s) and named signals (units in a second
+    /// line or as NAME [UNIT] headers), each read in expressions as data.NAME (FILE.NAME
+    /// with several files, FILE the file's stem), linear between the rows, e.g.
+    /// --objective "rms(a1 - data.a1)". Repeat for several files.
+    #[arg(long = "data", value_name = "FILE")]
+    pub data: Vec<PathBuf>,
+    /// A load case: "NAME: KEY VALUE; KEY VALUE...", KEY set, excitation, input, stop_time,
+    /// window or data as for the study (a key left out is the study's; set adds to the
+    /// study's), e.g. "heavy: set m1=7.2, m7=36; stop_time 10". Every candidate is
+    /// simulated in every case; expressions name a case's metric rms(a1)@heavy or take
+    /// max_case(..), mean_case(..); a constraint without a case holds in every case.
+    /// Repeat for each; they replace the study file's [[case]] tables.
+    #[arg(long = "case", value_name = "\"NAME: KEY VALUE; ...\"")]
+    pub cases: Vec<String>,
+    /// The study's name, which its result files follow (NAME.json...). [default: the
+    /// excitation's, e.g. sine, road-C, or a CSV floor's stem]
+    #[arg(long, value_name = "NAME")]
+    pub name: Option<String>,
     /// Serve as a worker process (the protocol on stdin and stdout).
     #[arg(long, hide = true, exclusive = true)]
     pub worker: bool,
@@ -249,6 +267,11 @@ pub struct StudyFile {
     pub threads: Option<usize>,
     pub out: Option<PathBuf>,
     pub ga: Option<Settings>,
+    pub name: Option<String>,
+    /// `data = "meas.csv"` or a list.
+    pub data: Option<crate::cases::OneOrMany>,
+    /// `[[case]]` tables.
+    pub case: Option<Vec<crate::cases::CaseSpec>>,
 }
 
 #[derive(Deserialize, Debug)]
@@ -500,6 +523,27 @@ impl Config {
             return Err(input("--threads 0: expected at least 1"));
         }
         let archive_limits = args.limits.limits().archive;
+        let data_files = if !args.data.is_empty() {
+            args.data.clone()
+        } else {
+            file.data.clone().map(|d| d.into_vec()).unwrap_or_default()
+        };
+        let data = data_files
+            .iter()
+            .map(|p| crate::data::Data::read(p))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(input)?;
+        crate::data::check_names(&data).map_err(input)?;
+        let case_specs = if !args.cases.is_empty() {
+            args.cases
+                .iter()
+                .map(|c| crate::cases::CaseSpec::parse(c))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(input)?
+        } else {
+            file.case.clone().unwrap_or_default()
+        };
+        let study_name = args.name.clone().or(file.name.clone());
         let mut studies: Vec<Study> = vec![];
         for spec in &excitations {
             let excitation = Excitation::parse(spec).map_err(|e| input(e.to_string()))?;
@@ -532,6 +576,11 @@ impl Config {
             } else {
                 format!("{base}-{}", n + 1)
             };
+            let name = match &study_name {
+                Some(given) if excitations.len() == 1 => given.clone(),
+                Some(given) => format!("{given}-{name}"),
+                None => name,
+            };
             let window = match &window_spec {
                 Some(w) => Window::parse(w, stop_time).map_err(input)?,
                 None => Window {
@@ -556,7 +605,16 @@ impl Config {
                 hv_reference: hv_reference.clone(),
                 seed,
                 reference: None,
+                data: data.clone(),
+                cases: vec![],
             };
+            crate::cases::apply(
+                &mut study,
+                &case_specs,
+                window_spec.is_some(),
+                &held_in_file,
+            )
+            .map_err(input)?;
             study.reference = match &args.reference {
                 Some(r) => Some(given_reference(r, &params).map_err(input)?),
                 None => paper::reference(&study),

@@ -32,6 +32,7 @@
 
 pub mod analysis;
 pub mod atomic;
+pub mod cases;
 pub mod checkpoint;
 pub mod cli;
 pub mod comfort;

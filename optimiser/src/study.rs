@@ -104,6 +104,37 @@ pub struct Study {
     /// A point to score beside the optimum (for the paper's studies, its published optimum).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reference: Option<Reference>,
+    /// Measured data, whose columns expressions read as `data.NAME` or `FILE.NAME`.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub data: Vec<crate::data::Data>,
+    /// The load cases, each simulated for every candidate; none: the study is its one case.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub cases: Vec<Case>,
+}
+
+/// One load case: a simulation setting of the study (its keys are the study's own).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Case {
+    pub name: String,
+    #[serde(serialize_with = "describe")]
+    pub excitation: Excitation,
+    pub inputs: Vec<Binding>,
+    pub set: Vec<Setting>,
+    pub stop_time: f64,
+    pub window: Window,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub data: Vec<crate::data::Data>,
+}
+
+impl Case {
+    /// How the case drives the FMU besides the optimised parameters.
+    pub fn drive(&self) -> Drive {
+        Drive {
+            inputs: self.inputs.clone(),
+            set: self.set.clone(),
+            floor: self.excitation != Excitation::None,
+        }
+    }
 }
 
 /// A design scored beside the optimum found, e.g. a published one.
@@ -120,6 +151,28 @@ fn describe<S: serde::Serializer>(e: &Excitation, s: S) -> Result<S::Ok, S::Erro
 }
 
 impl Study {
+    /// The simulations of one candidate: the load cases, or the study itself as its one
+    /// (unnamed) case.
+    pub fn simulations(&self) -> Vec<Case> {
+        if !self.cases.is_empty() {
+            return self.cases.clone();
+        }
+        vec![Case {
+            name: String::new(),
+            excitation: self.excitation.clone(),
+            inputs: self.inputs.clone(),
+            set: self.set.clone(),
+            stop_time: self.stop_time,
+            window: self.window,
+            data: self.data.clone(),
+        }]
+    }
+
+    /// Whether the study has named load cases.
+    pub fn has_cases(&self) -> bool {
+        !self.cases.is_empty()
+    }
+
     /// Every objective, the first one first.
     pub fn objectives(&self) -> Vec<&Objective> {
         std::iter::once(&self.objective)
@@ -140,40 +193,17 @@ impl Study {
                 self.step
             ));
         }
-        if !(self.stop_time.is_finite() && self.stop_time > 0.0) {
-            return Err(format!(
-                "--stop-time {}: expected a finite time > 0 s",
-                self.stop_time
-            ));
+        for c in self.simulations() {
+            let ctx = |e: String| {
+                if c.name.is_empty() {
+                    e
+                } else {
+                    format!("case {}: {e}", c.name)
+                }
+            };
+            check_case_window(&c, self.step).map_err(ctx)?;
         }
-        if let (Excitation::Csv { path, t, .. }, Some(last)) =
-            (&self.excitation, self.excitation.last_time())
-        {
-            if self.stop_time > last + 1e-9 * last.abs().max(1.0) {
-                return Err(format!(
-                    "--stop-time {} s is past the end of {} (last time {} s)",
-                    self.stop_time,
-                    path.display(),
-                    crate::table::show(last)
-                ));
-            }
-            if t[0] > 1e-12 {
-                return Err(format!(
-                    "{} starts at {} s: expected its first time at 0 s (the window starts at 0)",
-                    path.display(),
-                    crate::table::show(t[0])
-                ));
-            }
-        }
-        if !whole_steps(self.stop_time, self.step) {
-            return Err(format!(
-                "--stop-time {} is not a whole number of --step {}: expected stop = n·step",
-                self.stop_time, self.step
-            ));
-        }
-        self.window
-            .check(self.stop_time)
-            .map_err(|e| format!("--window {}..{}: {e}", self.window.from, self.window.to))
+        Ok(())
     }
 
     /// How the study drives the FMU besides the optimised parameters.
@@ -189,8 +219,54 @@ impl Study {
     /// parameters (what can be checked without the FMU).
     pub fn check_inputs(&self) -> Result<(), String> {
         let params: Vec<String> = self.params.iter().map(|p| p.name.clone()).collect();
-        self.drive().check(&params)
+        for c in self.simulations() {
+            c.drive().check(&params).map_err(|e| {
+                if c.name.is_empty() {
+                    e
+                } else {
+                    format!("case {}: {e}", c.name)
+                }
+            })?;
+        }
+        Ok(())
     }
+}
+
+/// A case's stop time, window and CSV floor against the step.
+fn check_case_window(c: &Case, step: f64) -> Result<(), String> {
+    if !(c.stop_time.is_finite() && c.stop_time > 0.0) {
+        return Err(format!(
+            "--stop-time {}: expected a finite time > 0 s",
+            c.stop_time
+        ));
+    }
+    if let (Excitation::Csv { path, t, .. }, Some(last)) = (&c.excitation, c.excitation.last_time())
+    {
+        if c.stop_time > last + 1e-9 * last.abs().max(1.0) {
+            return Err(format!(
+                "--stop-time {} s is past the end of {} (last time {} s)",
+                c.stop_time,
+                path.display(),
+                crate::table::show(last)
+            ));
+        }
+        if t[0] > 1e-12 {
+            return Err(format!(
+                "{} starts at {} s: expected its first time at 0 s (the window starts at 0)",
+                path.display(),
+                crate::table::show(t[0])
+            ));
+        }
+    }
+    if !whole_steps(c.stop_time, step) {
+        return Err(format!(
+            "--stop-time {} is not a whole number of --step {}: expected stop = n·step",
+            c.stop_time, step
+        ));
+    }
+    c.window
+        .check(c.stop_time)
+        .map_err(|e| format!("--window {}..{}: {e}", c.window.from, c.window.to))
 }
 
 /// Whether `stop` is a whole number (at least 1) of steps `step`.
