@@ -309,6 +309,26 @@ pub fn apply(
     Ok(())
 }
 
+/// The warnings of `study`'s measured data against the FMU described by `md` (unused
+/// columns, clashing units), each case's data against the expressions.
+pub fn data_warnings(
+    study: &crate::study::Study,
+    md: &crate::fmu::ModelDescription,
+) -> Vec<String> {
+    let mut exprs: Vec<&crate::expr::Expr> = study.objectives().iter().map(|o| &o.expr).collect();
+    exprs.extend(study.constraints.iter().map(|c| &c.expr));
+    let unit = |v: &str| md.variable(v).and_then(|v| v.unit.clone());
+    let mut out = vec![];
+    for case in study.simulations() {
+        for w in crate::data::warnings(&exprs, &case.data, &unit) {
+            if !out.contains(&w) {
+                out.push(w);
+            }
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

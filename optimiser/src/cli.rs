@@ -779,6 +779,11 @@ pub fn main(args: Args) -> u8 {
             return fail(EXIT_INPUT, &format!("{}: {e}{hint}", config.fmu.display()));
         }
     };
+    for s in &config.studies {
+        for w in crate::cases::data_warnings(s, &fmu.description) {
+            eprintln!("optimiser: warning: study {}: {w}", s.name);
+        }
+    }
     if let Err(e) = limits::check_memory(
         &config.studies,
         &fmu.description,

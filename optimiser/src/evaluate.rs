@@ -106,28 +106,53 @@ pub fn bindings(
     Ok(resolved)
 }
 
-/// Everything one simulation needs, resolved to value references once.
-pub struct Problem {
-    pub fmu: Arc<Fmu>,
-    pub params: Vec<u32>,
-    /// The FMU's inputs as driven: the study's bindings and the defaults.
-    pub inputs: Vec<Binding>,
+/// One load case as a study gives it to [`Problem::with_cases`]: its floor, how it drives
+/// the FMU, its window and its measured data.
+pub struct CaseSetup {
+    /// Empty for a study without cases.
+    pub name: String,
+    pub floor: Floor,
+    pub drive: Drive,
+    pub window: Window,
+    pub data: Vec<crate::data::Data>,
+}
+
+/// One load case's simulation, resolved to value references.
+struct CaseSim {
+    name: String,
+    inputs: Vec<Binding>,
     input_vrs: Vec<u32>,
     input_signals: Vec<Signal>,
     /// The order (1) of each input's derivative, for `fmi2SetRealInputDerivatives`.
     input_orders: Vec<i32>,
-    /// Parameters held for the study, set before the optimised ones.
+    /// Parameters held for the case, set before the optimised ones.
     set_vrs: Vec<u32>,
     set_values: Vec<f64>,
     outputs: Vec<u32>,
     output_names: Vec<String>,
-    /// The objective's metric calls, resolved, and the objective compiled over them.
+    /// The metric calls the expressions take in this case, resolved.
     plan: Plan,
+    floor: Arc<Floor>,
+}
+
+/// Everything the simulations of one candidate need (one per load case), resolved to value
+/// references once.
+pub struct Problem {
+    pub fmu: Arc<Fmu>,
+    pub params: Vec<u32>,
+    /// The FMU's inputs as driven (in the first case): the study's bindings and the defaults.
+    pub inputs: Vec<Binding>,
+    cases: Vec<CaseSim>,
+    /// Every case's metric labels, case after case (`peak(a1)@heavy` when the cases are
+    /// named).
+    labels: Vec<String>,
+    /// The objective compiled over every case's metrics.
     compiled: Compiled,
     /// The further objectives, then the constraints' expressions, compiled on the same plan.
     more: Vec<Compiled>,
     n_objectives: usize,
     pub objective: Objective,
+    /// The first case's window and floor.
     pub window: Window,
     pub floor: Arc<Floor>,
     echo_log: bool,
@@ -148,6 +173,26 @@ impl Problem {
         window: Window,
         echo_log: bool,
     ) -> Result<Problem, ProblemError> {
+        let case = CaseSetup {
+            name: String::new(),
+            floor,
+            drive: drive.clone(),
+            window,
+            data: vec![],
+        };
+        Problem::with_cases(fmu, params, objectives, constraints, vec![case], echo_log)
+    }
+
+    /// As [`Problem::new`], for the load cases `cases` (one unnamed case: a study without
+    /// cases), each simulated for every candidate.
+    pub fn with_cases(
+        fmu: Arc<Fmu>,
+        params: &[String],
+        objectives: &[Objective],
+        constraints: &[Constraint],
+        cases: Vec<CaseSetup>,
+        echo_log: bool,
+    ) -> Result<Problem, ProblemError> {
         let md = &fmu.description;
         let path = fmu.path.display().to_string();
         let name = |what: String| {
@@ -158,8 +203,20 @@ impl Problem {
                 source: Box::new(source),
             }
         };
-        let bound = bindings(md, drive, params, &path)?;
-        let params = params
+        let named = cases.iter().any(|c| !c.name.is_empty());
+        let in_case = |c: &CaseSetup, e: ProblemError| match (named, e) {
+            (false, e) => e,
+            (true, ProblemError::Inputs(m)) => {
+                ProblemError::Inputs(format!("case {}: {m}", c.name))
+            }
+            (true, ProblemError::Name { fmu, what, source }) => ProblemError::Name {
+                fmu,
+                what: format!("case {}: {what}", c.name),
+                source,
+            },
+            (true, e) => e,
+        };
+        let params_vr = params
             .iter()
             .map(|p| {
                 md.parameter(p)
@@ -167,17 +224,6 @@ impl Problem {
                     .map_err(name(format!("--param {p}")))
             })
             .collect::<Result<_, _>>()?;
-        let (set_vrs, set_values) = drive
-            .set
-            .iter()
-            .map(|s| {
-                md.parameter(&s.name)
-                    .map(|v| (v.vr, s.value))
-                    .map_err(name(format!("--set {}={}", s.name, s.value)))
-            })
-            .collect::<Result<Vec<_>, _>>()?
-            .into_iter()
-            .unzip();
         // Outputs first, then calculated parameters, then the rest: the order in which an
         // unknown name's message lists them.
         let rank = |c: Causality| match c {
@@ -197,46 +243,106 @@ impl Problem {
             .map(|o| &o.expr)
             .chain(constraints.iter().map(|c| &c.expr))
             .collect();
-        let (plan, mut more) = Plan::new(&exprs, &observable, &floor, window)?;
-        let compiled = more.remove(0);
-        let objective = objectives[0].clone();
-        let output_names = plan.outputs().to_vec();
-        let outputs = output_names
+        let inputs: Vec<crate::expr::plan::CaseInput> = cases
             .iter()
-            .map(|o| md.output(o).map(|v| v.vr).map_err(name("objective".into())))
-            .collect::<Result<_, _>>()?;
+            .map(|c| crate::expr::plan::CaseInput {
+                name: &c.name,
+                observable: &observable,
+                floor: &c.floor,
+                window: c.window,
+                data: &c.data,
+            })
+            .collect();
+        let (plans, mut more) = crate::expr::plan::compile_cases(&exprs, &inputs, named)?;
+        let compiled = more.remove(0);
+        let window = inputs[0].window;
+        drop(inputs);
+        let mut labels = vec![];
+        let mut sims = vec![];
+        for (c, plan) in cases.into_iter().zip(plans) {
+            let bound = bindings(md, &c.drive, params, &path).map_err(|e| in_case(&c, e))?;
+            let (set_vrs, set_values) = c
+                .drive
+                .set
+                .iter()
+                .map(|s| {
+                    md.parameter(&s.name)
+                        .map(|v| (v.vr, s.value))
+                        .map_err(name(format!("--set {}={}", s.name, s.value)))
+                })
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| in_case(&c, e))?
+                .into_iter()
+                .unzip();
+            let output_names = plan.outputs().to_vec();
+            let outputs = output_names
+                .iter()
+                .map(|o| md.output(o).map(|v| v.vr).map_err(name("objective".into())))
+                .collect::<Result<_, _>>()?;
+            labels.extend(plan.labels().iter().map(|l| {
+                if named {
+                    format!("{l}@{}", c.name)
+                } else {
+                    l.clone()
+                }
+            }));
+            sims.push(CaseSim {
+                name: c.name,
+                input_vrs: bound.iter().map(|(_, vr)| *vr).collect(),
+                input_signals: bound.iter().map(|(b, _)| b.signal).collect(),
+                input_orders: vec![1; bound.len()],
+                inputs: bound.into_iter().map(|(b, _)| b).collect(),
+                set_vrs,
+                set_values,
+                outputs,
+                output_names,
+                plan,
+                floor: Arc::new(c.floor),
+            });
+        }
+        let first = &sims[0];
         Ok(Problem {
             fmu,
-            params,
-            input_vrs: bound.iter().map(|(_, vr)| *vr).collect(),
-            input_signals: bound.iter().map(|(b, _)| b.signal).collect(),
-            input_orders: vec![1; bound.len()],
-            inputs: bound.into_iter().map(|(b, _)| b).collect(),
-            set_vrs,
-            set_values,
-            outputs,
-            output_names,
-            plan,
+            params: params_vr,
+            inputs: first.inputs.clone(),
+            window,
+            floor: first.floor.clone(),
+            labels,
             compiled,
             more,
             n_objectives: objectives.len(),
-            objective,
-            window,
-            floor: Arc::new(floor),
+            objective: objectives[0].clone(),
+            cases: sims,
             echo_log,
         })
     }
 
-    /// The objective at parameter values `x`, on a fresh or freshly reset instance.
+    /// The objective at parameter values `x`: every case simulated in turn on `inst` (fresh
+    /// or freshly reset; reset again between cases).
     pub fn simulate(&self, inst: &mut Instance, x: &[f64]) -> Outcome {
-        let mut acc = self.plan.start();
-        self.drive(inst, x, &self.outputs, &self.output_names, |y| acc.push(y))?;
-        let metrics = acc.metrics();
+        let mut metrics = Vec::with_capacity(self.labels.len());
+        for (i, case) in self.cases.iter().enumerate() {
+            let named = |e: String| {
+                if case.name.is_empty() {
+                    e
+                } else {
+                    format!("case {}: {e}", case.name)
+                }
+            };
+            if i > 0 {
+                inst.reset().map_err(|e| named(e.to_string()))?;
+            }
+            let mut acc = case.plan.start();
+            self.drive(case, inst, x, &case.outputs, &case.output_names, |y| {
+                acc.push(y)
+            })
+            .map_err(named)?;
+            metrics.extend(acc.metrics());
+        }
         let objective = self.compiled.eval(&metrics);
         if !objective.is_finite() {
             let m: Vec<String> = self
-                .plan
-                .labels()
+                .labels
                 .iter()
                 .zip(&metrics)
                 .map(|(l, v)| format!("{l} = {v}"))
@@ -269,38 +375,56 @@ impl Problem {
 
     /// The labels of [`Evaluation::metrics`].
     pub fn metric_labels(&self) -> &[String] {
-        self.plan.labels()
+        &self.labels
+    }
+
+    /// The load cases' names, in their order (one empty name without cases).
+    pub fn case_names(&self) -> Vec<&str> {
+        self.cases.iter().map(|c| c.name.as_str()).collect()
     }
 
     /// The time histories of `names` (every communication point from t = 0) at parameter
-    /// values `x`, one column per name.
+    /// values `x`, one column per name, in the first case.
     pub fn trace(
         &self,
         inst: &mut Instance,
         x: &[f64],
         names: &[String],
     ) -> Result<Vec<Vec<f64>>, String> {
+        self.trace_case(0, inst, x, names)
+    }
+
+    /// As [`Problem::trace`], in case `case` (from 0).
+    pub fn trace_case(
+        &self,
+        case: usize,
+        inst: &mut Instance,
+        x: &[f64],
+        names: &[String],
+    ) -> Result<Vec<Vec<f64>>, String> {
         let md = &self.fmu.description;
+        let c = &self.cases[case];
         let vrs = names
             .iter()
             .map(|n| md.output(n).map(|v| v.vr))
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| e.to_string())?;
-        let mut columns = vec![Vec::with_capacity(self.floor.x.len()); names.len()];
-        self.drive(inst, x, &vrs, names, |y| {
-            for (c, v) in columns.iter_mut().zip(y) {
-                c.push(*v);
+        let mut columns = vec![Vec::with_capacity(c.floor.x.len()); names.len()];
+        self.drive(c, inst, x, &vrs, names, |y| {
+            for (col, v) in columns.iter_mut().zip(y) {
+                col.push(*v);
             }
         })?;
         Ok(columns)
     }
 
-    /// From 0 to the end of the window at parameter values `x`: inputs set at every
+    /// From 0 to the end of case `c`'s window at parameter values `x`: inputs set at every
     /// communication point (with their derivatives over the coming step when the FMU can
     /// interpolate), `outputs` read after initialisation and after every step and handed to
     /// `sample`. Fails on an FMI error or a non-finite output.
     fn drive(
         &self,
+        c: &CaseSim,
         inst: &mut Instance,
         x: &[f64],
         outputs: &[u32],
@@ -308,27 +432,26 @@ impl Problem {
         mut sample: impl FnMut(&[f64]),
     ) -> Result<(), String> {
         let fail = |e: crate::fmu::CallError| e.to_string();
-        let f = &*self.floor;
+        let f = &*c.floor;
         let mut y = vec![0.0; outputs.len()];
-        let mut u = vec![0.0; self.input_vrs.len()];
-        let mut du = vec![0.0; self.input_vrs.len()];
+        let mut u = vec![0.0; c.input_vrs.len()];
+        let mut du = vec![0.0; c.input_vrs.len()];
         let driven = !u.is_empty();
         let interpolate = driven && self.fmu.description.can_interpolate_inputs;
         let stop = f.steps() as f64 * f.h;
-        if !self.set_vrs.is_empty() {
-            inst.set_real(&self.set_vrs, &self.set_values)
-                .map_err(fail)?;
+        if !c.set_vrs.is_empty() {
+            inst.set_real(&c.set_vrs, &c.set_values).map_err(fail)?;
         }
         inst.set_real(&self.params, x).map_err(fail)?;
         inst.setup_experiment(0.0, Some(stop)).map_err(fail)?;
         let values = |u: &mut [f64], k: usize| {
-            for (u, s) in u.iter_mut().zip(&self.input_signals) {
+            for (u, s) in u.iter_mut().zip(&c.input_signals) {
                 *u = f.value(*s, k);
             }
         };
         if driven {
             values(&mut u, 0);
-            inst.set_real(&self.input_vrs, &u).map_err(fail)?;
+            inst.set_real(&c.input_vrs, &u).map_err(fail)?;
         }
         inst.enter_initialization_mode().map_err(fail)?;
         inst.exit_initialization_mode().map_err(fail)?;
@@ -338,16 +461,16 @@ impl Problem {
                 // First-order hold when the FMU can interpolate inputs: each input's slope
                 // from this sample to the next (0 for a constant).
                 if interpolate {
-                    for (d, s) in du.iter_mut().zip(&self.input_signals) {
+                    for (d, s) in du.iter_mut().zip(&c.input_signals) {
                         *d = f.slope(*s, k - 1);
                     }
-                    inst.set_input_derivatives(&self.input_vrs, &self.input_orders, &du)
+                    inst.set_input_derivatives(&c.input_vrs, &c.input_orders, &du)
                         .map_err(fail)?;
                 }
                 inst.do_step(t, f.h).map_err(fail)?;
                 if driven {
                     values(&mut u, k);
-                    inst.set_real(&self.input_vrs, &u).map_err(fail)?;
+                    inst.set_real(&c.input_vrs, &u).map_err(fail)?;
                 }
             }
             inst.get_real(outputs, &mut y).map_err(fail)?;

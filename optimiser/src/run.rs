@@ -193,18 +193,34 @@ pub fn on_bounds(study: &Study, x: &Point) -> Vec<OnBound> {
 pub fn problem(fmu: &Arc<Fmu>, study: &Study, echo_log: bool) -> Result<Problem, InputError> {
     let input = |e: &dyn std::fmt::Display| InputError(format!("study {}: {e}", study.name));
     study.check_window().map_err(|e| input(&e))?;
-    let floor =
-        Floor::sample(&study.excitation, study.stop_time, study.step).map_err(|e| input(&e))?;
+    let cases = study
+        .simulations()
+        .into_iter()
+        .map(|c| {
+            let floor = Floor::sample(&c.excitation, c.stop_time, study.step).map_err(|e| {
+                if c.name.is_empty() {
+                    input(&e)
+                } else {
+                    input(&format!("case {}: {e}", c.name))
+                }
+            })?;
+            Ok(crate::evaluate::CaseSetup {
+                drive: c.drive(),
+                name: c.name,
+                floor,
+                window: c.window,
+                data: c.data,
+            })
+        })
+        .collect::<Result<Vec<_>, InputError>>()?;
     let names: Vec<String> = study.params.iter().map(|p| p.name.clone()).collect();
     let objectives: Vec<_> = study.objectives().into_iter().cloned().collect();
-    Problem::new(
+    Problem::with_cases(
         fmu.clone(),
         &names,
         &objectives,
         &study.constraints,
-        floor,
-        &study.drive(),
-        study.window,
+        cases,
         echo_log,
     )
     .map_err(|e| input(&e))

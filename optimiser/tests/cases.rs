@@ -1,0 +1,292 @@
+//! Load cases and measured data end to end: a case's metric is the same simulation as a study
+//! of that case's settings, bit for bit; bad cases and data files are refused with exit 2 and
+//! a message naming the file and line.
+
+mod common;
+
+use common::optimiser;
+use std::path::Path;
+use std::process::Output;
+
+fn fails(out: &Output, words: &[&str]) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    for w in words {
+        assert!(err.contains(w), "expected {w:?} in: {err}");
+    }
+}
+
+fn evaluation(dir: &Path, name: &str) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join(format!("{name}-evaluation.json"))).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+/// Each metric of the first design by label.
+fn metrics(json: &serde_json::Value) -> Vec<(String, f64)> {
+    json["designs"][0]["metrics"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| {
+            (
+                m["name"].as_str().unwrap().to_string(),
+                m["value"].as_f64().unwrap(),
+            )
+        })
+        .collect()
+}
+
+const LIGHT: &str =
+    "light: set m1=4.44, m2=5.552, m3=26.664, m4=1.1112, m5=0.37032, m6=4.816, m7=22.16";
+const HEAVY: &str = "heavy: set m1=7.215, m2=9.022, m3=43.329, m4=1.8057, m5=0.60177, m6=7.826, \
+                     m7=36.01; excitation hump:a=0.03; stop_time 0.8";
+
+#[test]
+fn a_cases_metrics_are_those_of_a_study_of_its_settings_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = common::seat_fmu();
+    let out = dir.path().join("out");
+    let base = |extra: &[&str]| {
+        let floor = ["--excitation", "sine", "--stop-time", "0.5"];
+        let own = extra.contains(&"--excitation");
+        let mut a = vec![
+            "--fmu",
+            fmu.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            "2",
+            "--evaluate",
+            "k_se=21000,c_se=700",
+        ];
+        if !own {
+            a.extend(floor);
+        }
+        a.extend(extra);
+        optimiser(&a)
+    };
+    let r = base(&[
+        "--case",
+        LIGHT,
+        "--case",
+        HEAVY,
+        "--objective",
+        "max_case(rms(wk(a1))) + 0.1*peak(ssws)@heavy",
+        "--constraint",
+        "peak(sag) <= 0.04",
+        "--name",
+        "drivers",
+    ]);
+    common::ok(&r);
+    let cases = evaluation(&out, "drivers");
+    let m = metrics(&cases);
+    let labels: Vec<&str> = m.iter().map(|(l, _)| l.as_str()).collect();
+    assert_eq!(
+        labels,
+        [
+            "rms(wk(a1))@light",
+            "peak(sag)@light",
+            "rms(wk(a1))@heavy",
+            "peak(ssws)@heavy",
+            "peak(sag)@heavy"
+        ]
+    );
+    // The same designs as single studies of each case's settings.
+    let single = |name: &str, extra: &[&str]| {
+        let mut a = vec![
+            "--objective",
+            "rms(wk(a1)) + peak(ssws)",
+            "--constraint",
+            "peak(sag) <= 0.04",
+            "--name",
+            name,
+        ];
+        a.extend(extra);
+        let r = base(&a);
+        common::ok(&r);
+        metrics(&evaluation(&out, name))
+    };
+    let sets = |c: &str| -> Vec<String> {
+        c.split_once("set ")
+            .unwrap()
+            .1
+            .split(';')
+            .next()
+            .unwrap()
+            .split(',')
+            .map(|s| s.trim().to_string())
+            .collect()
+    };
+    let mut light_args = vec![];
+    for s in sets(LIGHT) {
+        light_args.push("--set".to_string());
+        light_args.push(s);
+    }
+    let light_args: Vec<&str> = light_args.iter().map(String::as_str).collect();
+    let light = single("light", &light_args);
+    let mut heavy_args: Vec<String> = vec![];
+    for s in sets(HEAVY) {
+        heavy_args.push("--set".into());
+        heavy_args.push(s);
+    }
+    heavy_args.extend(["--excitation", "hump:a=0.03", "--stop-time", "0.8"].map(String::from));
+    let heavy_args: Vec<&str> = heavy_args.iter().map(String::as_str).collect();
+    let heavy = single("heavy", &heavy_args);
+    let get = |v: &[(String, f64)], l: &str| v.iter().find(|(n, _)| n == l).unwrap().1;
+    for (label, want) in [
+        ("rms(wk(a1))@light", get(&light, "rms(wk(a1))")),
+        ("peak(sag)@light", get(&light, "peak(sag)")),
+        ("rms(wk(a1))@heavy", get(&heavy, "rms(wk(a1))")),
+        ("peak(ssws)@heavy", get(&heavy, "peak(ssws)")),
+        ("peak(sag)@heavy", get(&heavy, "peak(sag)")),
+    ] {
+        assert_eq!(get(&m, label).to_bits(), want.to_bits(), "{label}");
+    }
+    // The objective is the aggregate written out by hand.
+    let d = &cases["designs"][0];
+    let want = get(&light, "rms(wk(a1))").max(get(&heavy, "rms(wk(a1))"))
+        + 0.1 * get(&heavy, "peak(ssws)");
+    assert_eq!(d["objective"].as_f64().unwrap(), want);
+    // The constraint without a case holds in every case: one per case, each its margin.
+    let cons = d["constraints"].as_array().unwrap();
+    assert_eq!(cons.len(), 2, "{d}");
+    assert_eq!(cons[0]["constraint"], "peak(sag)@light <= 0.04");
+    assert_eq!(cons[1]["constraint"], "peak(sag)@heavy <= 0.04");
+    let sag_heavy = get(&heavy, "peak(sag)");
+    // sag = m_susp g / k_se, the masses the heavy driver's.
+    let m_susp = 15.0 + 7.215 + 9.022 + 43.329 + 1.8057 + 0.60177 + 7.826 + 36.01;
+    assert!(
+        (sag_heavy - m_susp * 9.80665 / 21000.0).abs() < 1e-12,
+        "{sag_heavy}"
+    );
+    assert!((cons[1]["margin"].as_f64().unwrap() - (0.04 - sag_heavy)).abs() < 1e-15);
+}
+
+#[test]
+fn bad_cases_and_data_are_refused_naming_the_file_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = common::seat_fmu();
+    let out = dir.path().join("out");
+    let run = |extra: &[&str]| {
+        let own = extra.contains(&"--excitation");
+        let mut a = vec![
+            "--fmu",
+            fmu.to_str().unwrap(),
+            "--stop-time",
+            "0.5",
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            "1",
+            "--evaluate",
+            "k_se=21000,c_se=700",
+        ];
+        if !own {
+            a.extend(["--excitation", "sine"]);
+        }
+        a.extend(extra);
+        optimiser(&a)
+    };
+    fails(
+        &run(&[
+            "--case",
+            LIGHT,
+            "--case",
+            HEAVY,
+            "--objective",
+            "rms(a1)@median",
+        ]),
+        &["the study has no case \"median\": its cases are light, heavy"],
+    );
+    fails(
+        &run(&["--case", LIGHT, "--case", HEAVY, "--objective", "rms(a1)"]),
+        &["rms(a1) names no load case, and the study has cases light, heavy"],
+    );
+    fails(
+        &run(&[
+            "--case",
+            "light: set m99=3",
+            "--objective",
+            "max_case(rms(a1))",
+        ]),
+        &["case light: --set m99=3"],
+    );
+    fails(
+        &run(&["--case", "light: sett m1=3"]),
+        &["a case has no key \"sett\""],
+    );
+    let study = dir.path().join("s.toml");
+    std::fs::write(
+        &study,
+        "objective = \"max_case(rms(a1))\"\n\n[[case]]\nname = \"light\"\nsett = { m1 = 3 }\n",
+    )
+    .unwrap();
+    fails(
+        &run(&["--study", study.to_str().unwrap()]),
+        &["s.toml", "line 5", "unknown field `sett`"],
+    );
+    let csv = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    for (text, words) in [
+        (
+            "time,a1\n0,1\n0.5,2\n0.5,3\n",
+            "line 4: time 0.5 does not increase",
+        ),
+        (
+            "time,a1\n0,1\n0.25,nan\n0.5,3\n",
+            "line 3: a1 = \"nan\" is not a finite number",
+        ),
+        (
+            "time,a1,a1\n0,1,1\n0.5,2,2\n",
+            "line 1: the column \"a1\" is named twice",
+        ),
+    ] {
+        let p = csv("m.csv", text);
+        fails(
+            &run(&["--data", &p, "--objective", "rms(a1 - data.a1)"]),
+            &[&format!("data {p}: {words}")],
+        );
+    }
+    let p = csv("m.csv", "time,a2\n0,1\n0.5,2\n");
+    fails(
+        &run(&["--data", &p, "--objective", "rms(a1 - data.a1)"]),
+        &[&format!(
+            "data {p} (header at line 1) has no column \"a1\": it has a2"
+        )],
+    );
+    let p = csv("m.csv", "time,a1\n0,1\n0.25,2\n");
+    fails(
+        &run(&["--data", &p, "--objective", "rms(a1 - data.a1)"]),
+        &[&format!(
+            "data {p} covers 0..0.25 s, but the metric needs 0..0.5 s"
+        )],
+    );
+    // A floor: a column named twice, a derived velocity that overflows, a time of 1e-300.
+    for (text, words) in [
+        (
+            "time,x_b,x_b\n0,0,0\n0.5,0,0\n",
+            "line 1: the column \"x_b\" is named twice",
+        ),
+        (
+            "time,x_b\n0,1e308\n0.25,-1e308\n0.5,0\n",
+            "line 2: the derivative of x_b",
+        ),
+        (
+            "time,x_b\n0,0\n1e-300,0\n1e-300,1\n0.5,0\n",
+            "line 4: time 1e-300 does not increase (after 1e-300)",
+        ),
+    ] {
+        let p = csv("floor.csv", text);
+        fails(&run(&["--excitation", &format!("csv:{p}")]), &[words]);
+    }
+    // Units that clash and a column never used: warnings, and the study runs.
+    let p = csv("w.csv", "time,a1 [m],q\n0,1,0\n0.5,2,0\n");
+    let r = run(&["--data", &p, "--objective", "rms(a1 - data.a1)"]);
+    common::ok(&r);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("data.a1 is in m but a1 is in m/s2"), "{err}");
+    assert!(err.contains("its column \"q\" is never used"), "{err}");
+}
