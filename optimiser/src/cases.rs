@@ -86,7 +86,7 @@ impl CaseSpec {
             }
             let list = || -> Vec<String> {
                 value
-                    .split([',', ' '])
+                    .split(',')
                     .map(str::trim)
                     .filter(|v| !v.is_empty())
                     .map(String::from)

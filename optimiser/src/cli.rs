@@ -301,7 +301,10 @@ fn held_in_file(set: toml::Value) -> Result<Vec<String>, String> {
             .map(|(k, v)| match v {
                 toml::Value::Float(x) => Ok(format!("{k}={x}")),
                 toml::Value::Integer(i) => Ok(format!("{k}={i}")),
-                other => Err(bad(format!("{k} = {other} is not a number"))),
+                toml::Value::String(e) => Ok(format!("{k}={e}")),
+                other => Err(bad(format!(
+                    "{k} = {other} is neither a number nor an expression of parameters in quotes"
+                ))),
             })
             .collect(),
         toml::Value::Array(a) => a

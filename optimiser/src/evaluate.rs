@@ -261,19 +261,21 @@ impl Problem {
         let mut sims = vec![];
         for (c, plan) in cases.into_iter().zip(plans) {
             let bound = bindings(md, &c.drive, params, &path).map_err(|e| in_case(&c, e))?;
-            let (set_vrs, set_values) = c
+            let set_values =
+                crate::drive::resolve(&c.drive.set, &|n| md.variable(n).and_then(|v| v.start))
+                    .map_err(|e| in_case(&c, ProblemError::Inputs(e)))?;
+            let set_vrs = c
                 .drive
                 .set
                 .iter()
-                .map(|s| {
+                .zip(&set_values)
+                .map(|(s, v)| {
                     md.parameter(&s.name)
-                        .map(|v| (v.vr, s.value))
-                        .map_err(name(format!("--set {}={}", s.name, s.value)))
+                        .map(|p| p.vr)
+                        .map_err(name(format!("--set {}={v}", s.name)))
                 })
                 .collect::<Result<Vec<_>, _>>()
-                .map_err(|e| in_case(&c, e))?
-                .into_iter()
-                .unzip();
+                .map_err(|e| in_case(&c, e))?;
             let output_names = plan.outputs().to_vec();
             let outputs = output_names
                 .iter()

@@ -395,6 +395,7 @@ fn a_held_parameter_acts_as_the_same_value_optimised() {
     });
     let mut held = base.clone();
     held.set = vec![Setting {
+        expr: None,
         name: "m1".into(),
         value: m1,
     }];
@@ -413,6 +414,7 @@ fn a_held_parameter_acts_as_the_same_value_optimised() {
     // Not a parameter, or optimised as well: refused before anything runs.
     let mut bad = base.clone();
     bad.set = vec![Setting {
+        expr: None,
         name: "a1".into(),
         value: 1.0,
     }];
@@ -426,6 +428,7 @@ fn a_held_parameter_acts_as_the_same_value_optimised() {
     );
     assert!(e.contains("m_se") && e.contains("k_se"), "{e}");
     bad.set = vec![Setting {
+        expr: None,
         name: "c_se".into(),
         value: 100.0,
     }];

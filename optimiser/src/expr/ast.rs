@@ -213,6 +213,28 @@ pub struct MetricCall {
     pub col: Col,
 }
 
+/// The value of arithmetic `s` with each name's value from `lookup` (data and the floor's
+/// signals have none here).
+pub fn eval_arithmetic(
+    s: &Source,
+    lookup: &mut dyn FnMut(&str) -> Result<f64, String>,
+) -> Result<f64, String> {
+    Ok(match s {
+        Source::Var(n) => lookup(n)?,
+        Source::Num(v) => *v,
+        Source::Neg(x) => -eval_arithmetic(x, lookup)?,
+        Source::Bin(op, l, r) => {
+            let a = eval_arithmetic(l, lookup)?;
+            op.apply(a, eval_arithmetic(r, lookup)?)
+        }
+        other => {
+            return Err(format!(
+                "{other} has no value here: expected parameters and numbers"
+            ))
+        }
+    })
+}
+
 /// How `max_case(EXPR)` and `mean_case(EXPR)` aggregate an expression over a study's cases.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum CaseAgg {

@@ -91,6 +91,12 @@ impl Expr {
         })
     }
 
+    /// Arithmetic of names and numbers alone (`-9.80665*(m_se + m1)`), as a signal is
+    /// written.
+    pub fn parse_arithmetic(src: &str) -> Result<ast::Source, ExprError> {
+        parser::Parser::new(src)?.arithmetic()
+    }
+
     /// `LEFT <= RIGHT` or `LEFT >= RIGHT`, as a constraint is written; both sides are
     /// expressions sharing the source text.
     pub fn parse_comparison(src: &str) -> Result<(Expr, Cmp, Expr), ExprError> {

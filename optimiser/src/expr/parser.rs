@@ -405,6 +405,15 @@ impl<'a> Parser<'a> {
         })
     }
 
+    /// Arithmetic of names and numbers to the end of the text.
+    pub fn arithmetic(&mut self) -> Result<Source, ExprError> {
+        let s = self.ssum("the expression")?;
+        if self.peek().tok != Tok::End {
+            return Err(self.expected("an operator (+ - * /) or the end of the expression"));
+        }
+        Ok(s)
+    }
+
     /// Signal arithmetic inside `within` (a metric's or a weighting's argument).
     fn ssum(&mut self, within: &str) -> Result<Source, ExprError> {
         let mut l = self.sprod(within)?;

@@ -7,6 +7,20 @@ use crate::paper;
 use crate::results::{Named, Point, Rated, StudyResult};
 use std::io::{self, Write};
 
+/// `; infeasible: it breaks C1, C2` for a design that breaks constraints, else nothing.
+fn infeasible(p: &Point) -> String {
+    if p.feasible {
+        return String::new();
+    }
+    let broken: Vec<&str> = p
+        .constraints
+        .iter()
+        .filter(|c| !c.satisfied)
+        .map(|c| c.constraint.as_str())
+        .collect();
+    format!("; INFEASIBLE: it breaks {}", broken.join(", "))
+}
+
 fn reduction(before: f64, after: f64) -> String {
     if before != 0.0 && before.is_finite() && after.is_finite() {
         format!("{:.2} %", 100.0 * (before - after) / before)
@@ -92,16 +106,34 @@ pub fn print(r: &StudyResult, out: &mut impl Write) -> io::Result<()> {
         g.population, g.generations, g.elite, g.crossover_fraction, g.crossover_ratio, g.mutation_rate, g.stall_generations, g.tolerance, s.seed
     )?;
     }
+    let n_cases = s.cases.len();
+    let simulations = if n_cases > 0 {
+        format!(
+            "{} designs simulated in {n_cases} load cases each ({} simulations)",
+            r.simulations,
+            r.simulations * n_cases
+        )
+    } else {
+        format!("{} simulations", r.simulations)
+    };
     writeln!(
         out,
-        "run:       {} after {} generations; {} candidates, {} simulations, {} failed; {:.2} s on {} threads",
-        r.termination, r.generations, r.evaluations, r.simulations, r.failures, r.time, r.threads
+        "run:       {} after {} generations; {} candidates, {simulations}, {} failed; {:.2} s on {} threads",
+        r.termination, r.generations, r.evaluations, r.failures, r.time, r.threads
     )?;
+    if n_cases > 0 {
+        let names: Vec<&str> = s.cases.iter().map(|c| c.name.as_str()).collect();
+        writeln!(
+            out,
+            "cases:     {} (a metric's @case names its case)",
+            names.join(", ")
+        )?;
+    }
     for f in &r.failure_examples {
         writeln!(out, "           failed {f}")?;
     }
-    if r.passive.is_some() {
-        writeln!(out, "passive:   the FMU's start values")?;
+    if let Some(p) = &r.passive {
+        writeln!(out, "passive:   the FMU's start values{}", infeasible(p))?;
     }
     let published = paper::published(s);
     let reference = r.reference.as_ref();
@@ -273,6 +305,13 @@ pub fn print(r: &StudyResult, out: &mut impl Write) -> io::Result<()> {
     constraints(r, out)?;
     front(r, out)?;
 
+    if r.passive.as_ref().is_some_and(|p| !p.feasible) {
+        writeln!(
+            out,
+            "(the reduction is against the passive design, which is infeasible: it breaks a \
+             constraint, so a feasible seat need not achieve it)"
+        )?;
+    }
     if !r.on_bounds.is_empty() {
         writeln!(out)?;
         for b in &r.on_bounds {
