@@ -192,7 +192,7 @@ pub struct Args {
     /// Score a design instead of searching: a value for each --param, e.g.
     /// k_se=5000,c_se=50; repeat for several. Each study prints every design's objective,
     /// terms, metrics and constraints and writes them to OUT/NAME-evaluation.json.
-    #[arg(long, value_name = "NAME=VALUE,...", conflicts_with_all = ["report", "save_histories"])]
+    #[arg(long, value_name = "NAME=VALUE,...", conflicts_with = "report")]
     pub evaluate: Vec<String>,
     /// No progress bar (it is shown only when stderr is a terminal anyway).
     #[arg(long)]
@@ -1001,6 +1001,14 @@ fn evaluate(
             )
         }
     }
+    if config.save_histories {
+        match save_design_histories(fmu, study, config) {
+            Ok(paths) => paths
+                .iter()
+                .for_each(|p| eprintln!("optimiser: wrote {}", p.display())),
+            Err(err) => return fail(EXIT_FAILED, &format!("study {}: {err}", study.name)),
+        }
+    }
     if e.all_failed() {
         fail(
             EXIT_ALL_FAILED,
@@ -1009,6 +1017,24 @@ fn evaluate(
     } else {
         EXIT_OK
     }
+}
+
+/// `--evaluate` with `--save-histories`: the designs' histories in every case.
+fn save_design_histories(
+    fmu: &Arc<Fmu>,
+    study: &Study,
+    config: &Config,
+) -> Result<Vec<PathBuf>, String> {
+    let problem = run::problem(fmu, study, config.fmu_log).map_err(|e| e.0)?;
+    let data: Vec<_> = study.simulations().into_iter().map(|c| c.data).collect();
+    crate::design::write_histories(
+        &config.out,
+        &study.name,
+        fmu,
+        &problem,
+        &data,
+        &config.evaluate,
+    )
 }
 
 fn fail(code: u8, msg: &str) -> u8 {

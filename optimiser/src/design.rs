@@ -197,3 +197,77 @@ mod tests {
         }
     }
 }
+
+/// `--evaluate` with `--save-histories`: every Real output of the FMU, and every column of
+/// the case's measured data, at every communication point of each case for each design, in
+/// `DIR/NAME-histories.csv` (`DIR/NAME-CASE-histories.csv` for each load case), headed
+/// `a1 design 1 [m/s2]`, `data.a1 [m/s2]`. Simulated in this process, one instance, reset
+/// between simulations. Returns the files written.
+pub fn write_histories(
+    dir: &Path,
+    name: &str,
+    fmu: &crate::fmu::Fmu,
+    problem: &crate::evaluate::Problem,
+    data: &[Vec<crate::data::Data>],
+    designs: &[Vec<f64>],
+) -> Result<Vec<PathBuf>, String> {
+    use crate::fmu::{Causality, Instance};
+    let md = &fmu.description;
+    let outputs: Vec<&crate::fmu::Variable> = md
+        .variables
+        .iter()
+        .filter(|v| v.is_real && v.causality == Causality::Output)
+        .collect();
+    let names: Vec<String> = outputs.iter().map(|v| v.name.clone()).collect();
+    let head = |n: &str, unit: Option<&str>| match unit {
+        Some(u) if !u.is_empty() => format!("{n} [{u}]"),
+        _ => n.to_string(),
+    };
+    let mut inst = Instance::new(fmu, "histories", false).map_err(|e| e.to_string())?;
+    let mut written = vec![];
+    std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
+    for (c, case) in problem.case_names().into_iter().enumerate() {
+        let floor = problem.case_floor(c);
+        let mut columns = vec![];
+        let mut header = vec!["time [s]".to_string()];
+        for (i, x) in designs.iter().enumerate() {
+            if i + c > 0 {
+                inst.reset().map_err(|e| e.to_string())?;
+            }
+            let cols = problem.trace_case(c, &mut inst, x, &names)?;
+            for (v, col) in outputs.iter().zip(cols) {
+                header.push(head(
+                    &format!("{} design {}", v.name, i + 1),
+                    v.unit.as_deref(),
+                ));
+                columns.push(col);
+            }
+        }
+        let files = data.get(c).map(Vec::as_slice).unwrap_or(&[]);
+        for d in files {
+            let prefix = if files.len() == 1 { "data" } else { &d.name };
+            for col in &d.columns {
+                header.push(head(&format!("{prefix}.{}", col.name), col.unit.as_deref()));
+                columns.push(d.sample(col, floor.h, floor.steps()));
+            }
+        }
+        let path = if case.is_empty() {
+            dir.join(format!("{name}-histories.csv"))
+        } else {
+            dir.join(format!("{name}-{case}-histories.csv"))
+        };
+        atomic::write(&path, |f| {
+            let mut w = csv::Writer::from_writer(f);
+            w.write_record(&header)?;
+            for k in 0..=floor.steps() {
+                let mut row = vec![(k as f64 * floor.h).to_string()];
+                row.extend(columns.iter().map(|c| c[k].to_string()));
+                w.write_record(&row)?;
+            }
+            w.flush()
+        })
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        written.push(path);
+    }
+    Ok(written)
+}

@@ -380,6 +380,11 @@ impl Problem {
         &self.labels
     }
 
+    /// Case `case`'s floor (from 0).
+    pub fn case_floor(&self, case: usize) -> &Floor {
+        &self.cases[case].floor
+    }
+
     /// The load cases' names, in their order (one empty name without cases).
     pub fn case_names(&self) -> Vec<&str> {
         self.cases.iter().map(|c| c.name.as_str()).collect()
