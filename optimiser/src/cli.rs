@@ -232,6 +232,11 @@ pub struct Args {
     /// Repeat for each; they replace the study file's [[case]] tables.
     #[arg(long = "case", value_name = "\"NAME: KEY VALUE; ...\"")]
     pub cases: Vec<String>,
+    /// After the GA, refine its optimum by the Nelder–Mead simplex method (within the
+    /// bounds, feasible points only), for a smooth objective such as a fit to measured data;
+    /// the results give where it started and what it gained. Single-objective studies.
+    #[arg(long)]
+    pub refine: bool,
     /// The study's name, which its result files follow (NAME.json...). [default: the
     /// excitation's, e.g. sine, road-C, or a CSV floor's stem]
     #[arg(long, value_name = "NAME")]
@@ -268,6 +273,7 @@ pub struct StudyFile {
     pub out: Option<PathBuf>,
     pub ga: Option<Settings>,
     pub name: Option<String>,
+    pub refine: Option<bool>,
     /// `data = "meas.csv"` or a list.
     pub data: Option<crate::cases::OneOrMany>,
     /// `[[case]]` tables.
@@ -609,6 +615,7 @@ impl Config {
                 seed,
                 reference: None,
                 data: data.clone(),
+                refine: args.refine || file.refine.unwrap_or(false),
                 cases: vec![],
             };
             crate::cases::apply(

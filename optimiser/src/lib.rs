@@ -50,6 +50,7 @@ pub mod objective;
 pub mod paper;
 pub mod report;
 pub mod results;
+pub mod refine;
 pub mod road;
 pub mod run;
 pub mod scratch;

@@ -239,6 +239,18 @@ pub struct Histories {
     pub weighted: Option<Weighted>,
 }
 
+/// What the Nelder–Mead refinement after the GA did ([`crate::refine`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Refinement {
+    /// The GA's optimum and its objective, where the refinement started.
+    pub from: Vec<f64>,
+    pub from_objective: f64,
+    pub objective: f64,
+    pub iterations: usize,
+    pub simulations: usize,
+    pub converged: bool,
+}
+
 #[derive(Clone, Debug, Serialize)]
 pub struct StudyResult {
     pub study: Study,
@@ -286,6 +298,9 @@ pub struct StudyResult {
     pub hypervolume: Option<Hypervolume>,
     #[serde(skip)]
     pub pareto_records: Vec<crate::ga::nsga2::Record>,
+    /// The local refinement after the GA (`refine`), when there was one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub refinement: Option<Refinement>,
 }
 
 impl StudyResult {

@@ -404,8 +404,41 @@ pub fn run_study_with(
         records: outcome.records.clone(),
         elapsed: time,
     };
+    let mut best = outcome.best.clone();
+    let mut refinement = None;
+    if study.refine {
+        let first = ev.outcomes(std::slice::from_ref(&best)).pop();
+        if let Some(Ok(e)) = first {
+            let before = ev.simulations;
+            let lo: Vec<f64> = study.params.iter().map(|p| p.lo).collect();
+            let hi: Vec<f64> = study.params.iter().map(|p| p.hi).collect();
+            // Infeasible and failed points count as +inf: the refinement stays feasible.
+            let r = crate::refine::nelder_mead(&best, e.objective, &lo, &hi, 0.02, 1e-9, 400, |xs| {
+                ev.outcomes(xs)
+                    .iter()
+                    .map(|r| match r {
+                        Ok(e) if total_violation(&study.constraints, &e.constraints) == 0.0 => {
+                            e.objective
+                        }
+                        _ => f64::INFINITY,
+                    })
+                    .collect()
+            });
+            if r.value < e.objective {
+                best = r.x.clone();
+            }
+            refinement = Some(crate::results::Refinement {
+                from: outcome.best.clone(),
+                from_objective: e.objective,
+                objective: r.value.min(e.objective),
+                iterations: r.iterations,
+                simulations: ev.simulations - before,
+                converged: r.converged,
+            });
+        }
+    }
     let optimum = ev
-        .point(&names, study, &outcome.best)
+        .point(&names, study, &best)
         .ok_or_else(|| every_failed(study, &ev))?;
     let (passive, reference) = ev.passive_and_reference(&fmu, &names, study);
     let on_bounds = on_bounds(study, &optimum);
@@ -435,6 +468,7 @@ pub fn run_study_with(
         front: vec![],
         hypervolume: None,
         pareto_records: vec![],
+        refinement,
     })
 }
 
@@ -586,5 +620,6 @@ fn pareto(
         front,
         hypervolume,
         pareto_records: outcome.records,
+        refinement: None,
     })
 }

@@ -107,6 +107,9 @@ pub struct Study {
     /// Measured data, whose columns expressions read as `data.NAME` or `FILE.NAME`.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub data: Vec<crate::data::Data>,
+    /// Refine the GA's optimum by Nelder–Mead ([`crate::refine`]), for a smooth objective.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub refine: bool,
     /// The load cases, each simulated for every candidate; none: the study is its one case.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub cases: Vec<Case>,

@@ -121,6 +121,17 @@ pub fn print(r: &StudyResult, out: &mut impl Write) -> io::Result<()> {
         "run:       {} after {} generations; {} candidates, {simulations}, {} failed; {:.2} s on {} threads",
         r.termination, r.generations, r.evaluations, r.failures, r.time, r.threads
     )?;
+    if let Some(f) = &r.refinement {
+        writeln!(
+            out,
+            "refined:   Nelder-Mead from the GA's optimum (objective {}): {} after {} iterations, {} more simulations{}",
+            num(Some(f.from_objective)),
+            num(Some(f.objective)),
+            f.iterations,
+            f.simulations,
+            if f.converged { "" } else { " (iteration limit)" }
+        )?;
+    }
     if n_cases > 0 {
         let names: Vec<&str> = s.cases.iter().map(|c| c.name.as_str()).collect();
         writeln!(
