@@ -8,7 +8,7 @@ use common::optimiser;
 use optimiser::ga::rng::Rng;
 
 /// The values the measurement is made with (Table 1: k1 = 53640, c1 = 3651, k8 = 25500).
-const TRUE: [(&str, f64); 3] = [("k1", 61234.0), ("c1", 3311.0), ("k8", 27750.0)];
+const TRUE: [(&str, f64); 3] = [("k1", 61234.0), ("c1", 1850.0), ("k8", 27750.0)];
 
 #[test]
 fn the_ga_recovers_the_parameters_of_a_noisy_measurement_within_one_percent() {
@@ -19,7 +19,7 @@ fn the_ga_recovers_the_parameters_of_a_noisy_measurement_within_one_percent() {
         "--excitation",
         "road:class=C,speed=20,seed=3",
         "--stop-time",
-        "1.5",
+        "3",
         "--threads",
         "2",
         "--no-progress",
@@ -28,7 +28,7 @@ fn the_ga_recovers_the_parameters_of_a_noisy_measurement_within_one_percent() {
         "--param",
         "k1=40000..90000",
         "--param",
-        "c1=2000..5000",
+        "c1=800..4000",
         "--param",
         "k8=15000..40000",
     ];
@@ -87,6 +87,7 @@ fn the_ga_recovers_the_parameters_of_a_noisy_measurement_within_one_percent() {
     for ((name, want), got) in TRUE.iter().zip(found) {
         assert_eq!(got["name"], *name);
         let got = got["value"].as_f64().unwrap();
+        eprintln!("{name}: found {got}, made with {want} ({:+.3} %)", 100.0 * (got - want) / want);
         assert!(
             (got - want).abs() <= 0.01 * want,
             "{name}: found {got}, made with {want} ({:.3} %)\n{}",
