@@ -55,7 +55,11 @@ pub fn nelder_mead(
     for i in 0..n {
         let mut x = x0.to_vec();
         let step = scale * (hi[i] - lo[i]);
-        x[i] = if x[i] + step <= hi[i] { x[i] + step } else { x[i] - step };
+        x[i] = if x[i] + step <= hi[i] {
+            x[i] + step
+        } else {
+            x[i] - step
+        };
         others.push(clamp(x));
     }
     let values = batch(&others, &mut evaluations);
@@ -147,9 +151,21 @@ mod tests {
         let rosen = |x: &[f64]| (1.0 - x[0]).powi(2) + 100.0 * (x[1] - x[0] * x[0]).powi(2);
         let eval = |xs: &[Vec<f64>]| xs.iter().map(|x| rosen(x)).collect();
         let x0 = [-1.2, 1.0];
-        let r = nelder_mead(&x0, rosen(&x0), &[-2.0, -2.0], &[2.0, 2.0], 0.05, 1e-10, 2000, eval);
+        let r = nelder_mead(
+            &x0,
+            rosen(&x0),
+            &[-2.0, -2.0],
+            &[2.0, 2.0],
+            0.05,
+            1e-10,
+            2000,
+            eval,
+        );
         assert!(r.converged, "{r:?}");
-        assert!((r.x[0] - 1.0).abs() < 1e-4 && (r.x[1] - 1.0).abs() < 1e-4, "{r:?}");
+        assert!(
+            (r.x[0] - 1.0).abs() < 1e-4 && (r.x[1] - 1.0).abs() < 1e-4,
+            "{r:?}"
+        );
         // A minimum outside the bounds: the refinement ends on the bound.
         let q = |x: &[f64]| (x[0] - 3.0).powi(2) + (x[1] + 0.5).powi(2) + 2.0 * x[2] * x[2];
         let eval = |xs: &[Vec<f64>]| xs.iter().map(|x| q(x)).collect();

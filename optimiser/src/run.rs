@@ -413,17 +413,18 @@ pub fn run_study_with(
             let lo: Vec<f64> = study.params.iter().map(|p| p.lo).collect();
             let hi: Vec<f64> = study.params.iter().map(|p| p.hi).collect();
             // Infeasible and failed points count as +inf: the refinement stays feasible.
-            let r = crate::refine::nelder_mead(&best, e.objective, &lo, &hi, 0.02, 1e-9, 400, |xs| {
-                ev.outcomes(xs)
-                    .iter()
-                    .map(|r| match r {
-                        Ok(e) if total_violation(&study.constraints, &e.constraints) == 0.0 => {
-                            e.objective
-                        }
-                        _ => f64::INFINITY,
-                    })
-                    .collect()
-            });
+            let r =
+                crate::refine::nelder_mead(&best, e.objective, &lo, &hi, 0.02, 1e-9, 400, |xs| {
+                    ev.outcomes(xs)
+                        .iter()
+                        .map(|r| match r {
+                            Ok(e) if total_violation(&study.constraints, &e.constraints) == 0.0 => {
+                                e.objective
+                            }
+                            _ => f64::INFINITY,
+                        })
+                        .collect()
+                });
             if r.value < e.objective {
                 best = r.x.clone();
             }

@@ -36,10 +36,23 @@ fn the_ga_recovers_the_parameters_of_a_noisy_measurement_within_one_percent() {
     // its rms (Box-Muller on the GA's own seeded uniform numbers).
     let design: Vec<String> = TRUE.iter().map(|(n, v)| format!("{n}={v}")).collect();
     let design = design.join(",");
-    let mut args = vec!["--fmu", fmu.to_str().unwrap(), "--out", out.to_str().unwrap()];
+    let mut args = vec![
+        "--fmu",
+        fmu.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
     args.extend(floor);
     args.extend(params);
-    args.extend(["--objective", "rms(a1)", "--evaluate", &design, "--save-histories", "--name", "truth"]);
+    args.extend([
+        "--objective",
+        "rms(a1)",
+        "--evaluate",
+        &design,
+        "--save-histories",
+        "--name",
+        "truth",
+    ]);
     common::ok(&optimiser(&args));
     let text = std::fs::read_to_string(out.join("truth-histories.csv")).unwrap();
     let mut rdr = csv::Reader::from_reader(text.as_bytes());
@@ -63,7 +76,12 @@ fn the_ga_recovers_the_parameters_of_a_noisy_measurement_within_one_percent() {
     let data = dir.path().join("meas.csv");
     std::fs::write(&data, meas).unwrap();
     // The fit.
-    let mut args = vec!["--fmu", fmu.to_str().unwrap(), "--out", out.to_str().unwrap()];
+    let mut args = vec![
+        "--fmu",
+        fmu.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
     args.extend(floor);
     args.extend(params);
     args.extend([
@@ -87,7 +105,10 @@ fn the_ga_recovers_the_parameters_of_a_noisy_measurement_within_one_percent() {
     for ((name, want), got) in TRUE.iter().zip(found) {
         assert_eq!(got["name"], *name);
         let got = got["value"].as_f64().unwrap();
-        eprintln!("{name}: found {got}, made with {want} ({:+.3} %)", 100.0 * (got - want) / want);
+        eprintln!(
+            "{name}: found {got}, made with {want} ({:+.3} %)",
+            100.0 * (got - want) / want
+        );
         assert!(
             (got - want).abs() <= 0.01 * want,
             "{name}: found {got}, made with {want} ({:.3} %)\n{}",

@@ -290,3 +290,116 @@ fn bad_cases_and_data_are_refused_naming_the_file_and_line() {
     assert!(err.contains("data.a1 is in m but a1 is in m/s2"), "{err}");
     assert!(err.contains("its column \"q\" is never used"), "{err}");
 }
+
+/// The worst case over two drivers on two floors, by the GA and by brute force: a 21 x 21
+/// grid over the bounds, then 11 x 11 around its best feasible point, each design's worst
+/// case taken here from its two per-case metrics.
+#[test]
+fn a_worst_case_optimum_is_a_brute_force_grids_within_half_a_percent() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = common::seat_fmu();
+    let out = dir.path().join("out");
+    let (klo, khi, clo, chi) = (5000.0, 100000.0, 50.0, 2000.0);
+    let common_args = |extra: &[&str]| -> Vec<String> {
+        let mut a: Vec<String> = [
+            "--fmu",
+            fmu.to_str().unwrap(),
+            "--excitation",
+            "sine",
+            "--stop-time",
+            "1",
+            "--case",
+            "a: set m1=4.44, m7=22.16",
+            "--case",
+            "b: set m1=7.215, m7=36.01; excitation sine:v=4",
+            "--objective",
+            "max_case(rms(wk(a1)))",
+            "--constraint",
+            "peak(ssws) <= 0.025",
+            "--param",
+            &format!("k_se={klo}..{khi}"),
+            "--param",
+            &format!("c_se={clo}..{chi}"),
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            "2",
+            "--no-progress",
+        ]
+        .map(String::from)
+        .to_vec();
+        a.extend(extra.iter().map(|s| s.to_string()));
+        a
+    };
+    let run = |a: Vec<String>| {
+        let a: Vec<&str> = a.iter().map(String::as_str).collect();
+        let r = optimiser(&a);
+        common::ok(&r);
+    };
+    run(common_args(&[
+        "--population",
+        "40",
+        "--generations",
+        "40",
+        "--name",
+        "ga",
+    ]));
+    let ga: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("ga.json")).unwrap()).unwrap();
+    let ga_objective = ga["optimum"]["objective"].as_f64().unwrap();
+    // Brute force: the worst case and feasibility of each design from its metrics.
+    let scan = |ks: Vec<f64>, cs: Vec<f64>, name: &str| -> (f64, f64, f64) {
+        let mut extra = vec![];
+        for &k in &ks {
+            for &c in &cs {
+                extra.push("--evaluate".to_string());
+                extra.push(format!("k_se={k},c_se={c}"));
+            }
+        }
+        extra.extend(["--name".to_string(), name.to_string()]);
+        let extra: Vec<&str> = extra.iter().map(String::as_str).collect();
+        run(common_args(&extra));
+        let json = evaluation(&out, name);
+        let mut best = (f64::INFINITY, 0.0, 0.0);
+        for d in json["designs"].as_array().unwrap() {
+            let m = |l: &str| {
+                d["metrics"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .find(|m| m["name"] == l)
+                    .unwrap()["value"]
+                    .as_f64()
+                    .unwrap()
+            };
+            let feasible = m("peak(ssws)@a") <= 0.025 && m("peak(ssws)@b") <= 0.025;
+            let worst = m("rms(wk(a1))@a").max(m("rms(wk(a1))@b"));
+            if feasible && worst < best.0 {
+                let p = d["params"].as_array().unwrap();
+                best = (
+                    worst,
+                    p[0]["value"].as_f64().unwrap(),
+                    p[1]["value"].as_f64().unwrap(),
+                );
+            }
+        }
+        best
+    };
+    let axis = |lo: f64, hi: f64, n: usize| -> Vec<f64> {
+        (0..n)
+            .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+            .collect()
+    };
+    let (_, k0, c0) = scan(axis(klo, khi, 21), axis(clo, chi, 21), "coarse");
+    let (dk, dc) = ((khi - klo) / 20.0, (chi - clo) / 20.0);
+    let (grid, k, c) = scan(
+        axis((k0 - dk).max(klo), (k0 + dk).min(khi), 11),
+        axis((c0 - dc).max(clo), (c0 + dc).min(chi), 11),
+        "fine",
+    );
+    assert!(grid.is_finite(), "no feasible grid point");
+    assert!(
+        (ga_objective - grid).abs() <= 0.005 * grid,
+        "GA {ga_objective} vs grid {grid} at k_se = {k}, c_se = {c}"
+    );
+}
