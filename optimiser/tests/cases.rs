@@ -403,3 +403,64 @@ fn a_worst_case_optimum_is_a_brute_force_grids_within_half_a_percent() {
         "GA {ga_objective} vs grid {grid} at k_se = {k}, c_se = {c}"
     );
 }
+
+/// A system's cases: heavier and lighter drivers in vehicle-seat.ssp with the vehicle's
+/// static load following from the seat's masses (a held value written as an expression of
+/// them). On a flat road (road_external = 1, no road input) nothing then moves at all; with
+/// the masses changed and the static load left as it was, the vehicle sinks.
+#[test]
+fn a_systems_static_load_follows_the_drivers_masses_in_each_case() {
+    let dir = tempfile::tempdir().unwrap();
+    let ssp = common::system_ssp();
+    let out = dir.path().join("out");
+    let scaled = |s: f64| -> String {
+        (1..=7)
+            .map(|i| format!("seat.m{i}={s}*seat.m{i}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let load = "vehicle.F_static=-9.80665*(seat.m_se + seat.m1 + seat.m2 + seat.m3 + seat.m4 \
+                + seat.m5 + seat.m6 + seat.m7)";
+    let light = format!("light: set {}, {load}", scaled(0.75));
+    let heavy = format!("heavy: set {}, {load}", scaled(1.3));
+    let unbalanced = format!("unbalanced: set {}", scaled(1.3));
+    let r = optimiser(&[
+        "--fmu",
+        ssp.to_str().unwrap(),
+        "--excitation",
+        "none",
+        "--stop-time",
+        "1",
+        "--set",
+        "vehicle.road_external=1",
+        "--param",
+        "seat.k_se=5000..300000",
+        "--param",
+        "seat.c_se=50..1000",
+        "--case",
+        &light,
+        "--case",
+        &heavy,
+        "--case",
+        &unbalanced,
+        "--objective",
+        "max_case(peak(vehicle.x_floor) + peak(seat.a1))",
+        "--evaluate",
+        "seat.k_se=30000,seat.c_se=400",
+        "--out",
+        out.to_str().unwrap(),
+        "--threads",
+        "1",
+    ]);
+    common::ok(&r);
+    let m = metrics(&evaluation(&out, "none"));
+    let get = |l: &str| m.iter().find(|(n, _)| n == l).unwrap().1;
+    for case in ["light", "heavy"] {
+        for what in ["peak(vehicle.x_floor)", "peak(seat.a1)"] {
+            let v = get(&format!("{what}@{case}"));
+            assert!(v.abs() < 1e-12, "{what}@{case} = {v}");
+        }
+    }
+    // 30 % more body mass than the vehicle was told about: 0.3 · 81.39 kg · g more on it.
+    assert!(get("peak(vehicle.x_floor)@unbalanced") > 1e-4, "{m:?}");
+}
