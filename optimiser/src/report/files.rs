@@ -56,7 +56,8 @@ pub fn write(dir: &Path, r: &StudyResult) -> io::Result<(PathBuf, PathBuf)> {
 
 /// Writes `DIR/NAME-pareto.csv`: the parameter names, one column per objective (headed by
 /// its expression, in the order given), then each constraint's value (headed by the
-/// constraint); one row per feasible non-dominated design. Returns its path.
+/// constraint), and with load cases every case's metrics; one row per feasible
+/// non-dominated design. Returns its path.
 pub fn write_front(dir: &Path, r: &StudyResult) -> io::Result<PathBuf> {
     let path = dir.join(format!("{}-pareto.csv", r.study.name));
     atomic::write(&path, |f| {
@@ -68,6 +69,14 @@ pub fn write_front(dir: &Path, r: &StudyResult) -> io::Result<PathBuf> {
             .map(|p| p.name.clone())
             .chain(s.objectives().iter().map(|o| o.to_string()))
             .chain(s.constraints.iter().map(|c| c.to_string()))
+            // With load cases, every case's metrics too (`rms(wk(a1))@heavy`).
+            .chain(
+                r.front
+                    .first()
+                    .filter(|_| s.has_cases())
+                    .into_iter()
+                    .flat_map(|p| p.metrics.iter().map(|m| m.name.clone())),
+            )
             .collect();
         w.write_record(&header)?;
         for p in &r.front {
@@ -77,6 +86,12 @@ pub fn write_front(dir: &Path, r: &StudyResult) -> io::Result<PathBuf> {
                 .chain(&p.objectives)
                 .map(|n| n.value.to_string())
                 .chain(p.constraints.iter().map(|c| c.value.to_string()))
+                .chain(
+                    p.metrics
+                        .iter()
+                        .filter(|_| s.has_cases())
+                        .map(|m| m.value.to_string()),
+                )
                 .collect();
             w.write_record(&row)?;
         }
