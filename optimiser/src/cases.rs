@@ -123,16 +123,11 @@ impl CaseSpec {
     }
 }
 
-/// The study's own settings, the defaults of its cases.
+/// The study's own simulation, the defaults of its cases.
 pub struct Defaults<'a> {
-    pub excitation: &'a Excitation,
-    pub inputs: &'a [Binding],
-    pub set: &'a [Setting],
-    pub stop_time: f64,
-    pub window: Window,
+    pub simulation: &'a crate::simulation::Simulation,
     /// Whether the study's window was given (else a case's window follows its stop time).
     pub window_given: bool,
-    pub data: &'a [Data],
 }
 
 /// Checks a case name: a name of the expression language, given once.
@@ -156,7 +151,7 @@ fn check_name(name: &str, seen: &[Case]) -> Result<(), String> {
 }
 
 /// Resolves `spec` against the study's settings; `held` reads a case's `set` as the study's
-/// does, `excitation` parses a floor.
+/// does.
 pub fn resolve(
     spec: CaseSpec,
     d: &Defaults,
@@ -166,9 +161,10 @@ pub fn resolve(
     check_name(&spec.name, seen)?;
     let name = spec.name.clone();
     let ctx = |e: String| format!("case {name}: {e}");
+    let base = d.simulation;
     let excitation = match &spec.excitation {
         Some(e) => Excitation::parse(e).map_err(|e| ctx(e.to_string()))?,
-        None => d.excitation.clone(),
+        None => base.excitation.clone(),
     };
     let inputs = match spec.input {
         Some(i) => i
@@ -176,9 +172,9 @@ pub fn resolve(
             .map(|b| Binding::parse(b))
             .collect::<Result<Vec<_>, _>>()
             .map_err(ctx)?,
-        None => d.inputs.to_vec(),
+        None => base.inputs.clone(),
     };
-    let mut set = d.set.to_vec();
+    let mut set = base.set.clone();
     if let Some(v) = spec.set {
         for s in held(v).map_err(ctx)? {
             let s = Setting::parse(&s).map_err(ctx)?;
@@ -192,7 +188,7 @@ pub fn resolve(
         (Some(s), ..) => s,
         // A case's own CSV floor sets its length, as a study's does.
         (None, Some(last), Some(_)) => last,
-        _ => d.stop_time,
+        _ => base.stop_time,
     };
     if !(stop_time.is_finite() && stop_time > 0.0) {
         return Err(ctx(format!(
@@ -201,7 +197,9 @@ pub fn resolve(
     }
     let window = match &spec.window {
         Some(w) => Window::parse(w, stop_time).map_err(ctx)?,
-        None if d.window_given => d.window,
+        None if d.window_given || spec.stop_time.is_none() && spec.excitation.is_none() => {
+            base.window
+        }
         None => Window {
             from: 0.0,
             to: stop_time,
@@ -217,17 +215,19 @@ pub fn resolve(
             .map(|p| Data::read(p))
             .collect::<Result<Vec<_>, _>>()
             .map_err(ctx)?,
-        None => d.data.to_vec(),
+        None => base.data.clone(),
     };
     crate::data::check_names(&data).map_err(ctx)?;
     Ok(Case {
         name,
-        excitation,
-        inputs,
-        set,
-        stop_time,
-        window,
-        data,
+        simulation: crate::simulation::Simulation {
+            excitation,
+            inputs,
+            set,
+            stop_time,
+            window,
+            data,
+        },
     })
 }
 
@@ -278,13 +278,8 @@ pub fn apply(
     let mut cases: Vec<Case> = vec![];
     for spec in specs {
         let d = Defaults {
-            excitation: &study.excitation,
-            inputs: &study.inputs,
-            set: &study.set,
-            stop_time: study.stop_time,
-            window: study.window,
+            simulation: &study.simulation,
             window_given,
-            data: &study.data,
         };
         let c = resolve(spec.clone(), &d, &cases, held)?;
         cases.push(c);
@@ -292,9 +287,10 @@ pub fn apply(
     study.cases = cases;
     let names = data_names(
         study
+            .simulation
             .data
             .iter()
-            .chain(study.cases.iter().flat_map(|c| &c.data)),
+            .chain(study.cases.iter().flat_map(|c| &c.simulation.data)),
     );
     if !names.is_empty() {
         study.objective.expr.bind_data(&names);
@@ -320,7 +316,7 @@ pub fn data_warnings(
     let unit = |v: &str| md.variable(v).and_then(|v| v.unit.clone());
     let mut out = vec![];
     for case in study.simulations() {
-        for w in crate::data::warnings(&exprs, &case.data, &unit) {
+        for w in crate::data::warnings(&exprs, &case.simulation.data, &unit) {
             if !out.contains(&w) {
                 out.push(w);
             }
@@ -362,12 +358,14 @@ mod tests {
     fn constraints_without_a_case_hold_in_every_case() {
         let case = |n: &str| Case {
             name: n.into(),
-            excitation: Excitation::None,
-            inputs: vec![],
-            set: vec![],
-            stop_time: 1.0,
-            window: Window { from: 0.0, to: 1.0 },
-            data: vec![],
+            simulation: crate::simulation::Simulation {
+                excitation: Excitation::None,
+                inputs: vec![],
+                set: vec![],
+                stop_time: 1.0,
+                window: Window { from: 0.0, to: 1.0 },
+                data: vec![],
+            },
         };
         let cs = vec![
             Constraint::parse("peak(sag) <= 0.04").unwrap(),

@@ -5,11 +5,11 @@
 //! e.g. `rms(a1 - data.a1)`.
 
 use crate::table::{self, Table};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// One column of a data file.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Column {
     pub name: String,
     /// As the file gives it (`[m/s2]` header or unit row).
@@ -17,8 +17,9 @@ pub struct Column {
     pub values: Vec<f64>,
 }
 
-/// A data file as read, checked: times increasing, every value finite.
-#[derive(Clone, Debug, PartialEq)]
+/// A data file as read, checked: times increasing, every value finite. Serialised whole (a
+/// worker gets its samples, not its path to read).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Data {
     /// How expressions name it: its file's stem (`meas` for `meas.csv`).
     pub name: String,
@@ -27,13 +28,6 @@ pub struct Data {
     pub columns: Vec<Column>,
     /// The header's line, for messages about a column.
     pub header_line: usize,
-}
-
-impl Serialize for Data {
-    /// As its path: the study's settings name the file.
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(&self.path.display().to_string())
-    }
 }
 
 impl Data {

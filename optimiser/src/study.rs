@@ -3,12 +3,11 @@
 
 pub use crate::constraint::Constraint;
 pub use crate::drive::{Binding, Drive, Setting};
-use crate::excitation::Excitation;
-use crate::expr::Window;
 use crate::ga::nsga2::Operators;
 use crate::ga::Settings;
 use crate::objective::Objective;
-use serde::Serialize;
+pub use crate::simulation::Simulation;
+use serde::{Deserialize, Serialize};
 
 /// One optimised parameter and its bounds.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -69,8 +68,9 @@ pub fn paper_params() -> Vec<ParamRange> {
 #[derive(Clone, Debug, Serialize)]
 pub struct Study {
     pub name: String,
-    #[serde(serialize_with = "describe")]
-    pub excitation: Excitation,
+    /// The floor, inputs, held parameters, stop time and window of its simulations.
+    #[serde(flatten, serialize_with = "crate::simulation::for_results")]
+    pub simulation: Simulation,
     pub objective: Objective,
     /// The second and later objectives: with any, the study looks for the Pareto front of
     /// all of them with NSGA-II instead of minimising `objective` alone.
@@ -80,18 +80,8 @@ pub struct Study {
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub constraints: Vec<Constraint>,
     pub params: Vec<ParamRange>,
-    /// FMU inputs bound explicitly; `x_b = x` and `v_b = v` are added for an FMU that has
-    /// those inputs (unless bound here or the excitation is `none`), and any other input keeps
-    /// its start value.
-    pub inputs: Vec<Binding>,
-    /// Parameters held at a value for the study, set before initialisation.
-    pub set: Vec<Setting>,
-    /// End of the window (s); it starts at 0.
-    pub stop_time: f64,
     /// Communication step (s).
     pub step: f64,
-    /// The window of every metric (s), `0..stop_time` unless narrowed.
-    pub window: Window,
     pub ga: Settings,
     /// NSGA-II's operators, for a study of several objectives.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -104,40 +94,23 @@ pub struct Study {
     /// A point to score beside the optimum (for the paper's studies, its published optimum).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reference: Option<Reference>,
-    /// Measured data, whose columns expressions read as `data.NAME` or `FILE.NAME`.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub data: Vec<crate::data::Data>,
     /// Refine the GA's optimum by Nelder–Mead ([`crate::refine`]), for a smooth objective.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub refine: bool,
-    /// The load cases, each simulated for every candidate; none: the study is its one case.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
+    /// The load cases, each simulated for every candidate; none: the study's `simulation`
+    /// is its one (unnamed) case.
+    #[serde(
+        skip_serializing_if = "Vec::is_empty",
+        serialize_with = "crate::simulation::cases_for_results"
+    )]
     pub cases: Vec<Case>,
 }
 
-/// One load case: a simulation setting of the study (its keys are the study's own).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+/// One load case: a name and a simulation setting (its keys are the study's own).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Case {
     pub name: String,
-    #[serde(serialize_with = "describe")]
-    pub excitation: Excitation,
-    pub inputs: Vec<Binding>,
-    pub set: Vec<Setting>,
-    pub stop_time: f64,
-    pub window: Window,
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub data: Vec<crate::data::Data>,
-}
-
-impl Case {
-    /// How the case drives the FMU besides the optimised parameters.
-    pub fn drive(&self) -> Drive {
-        Drive {
-            inputs: self.inputs.clone(),
-            set: self.set.clone(),
-            floor: self.excitation != Excitation::None,
-        }
-    }
+    pub simulation: Simulation,
 }
 
 /// A design scored beside the optimum found, e.g. a published one.
@@ -149,33 +122,7 @@ pub struct Reference {
     pub params: Vec<f64>,
 }
 
-fn describe<S: serde::Serializer>(e: &Excitation, s: S) -> Result<S::Ok, S::Error> {
-    s.serialize_str(&e.describe())
-}
-
 impl Study {
-    /// The simulations of one candidate: the load cases, or the study itself as its one
-    /// (unnamed) case.
-    pub fn simulations(&self) -> Vec<Case> {
-        if !self.cases.is_empty() {
-            return self.cases.clone();
-        }
-        vec![Case {
-            name: String::new(),
-            excitation: self.excitation.clone(),
-            inputs: self.inputs.clone(),
-            set: self.set.clone(),
-            stop_time: self.stop_time,
-            window: self.window,
-            data: self.data.clone(),
-        }]
-    }
-
-    /// Whether the study has named load cases.
-    pub fn has_cases(&self) -> bool {
-        !self.cases.is_empty()
-    }
-
     /// Every objective, the first one first.
     pub fn objectives(&self) -> Vec<&Objective> {
         std::iter::once(&self.objective)
@@ -188,34 +135,36 @@ impl Study {
         !self.further_objectives.is_empty()
     }
 
-    /// Checks the window: a positive step that divides a positive stop time.
-    pub fn check_window(&self) -> Result<(), String> {
-        if !(self.step.is_finite() && self.step > 0.0) {
-            return Err(format!(
-                "--step {}: expected a finite step > 0 s",
-                self.step
-            ));
+    /// The simulations of one candidate: the load cases, or the study's own simulation as
+    /// its one case (named "").
+    pub fn simulations(&self) -> Vec<Case> {
+        if !self.cases.is_empty() {
+            return self.cases.clone();
         }
+        vec![Case {
+            name: String::new(),
+            simulation: self.simulation.clone(),
+        }]
+    }
+
+    /// Whether the study has named load cases.
+    pub fn has_cases(&self) -> bool {
+        !self.cases.is_empty()
+    }
+
+    /// Checks the window of every case: a positive step that divides a positive stop time.
+    pub fn check_window(&self) -> Result<(), String> {
         for c in self.simulations() {
-            let ctx = |e: String| {
-                if c.name.is_empty() {
-                    e
-                } else {
-                    format!("case {}: {e}", c.name)
-                }
-            };
-            check_case_window(&c, self.step).map_err(ctx)?;
+            c.simulation
+                .check_window(self.step)
+                .map_err(|e| c.named(e))?;
         }
         Ok(())
     }
 
     /// How the study drives the FMU besides the optimised parameters.
     pub fn drive(&self) -> Drive {
-        Drive {
-            inputs: self.inputs.clone(),
-            set: self.set.clone(),
-            floor: self.excitation != Excitation::None,
-        }
+        self.simulation.drive()
     }
 
     /// Checks the inputs and held parameters against the excitation and the optimised
@@ -223,57 +172,24 @@ impl Study {
     pub fn check_inputs(&self) -> Result<(), String> {
         let params: Vec<String> = self.params.iter().map(|p| p.name.clone()).collect();
         for c in self.simulations() {
-            c.drive().check(&params).map_err(|e| {
-                if c.name.is_empty() {
-                    e
-                } else {
-                    format!("case {}: {e}", c.name)
-                }
-            })?;
+            c.simulation
+                .drive()
+                .check(&params)
+                .map_err(|e| c.named(e))?;
         }
         Ok(())
     }
 }
 
-/// A case's stop time, window and CSV floor against the step.
-fn check_case_window(c: &Case, step: f64) -> Result<(), String> {
-    if !(c.stop_time.is_finite() && c.stop_time > 0.0) {
-        return Err(format!(
-            "--stop-time {}: expected a finite time > 0 s",
-            c.stop_time
-        ));
-    }
-    if let (Excitation::Csv { path, t, .. }, Some(last)) = (&c.excitation, c.excitation.last_time())
-    {
-        if c.stop_time > last + 1e-9 * last.abs().max(1.0) {
-            return Err(format!(
-                "--stop-time {} s is past the end of {} (last time {} s)",
-                c.stop_time,
-                path.display(),
-                crate::table::show(last)
-            ));
-        }
-        if t[0] > 1e-12 {
-            return Err(format!(
-                "{} starts at {} s: expected its first time at 0 s (the window starts at 0)",
-                path.display(),
-                crate::table::show(t[0])
-            ));
+impl Case {
+    /// `case NAME: MESSAGE`, or the message alone for a study's unnamed case.
+    pub fn named(&self, e: String) -> String {
+        if self.name.is_empty() {
+            e
+        } else {
+            format!("case {}: {e}", self.name)
         }
     }
-    if !whole_steps(c.stop_time, step) {
-        return Err(format!(
-            "--stop-time {} is not a whole number of --step {}: expected stop = n·step",
-            c.stop_time, step
-        ));
-    }
-    c.window
-        .check(c.stop_time)
-        .map_err(|e| format!("--window {}..{}: {e}", c.window.from, c.window.to))
 }
 
-/// Whether `stop` is a whole number (at least 1) of steps `step`.
-pub fn whole_steps(stop: f64, step: f64) -> bool {
-    let n = (stop / step).round();
-    n >= 1.0 && (n * step - stop).abs() <= 1e-9 * stop
-}
+pub use crate::simulation::whole_steps;
