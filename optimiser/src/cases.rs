@@ -305,6 +305,78 @@ pub fn apply(
     Ok(())
 }
 
+/// A unit as written, normalised for comparison: `m/s^2`, `m/s²` and `m/s2` are one.
+fn unit_key(u: &str) -> String {
+    u.trim()
+        .replace(['^', ' '], "")
+        .replace('²', "2")
+        .replace('³', "3")
+        .replace("·", ".")
+}
+
+/// What deserves a warning (the study still runs): a data column no expression reads, and a
+/// data column added to or subtracted from an FMU variable of another unit (`unit` gives an
+/// FMU variable's unit, when it has one).
+pub fn warnings(
+    exprs: &[&crate::expr::Expr],
+    files: &[Data],
+    unit: &dyn Fn(&str) -> Option<String>,
+) -> Vec<String> {
+    use crate::expr::ast::Source;
+    let mut calls = vec![];
+    for e in exprs {
+        e.root.metric_calls(&mut calls);
+    }
+    let mut out = vec![];
+    let read = |d: &Data, col: &str| {
+        calls.iter().any(|c| {
+            c.signal.source.leaves().iter().any(|l| {
+                matches!(l, Source::Data { file, column }
+                    if column == col && crate::data::find(files, file).is_ok_and(|f| f.path == d.path))
+            })
+        })
+    };
+    for d in files {
+        for c in &d.columns {
+            if !read(d, &c.name) {
+                out.push(format!(
+                    "data {}: its column \"{}\" is never used (no expression reads {}.{})",
+                    d.path.display(),
+                    c.name,
+                    if files.len() == 1 { "data" } else { &d.name },
+                    c.name
+                ));
+            }
+        }
+    }
+    for call in &calls {
+        for (a, b) in call.signal.source.summed() {
+            let (var, (file, column)) = match (a, b) {
+                (Source::Var(v), Source::Data { file, column })
+                | (Source::Data { file, column }, Source::Var(v)) => (v, (file, column)),
+                _ => continue,
+            };
+            let Ok(d) = crate::data::find(files, file) else {
+                continue;
+            };
+            let Some(c) = d.column(column) else { continue };
+            if let (Some(du), Some(vu)) = (&c.unit, unit(var)) {
+                if unit_key(du) != unit_key(&vu) {
+                    let msg = format!(
+                        "data {}: {file}.{column} is in {du} but {var} is in {vu}, and {call} \
+                         adds or subtracts them: expected the same unit",
+                        d.path.display()
+                    );
+                    if !out.contains(&msg) {
+                        out.push(msg);
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
 /// The warnings of `study`'s measured data against the FMU described by `md` (unused
 /// columns, clashing units), each case's data against the expressions.
 pub fn data_warnings(
@@ -316,7 +388,7 @@ pub fn data_warnings(
     let unit = |v: &str| md.variable(v).and_then(|v| v.unit.clone());
     let mut out = vec![];
     for case in study.simulations() {
-        for w in crate::data::warnings(&exprs, &case.simulation.data, &unit) {
+        for w in warnings(&exprs, &case.simulation.data, &unit) {
             if !out.contains(&w) {
                 out.push(w);
             }
@@ -352,6 +424,23 @@ mod tests {
             let e = CaseSpec::parse(s).unwrap_err();
             assert!(e.contains(words), "{s}: {e}");
         }
+    }
+
+    #[test]
+    fn unused_columns_and_clashing_units_are_warned() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("m.csv");
+        std::fs::write(&p, "time,a1 [m/s^2],x1 [mm],q\n0,0,0,0\n1,1,1,1\n").unwrap();
+        let d = Data::read(&p).unwrap();
+        let e = crate::expr::Expr::parse("rms(a1 - data.a1) + peak(x1 - data.x1)").unwrap();
+        let unit = |v: &str| Some(if v == "a1" { "m/s2" } else { "m" }.to_string());
+        let w = warnings(&[&e], &[d], &unit);
+        assert_eq!(w.len(), 2, "{w:?}");
+        assert!(
+            w[0].contains("its column \"q\" is never used (no expression reads data.q)"),
+            "{w:?}"
+        );
+        assert!(w[1].contains("data.x1 is in mm but x1 is in m"), "{w:?}");
     }
 
     #[test]

@@ -170,76 +170,6 @@ pub fn find<'a>(files: &'a [Data], file: &str) -> Result<&'a Data, String> {
         .ok_or_else(|| format!("no data file is named \"{file}\""))
 }
 
-/// A unit as written, normalised for comparison: `m/s^2`, `m/s²` and `m/s2` are one.
-fn unit_key(u: &str) -> String {
-    u.trim()
-        .replace(['^', ' '], "")
-        .replace('²', "2")
-        .replace('³', "3")
-        .replace("·", ".")
-}
-
-/// What deserves a warning (the study still runs): a data column no expression reads, and a
-/// data column added to or subtracted from an FMU variable of another unit (`unit` gives an
-/// FMU variable's unit, when it has one).
-pub fn warnings(
-    exprs: &[&crate::expr::Expr],
-    files: &[Data],
-    unit: &dyn Fn(&str) -> Option<String>,
-) -> Vec<String> {
-    use crate::expr::ast::Source;
-    let mut calls = vec![];
-    for e in exprs {
-        e.root.metric_calls(&mut calls);
-    }
-    let mut out = vec![];
-    let read = |d: &Data, col: &str| {
-        calls.iter().any(|c| {
-            c.signal.source.leaves().iter().any(|l| {
-                matches!(l, Source::Data { file, column }
-                    if column == col && find(files, file).is_ok_and(|f| f.path == d.path))
-            })
-        })
-    };
-    for d in files {
-        for c in &d.columns {
-            if !read(d, &c.name) {
-                out.push(format!(
-                    "data {}: its column \"{}\" is never used (no expression reads {}.{})",
-                    d.path.display(),
-                    c.name,
-                    if files.len() == 1 { "data" } else { &d.name },
-                    c.name
-                ));
-            }
-        }
-    }
-    for call in &calls {
-        for (a, b) in call.signal.source.summed() {
-            let (var, (file, column)) = match (a, b) {
-                (Source::Var(v), Source::Data { file, column })
-                | (Source::Data { file, column }, Source::Var(v)) => (v, (file, column)),
-                _ => continue,
-            };
-            let Ok(d) = find(files, file) else { continue };
-            let Some(c) = d.column(column) else { continue };
-            if let (Some(du), Some(vu)) = (&c.unit, unit(var)) {
-                if unit_key(du) != unit_key(&vu) {
-                    let msg = format!(
-                        "data {}: {file}.{column} is in {du} but {var} is in {vu}, and {call} \
-                         adds or subtracts them: expected the same unit",
-                        d.path.display()
-                    );
-                    if !out.contains(&msg) {
-                        out.push(msg);
-                    }
-                }
-            }
-        }
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -287,26 +217,6 @@ mod tests {
             e.contains("covers 0..1 s, but the metric needs 0..1.5 s"),
             "{e}"
         );
-    }
-
-    #[test]
-    fn unused_columns_and_clashing_units_are_warned() {
-        let dir = tempfile::tempdir().unwrap();
-        let p = write(
-            dir.path(),
-            "m.csv",
-            "time,a1 [m/s^2],x1 [mm],q\n0,0,0,0\n1,1,1,1\n",
-        );
-        let d = Data::read(&p).unwrap();
-        let e = crate::expr::Expr::parse("rms(a1 - data.a1) + peak(x1 - data.x1)").unwrap();
-        let unit = |v: &str| Some(if v == "a1" { "m/s2" } else { "m" }.to_string());
-        let w = warnings(&[&e], &[d], &unit);
-        assert_eq!(w.len(), 2, "{w:?}");
-        assert!(
-            w[0].contains("its column \"q\" is never used (no expression reads data.q)"),
-            "{w:?}"
-        );
-        assert!(w[1].contains("data.x1 is in mm but x1 is in m"), "{w:?}");
     }
 
     #[test]

@@ -8,7 +8,7 @@
 //! | layer | modules | what they hold |
 //! |---|---|---|
 //! | 1 | [`cli`] | flags and study files ([`cli::flags`]) into a resolved configuration ([`cli::config`]), the application that runs it ([`cli::app`]), the exit codes ([`cli::error`]) |
-//! | 2 | [`limits`], [`design`], [`report`], [`signals`] | the caps on the settings and the memory they need; designs scored alone (`--evaluate`); rendering only (tables, JSON and CSV results, the report and its figures: no FMU, no pool); SIGINT/SIGTERM/SIGHUP cleaning up |
+//! | 2 | [`limits`], [`design`], [`report`], [`signals`], [`cases`] | the caps on the settings and the memory they need; designs scored alone (`--evaluate`); load cases as written (`[[case]]`, `--case`) resolved against the study, and the measured data's warnings; rendering only (tables, JSON and CSV results, the report and its figures: no FMU, no pool); SIGINT/SIGTERM/SIGHUP cleaning up |
 //! | 3 | [`run`], [`analysis`] | one study's search with its engine, checkpoints and the passive and reference designs; after the search, with the FMU: time histories, peaks, comfort, the objective map |
 //! | 4 | [`engine`], [`paper`], [`results`], [`checkpoint`] | where simulations run (one interface: threads, worker processes); the paper's studies and published numbers (the one module that knows the seat); a finished study as plain data; a study's state after every generation |
 //! | 5 | [`worker`] | the worker processes (fault isolation): the protocol, the pool that runs them, the worker's side |
@@ -18,8 +18,8 @@
 //! | 9 | [`drive`], [`constraint`] | inputs bound to the floor and parameters held; constraints on a design |
 //! | 10 | [`objective`] | the measure minimised |
 //! | 11 | [`expr`] | the expression language of objectives and constraints |
-//! | 12 | [`excitation`], [`fmu`], [`atomic`] | the floor motion fed in; loading an FMU (or SSP) and driving its instances through the FMI C API; files written whole |
-//! | 13 | [`road`], [`ga`], [`comfort`], [`scratch`] | ISO 8608 random roads; the genetic algorithms, generic, knowing nothing of FMUs; ISO 2631-1 weightings and metrics; temporary folders removed on the way out |
+//! | 12 | [`excitation`], [`fmu`], [`atomic`], [`data`] | the floor motion fed in; measured data (`--data`) as signals; loading an FMU (or SSP) and driving its instances through the FMI C API; files written whole |
+//! | 13 | [`road`], [`ga`], [`comfort`], [`scratch`], [`table`], [`refine`] | ISO 8608 random roads; the genetic algorithms, generic, knowing nothing of FMUs; CSV tables of signals against time; Nelder-Mead refinement, generic; ISO 2631-1 weightings and metrics; temporary folders removed on the way out |
 
 pub mod analysis;
 pub mod atomic;

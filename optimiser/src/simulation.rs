@@ -30,6 +30,24 @@ pub struct Simulation {
     pub data: Vec<crate::data::Data>,
 }
 
+/// One load case: a name and a simulation setting (its keys are the study's own).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Case {
+    pub name: String,
+    pub simulation: Simulation,
+}
+
+impl Case {
+    /// `case NAME: MESSAGE`, or the message alone for a study's unnamed case.
+    pub fn named(&self, e: String) -> String {
+        if self.name.is_empty() {
+            e
+        } else {
+            format!("case {}: {e}", self.name)
+        }
+    }
+}
+
 impl Simulation {
     /// How the simulation drives the FMU besides the optimised parameters.
     pub fn drive(&self) -> Drive {
@@ -124,7 +142,7 @@ fn described(sim: &Simulation) -> Described<'_> {
 /// The load cases as a finished study's results give them: each its name and simulation
 /// described as [`for_results`] does.
 pub(crate) fn cases_for_results<S: serde::Serializer>(
-    cases: &[crate::study::Case],
+    cases: &[Case],
     s: S,
 ) -> Result<S::Ok, S::Error> {
     #[derive(Serialize)]

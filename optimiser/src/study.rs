@@ -6,8 +6,8 @@ pub use crate::drive::{Binding, Drive, Setting};
 use crate::ga::nsga2::Operators;
 use crate::ga::Settings;
 use crate::objective::Objective;
-pub use crate::simulation::Simulation;
-use serde::{Deserialize, Serialize};
+pub use crate::simulation::{Case, Simulation};
+use serde::Serialize;
 
 /// One optimised parameter and its bounds.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -106,13 +106,6 @@ pub struct Study {
     pub cases: Vec<Case>,
 }
 
-/// One load case: a name and a simulation setting (its keys are the study's own).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Case {
-    pub name: String,
-    pub simulation: Simulation,
-}
-
 /// A design scored beside the optimum found, e.g. a published one.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Reference {
@@ -178,17 +171,6 @@ impl Study {
                 .map_err(|e| c.named(e))?;
         }
         Ok(())
-    }
-}
-
-impl Case {
-    /// `case NAME: MESSAGE`, or the message alone for a study's unnamed case.
-    pub fn named(&self, e: String) -> String {
-        if self.name.is_empty() {
-            e
-        } else {
-            format!("case {}: {e}", self.name)
-        }
     }
 }
 

@@ -21,9 +21,15 @@ pub struct Table {
     rows: Vec<(usize, Vec<String>)>,
 }
 
-/// A number as a message shows it: `1e-300`, not three hundred zeros.
+/// A number as a message shows it: `1e-300`, not three hundred zeros (as the expression
+/// language prints its numbers).
 pub fn show(v: f64) -> String {
-    crate::expr::ast::number(v)
+    let a = v.abs();
+    if a != 0.0 && !(1e-4..1e15).contains(&a) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
 }
 
 /// `NAME [UNIT]` (or `NAME[UNIT]`) into its name and unit.
