@@ -66,12 +66,21 @@ impl<'de> Deserialize<'de> for Binding {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Setting {
     pub name: String,
-    /// NaN while `expr` is still to be resolved.
+    /// NaN while `expr` is still to be resolved (and then left out of JSON, which has no NaN).
+    #[serde(default = "nan", skip_serializing_if = "is_nan")]
     pub value: f64,
     /// An expression of parameters instead of a number (`1.3*m1`), resolved against the
     /// FMU's start values and the other settings ([`resolve`]).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub expr: Option<String>,
+}
+
+fn nan() -> f64 {
+    f64::NAN
+}
+
+fn is_nan(v: &f64) -> bool {
+    v.is_nan()
 }
 
 impl Setting {
