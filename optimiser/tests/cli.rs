@@ -216,7 +216,7 @@ fn bad_settings_are_named_with_exit_code_2() {
         ),
         (
             vec!["--set", "m1=heavy"],
-            vec!["\"heavy\" is not a finite number"],
+            vec!["--set m1=heavy: heavy has no value to take"],
         ),
         (
             vec!["--set", "m1=70", "--set", "m1=80"],
@@ -612,9 +612,9 @@ fn study_files_hold_inputs_and_held_parameters() {
     .unwrap();
     assert_eq!(c.studies[0].simulation.inputs[0].signal, Signal::A);
     assert_eq!(c.studies[0].simulation.set[0].name, "m3");
-    let e = load("set = { m1 = \"heavy\" }\n", Args::default()).unwrap_err();
+    let e = load("set = { m1 = true }\n", Args::default()).unwrap_err();
     assert!(
-        e.0.contains("s.toml: set: m1 = \"heavy\" is not a number"),
+        e.0.contains("s.toml: set: m1 = true is neither a number nor an expression"),
         "{}",
         e.0
     );
