@@ -149,7 +149,19 @@ impl Evaluation {
         for d in &self.designs {
             match d {
                 Scored::Point(p) => {
-                    writeln!(out, "design {}: objective {}", list(&p.params), p.objective)?;
+                    let feasible = if p.constraints.is_empty() {
+                        ""
+                    } else if p.feasible {
+                        " (feasible)"
+                    } else {
+                        " (INFEASIBLE: it breaks a constraint)"
+                    };
+                    writeln!(
+                        out,
+                        "design {}: objective {}{feasible}",
+                        list(&p.params),
+                        p.objective
+                    )?;
                     writeln!(out, "  terms:   {}", list(&p.terms))?;
                     writeln!(out, "  metrics: {}", list(&p.metrics))?;
                     for c in &p.constraints {
