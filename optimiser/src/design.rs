@@ -184,32 +184,6 @@ impl Evaluation {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn designs_name_every_parameter_once() {
-        let params = crate::study::paper_params();
-        assert_eq!(
-            parse("--evaluate", "c_se=55.5, k_se=5014.1", &params).unwrap(),
-            [5014.1, 55.5]
-        );
-        for (spec, words) in [
-            ("k_se=5000", "no value for c_se"),
-            ("k_se=5000,c_se=50,k_se=6000", "k_se is given twice"),
-            ("k_se=5000,c_se=x", "c_se = \"x\" is not a finite number"),
-            ("k_se=5000,c_se=inf", "is not a finite number"),
-            ("k_se=5000,c_se=50,m1=3", "m1 is not an optimised parameter"),
-            ("k_se", "\"k_se\" is not NAME=VALUE"),
-        ] {
-            let e = parse("--evaluate", spec, &params).unwrap_err();
-            assert!(e.contains(words), "{spec}: {e}");
-            assert!(e.contains("e.g. k_se=5000,c_se=50"), "{e}");
-        }
-    }
-}
-
 /// `--evaluate` with `--save-histories`: every Real output of the FMU, and every column of
 /// the case's measured data, at every communication point of each case for each design, in
 /// `DIR/NAME-histories.csv` (`DIR/NAME-CASE-histories.csv` for each load case), headed
@@ -282,4 +256,30 @@ pub fn write_histories(
         written.push(path);
     }
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn designs_name_every_parameter_once() {
+        let params = crate::study::paper_params();
+        assert_eq!(
+            parse("--evaluate", "c_se=55.5, k_se=5014.1", &params).unwrap(),
+            [5014.1, 55.5]
+        );
+        for (spec, words) in [
+            ("k_se=5000", "no value for c_se"),
+            ("k_se=5000,c_se=50,k_se=6000", "k_se is given twice"),
+            ("k_se=5000,c_se=x", "c_se = \"x\" is not a finite number"),
+            ("k_se=5000,c_se=inf", "is not a finite number"),
+            ("k_se=5000,c_se=50,m1=3", "m1 is not an optimised parameter"),
+            ("k_se", "\"k_se\" is not NAME=VALUE"),
+        ] {
+            let e = parse("--evaluate", spec, &params).unwrap_err();
+            assert!(e.contains(words), "{spec}: {e}");
+            assert!(e.contains("e.g. k_se=5000,c_se=50"), "{e}");
+        }
+    }
 }

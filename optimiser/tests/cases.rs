@@ -452,7 +452,12 @@ fn a_systems_static_load_follows_the_drivers_masses_in_each_case() {
         "--threads",
         "1",
     ]);
-    assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stdout));
+    assert_eq!(
+        r.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&r.stdout)
+    );
     let m = metrics(&evaluation(&out, "none"));
     let get = |l: &str| m.iter().find(|(n, _)| n == l).unwrap().1;
     for case in ["light", "heavy"] {

@@ -110,16 +110,23 @@ fn a_residual_against_measured_data_is_the_closed_form() {
         "rms(a1 - meas.a1)",
         "rms(-(data.a1 - a1))",
     ] {
-        let (v, _) = run(src, &[&f], &[d.clone()], false, &sim).unwrap();
+        let (v, _) = run(src, &[&f], std::slice::from_ref(&d), false, &sim).unwrap();
         assert!((v - 0.3 / 2f64.sqrt()).abs() < 1e-12, "{src}: {v}");
     }
     // peak(x1 - data.x): 0.05 t², largest at t = 1; a product with a number.
-    let (v, _) = run("peak(x1 - data.x)", &[&f], &[d.clone()], false, &sim).unwrap();
+    let (v, _) = run(
+        "peak(x1 - data.x)",
+        &[&f],
+        std::slice::from_ref(&d),
+        false,
+        &sim,
+    )
+    .unwrap();
     assert!((v - 0.05).abs() < 1e-12, "{v}");
     let (v, _) = run(
         "peak(2*(x1 - data.x)/4 + 0*a1)",
         &[&f],
-        &[d.clone()],
+        std::slice::from_ref(&d),
         false,
         &sim,
     )
@@ -132,8 +139,22 @@ fn a_residual_against_measured_data_is_the_closed_form() {
         "a2" => 0.3 * (2.0 * PI * t).sin(),
         _ => 0.0,
     };
-    let (w, _) = run("rms(wk(a1 - data.a1))", &[&f], &[d.clone()], false, &resid).unwrap();
-    let (direct, _) = run("rms(wk(a2))", &[&f], &[d.clone()], false, &resid).unwrap();
+    let (w, _) = run(
+        "rms(wk(a1 - data.a1))",
+        &[&f],
+        std::slice::from_ref(&d),
+        false,
+        &resid,
+    )
+    .unwrap();
+    let (direct, _) = run(
+        "rms(wk(a2))",
+        &[&f],
+        std::slice::from_ref(&d),
+        false,
+        &resid,
+    )
+    .unwrap();
     assert!((w - direct).abs() < 1e-12 * direct, "{w} vs {direct}");
     // The measured signal alone, and normalised by it.
     let (v, _) = run("rms(a1 - data.a1)/rms(data.a1)", &[&f], &[d], false, &sim).unwrap();
@@ -146,7 +167,14 @@ fn measured_data_must_cover_the_window_and_name_its_columns() {
     let d = linear(dir.path());
     let f = floor(2.0, 1e-3);
     let zero = |_: usize, _: &str, _: f64| 0.0;
-    let e = run("rms(a1 - data.a1)", &[&f], &[d.clone()], false, &zero).unwrap_err();
+    let e = run(
+        "rms(a1 - data.a1)",
+        &[&f],
+        std::slice::from_ref(&d),
+        false,
+        &zero,
+    )
+    .unwrap_err();
     assert!(
         e.message
             .contains("covers 0..1 s, but the metric needs 0..2 s")
@@ -154,8 +182,15 @@ fn measured_data_must_cover_the_window_and_name_its_columns() {
         "{e}"
     );
     // Inside the file's times it is fine; a weighting needs the file from t = 0.
-    assert!(run("rms(a1 - data.a1, to=1)", &[&f], &[d.clone()], false, &zero).is_ok());
-    let e = run("rms(data.q)", &[&f], &[d.clone()], false, &zero).unwrap_err();
+    assert!(run(
+        "rms(a1 - data.a1, to=1)",
+        &[&f],
+        std::slice::from_ref(&d),
+        false,
+        &zero
+    )
+    .is_ok());
+    let e = run("rms(data.q)", &[&f], std::slice::from_ref(&d), false, &zero).unwrap_err();
     assert!(
         e.message
             .contains("(header at line 1) has no column \"q\": it has a1, x"),
