@@ -234,6 +234,15 @@ pub fn unit_of(node: &Node, unit: &dyn Fn(&str) -> String) -> Option<String> {
                 Source::Exc(Exc::X) => "m".into(),
                 Source::Exc(Exc::V) => "m/s".into(),
                 Source::Exc(Exc::A) => "m/s2".into(),
+                // A sum or difference of signals keeps their unit (a residual's is its
+                // output's); a product, a quotient or measured data alone: not told.
+                s @ (Source::Neg(_) | Source::Bin(Op::Add | Op::Sub, ..)) => {
+                    match s.leaves().first() {
+                        Some(Source::Var(n)) => unit(n),
+                        _ => String::new(),
+                    }
+                }
+                Source::Data { .. } | Source::Num(_) | Source::Bin(..) => String::new(),
             };
             match m.kind {
                 MetricKind::Peak | MetricKind::Rms | MetricKind::Mtvv => {
