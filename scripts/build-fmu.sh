@@ -6,10 +6,15 @@
 #   binaries/win64/seat.dll     x86_64 Windows, needs only system DLLs (mingw-w64)
 #   documentation/index.html
 #   documentation/license.txt
-# (vehicle.so, vehicle.dll likewise), then the system vehicle-seat.ssp (SSP 1.0: the two FMUs
-# under resources/ and SystemStructure.ssd, scripts/make_ssp.py), all in one folder.
+#   resources/studies.toml      the seat's default studies (modelDescription/resources/)
+# (vehicle.so, vehicle.dll likewise), then the system vehicle_seat.ssp (SSP 1.0: the two FMUs
+# under resources/ and SystemStructure.ssd, scripts/make_ssp.py), all in one folder; and the
+# FMI 3.0 archives fmi3/seat.fmu and fmi3/vehicle.fmu beside them: the same binaries (they
+# export fmi2* and fmi3*) under FMI 3.0's platform folders (binaries/x86_64-linux,
+# binaries/x86_64-windows), with the FMI 3.0 model description written from the FMI 2.0 source
+# by fmi-export's fmi3-description, and their system fmi3/vehicle_seat.ssp.
 # Usage: scripts/build-fmu.sh [OUTPUT]   (default target/fmu/seat.fmu; vehicle.fmu and
-# vehicle-seat.ssp go beside it)
+# vehicle_seat.ssp go beside it)
 # FMU_PLATFORMS="linux64" (a subset of "linux64 win64", the default) builds fewer binaries.
 # The toolchains come from scripts/setup.sh, which this runs first (quick when installed).
 set -euo pipefail
@@ -68,10 +73,11 @@ license() { printf 'seat-fmu is licensed under MIT OR Apache-2.0, at your option
 mkdir -p "$stage/documentation"
 license > "$stage/documentation/license.txt"
 cp modelDescription/modelDescription.xml "$stage/"
+cp -r modelDescription/resources "$stage/"
 python3 scripts/describe.py html > "$stage/documentation/index.html"
 mkdir -p "$(dirname "$out")"
 rm -f "$out"
-(cd "$stage" && python3 -m zipfile -c "$out" modelDescription.xml binaries documentation)
+(cd "$stage" && python3 -m zipfile -c "$out" modelDescription.xml binaries documentation resources)
 echo "built $out ($platforms)"
 
 dir=$(dirname "$out")
@@ -82,5 +88,30 @@ python3 scripts/describe_vehicle.py html > "$vstage/documentation/index.html"
 rm -f "$dir/vehicle.fmu"
 (cd "$vstage" && python3 -m zipfile -c "$dir/vehicle.fmu" modelDescription.xml binaries documentation)
 echo "built $dir/vehicle.fmu ($platforms)"
-python3 scripts/make_ssp.py "$dir/vehicle.fmu" "$out" "$dir/vehicle-seat.ssp"
-echo "built $dir/vehicle-seat.ssp"
+python3 scripts/make_ssp.py "$dir/vehicle.fmu" "$out" "$dir/vehicle_seat.ssp"
+echo "built $dir/vehicle_seat.ssp"
+
+cargo build -q -p fmi-export --features build --bin fmi3-description
+mkdir -p "$dir/fmi3"
+for fmu in seat vehicle; do
+  from=$stage xml=modelDescription/modelDescription.xml
+  if [ $fmu = vehicle ]; then from=$vstage xml=modelDescription/vehicle/modelDescription.xml; fi
+  s3=$(mktemp -d)
+  for platform in $platforms; do
+    case $platform in
+      linux64) mkdir -p "$s3/binaries/x86_64-linux" && cp "$from/binaries/linux64/$fmu.so" "$s3/binaries/x86_64-linux/" ;;
+      win64) mkdir -p "$s3/binaries/x86_64-windows" && cp "$from/binaries/win64/$fmu.dll" "$s3/binaries/x86_64-windows/" ;;
+    esac
+  done
+  cp -r "$from/documentation" "$s3/"
+  # FMI 3.0 keeps licences in documentation/licenses/.
+  mkdir -p "$s3/documentation/licenses"
+  mv "$s3/documentation/license.txt" "$s3/documentation/licenses/license.txt"
+  target/debug/fmi3-description "$xml" "$s3/modelDescription.xml"
+  rm -f "$dir/fmi3/$fmu.fmu"
+  (cd "$s3" && python3 -m zipfile -c "$dir/fmi3/$fmu.fmu" modelDescription.xml binaries documentation)
+  rm -rf "$s3"
+  echo "built $dir/fmi3/$fmu.fmu (FMI 3.0, $platforms)"
+done
+python3 scripts/make_ssp.py "$dir/fmi3/vehicle.fmu" "$dir/fmi3/seat.fmu" "$dir/fmi3/vehicle_seat.ssp"
+echo "built $dir/fmi3/vehicle_seat.ssp (SSP 1.0 of the FMI 3.0 archives)"

@@ -1,4 +1,4 @@
-//! Designs scored alone, without a search (`--evaluate k_se=5000,c_se=50`): each design's
+//! Designs scored alone, without a search (`--evaluate k=5000,c=50`): each design's
 //! objective, terms, metrics and constraints from the very simulation the GA runs for a
 //! candidate, printed and written to `OUT/NAME-evaluation.json`. To check a design by hand,
 //! compare a published one, or hold the optimiser's evaluation against another tool's.
@@ -78,7 +78,7 @@ pub enum Scored {
 pub struct Evaluation {
     pub study: Study,
     pub fmu: FmuInfo,
-    /// The FMU's inputs as driven, e.g. `x_b=x`.
+    /// The FMU's inputs as driven, e.g. `z_r=x`.
     pub inputs: Vec<Binding>,
     pub designs: Vec<Scored>,
 }
@@ -264,7 +264,10 @@ mod tests {
 
     #[test]
     fn designs_name_every_parameter_once() {
-        let params = crate::study::paper_params();
+        let params: Vec<crate::study::ParamRange> = ["k_se=5000..300000", "c_se=50..1000"]
+            .iter()
+            .map(|p| crate::study::ParamRange::parse(p).unwrap())
+            .collect();
         assert_eq!(
             parse("--evaluate", "c_se=55.5, k_se=5014.1", &params).unwrap(),
             [5014.1, 55.5]

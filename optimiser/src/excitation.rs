@@ -3,6 +3,7 @@
 //! (`--input NAME=SIGNAL`; by default `x_b = x`, `v_b = v`).
 
 use crate::road::{self, Road};
+use crate::shaker::{self, Excited, Noise, Sweep, Tone};
 use crate::table::{self, Table};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -26,13 +27,28 @@ pub enum Excitation {
     /// No floor motion: for an FMU that needs none. No input may follow `x`, `v` or `a`.
     None,
     /// `x = a sin(ωt)`, `ω = πv/d`, for all `t ≥ 0`.
-    Sine { a: f64, d: f64, v: f64 },
+    Sine {
+        a: f64,
+        d: f64,
+        v: f64,
+    },
     /// One half sine: as `Sine` for `0 ≤ t ≤ d/v`, 0 after.
-    Hump { a: f64, d: f64, v: f64 },
+    Hump {
+        a: f64,
+        d: f64,
+        v: f64,
+    },
     /// Raised-cosine ramp to `height` (m) over `rise` (s).
-    Step { height: f64, rise: f64 },
+    Step {
+        height: f64,
+        rise: f64,
+    },
     /// An ISO 8608 random road profile driven at a constant speed.
     Road(Road),
+    /// A sine at a frequency, a logarithmic sweep, band-limited noise ([`shaker`]).
+    Tone(Tone),
+    Sweep(Sweep),
+    Noise(Noise),
     /// A table read from a CSV file: time (s), `x_b` (m) and, if given, `v_b` (m/s) and `a_b`
     /// (m/s²), linear between the rows.
     Csv {
@@ -50,7 +66,8 @@ pub enum Excitation {
 pub enum ExcitationError {
     #[error(
         "excitation \"{0}\" is not known: expected none, sine, hump, step, step:rise=SECONDS, \
-         road:class=C,speed=20,seed=1 or csv:FILE"
+         road:class=C,speed=20,seed=1, csv:FILE, sine:f=HZ,acc=M/S2, \
+         sweep:f0=HZ,f1=HZ,rate=OCT/MIN,acc=M/S2 or noise:f0=HZ,f1=HZ,rms=M/S2"
     )]
     Unknown(String),
     #[error("excitation \"{spec}\": {what}")]
@@ -182,6 +199,17 @@ impl Excitation {
                 let r = Road::new(gd, class, speed, seed).map_err(|e| bad(e.to_string()))?;
                 Ok(Excitation::Road(r))
             }
+            "sine" | "sweep" | "noise"
+                if kind != "sine"
+                    || pairs().any(|kv| matches!(kv, Ok((k, _)) if k == "f" || k == "acc")) =>
+            {
+                let kv: Vec<(&str, &str)> = pairs().collect::<Result<_, _>>()?;
+                Ok(match shaker::parse(kind, &kv).map_err(bad)? {
+                    shaker::Parsed::Tone(t) => Excitation::Tone(t),
+                    shaker::Parsed::Sweep(w) => Excitation::Sweep(w),
+                    shaker::Parsed::Noise(n) => Excitation::Noise(n),
+                })
+            }
             "sine" | "hump" | "step" => {
                 let (mut a, mut d, mut v, mut height, mut rise) = (A, D, V, STEP_HEIGHT, STEP_RISE);
                 for kv in pairs() {
@@ -293,6 +321,14 @@ impl Excitation {
                 }
             }
             Excitation::Road(r) => r.at(t),
+            Excitation::Tone(s) => s.at(t),
+            Excitation::Sweep(s) => s.at(t),
+            Excitation::Noise(_) => {
+                return Err(ExcitationError::Bad {
+                    spec: "noise".into(),
+                    what: "noise is defined on the run's grid only (its harmonics are k/T)".into(),
+                })
+            }
             Excitation::Csv {
                 path,
                 t: ts,
@@ -332,6 +368,9 @@ impl Excitation {
             Excitation::Step { .. } => "step",
             Excitation::Road(_) => "road",
             Excitation::Csv { .. } => "csv",
+            Excitation::Tone(_) => "sine",
+            Excitation::Sweep(_) => "sweep",
+            Excitation::Noise(_) => "noise",
         }
     }
 
@@ -373,6 +412,9 @@ impl Excitation {
                 format!("step: {height} m, raised-cosine rise over {rise} s")
             }
             Excitation::Road(r) => r.describe(),
+            Excitation::Tone(s) => s.describe(),
+            Excitation::Sweep(s) => s.describe(),
+            Excitation::Noise(n) => n.describe(),
             Excitation::Csv {
                 path,
                 v_derived,
@@ -409,6 +451,8 @@ pub struct Floor {
     pub dx: Vec<f64>,
     pub dv: Vec<f64>,
     pub da: Vec<f64>,
+    /// What it excites, where known (frequency metrics check their frequencies against it).
+    pub excited: Option<Excited>,
 }
 
 impl Floor {
@@ -432,7 +476,28 @@ impl Floor {
                 }
                 r.sample(h, n)
             }
+            Excitation::Noise(noise) => {
+                noise.sample(h, n).map_err(|what| ExcitationError::Bad {
+                    spec: "noise".into(),
+                    what,
+                })?
+            }
             _ => {
+                let nyquist = 0.5 / h;
+                let top = match e {
+                    Excitation::Tone(s) => Some(s.f),
+                    Excitation::Sweep(s) => Some(s.f1),
+                    _ => None,
+                };
+                if let Some(f) = top.filter(|&f| f >= nyquist) {
+                    return Err(ExcitationError::Bad {
+                        spec: e.name().into(),
+                        what: format!(
+                            "{f} Hz is at or above the Nyquist frequency {nyquist} Hz of --step {h} s: \
+                             expected a smaller step or a lower frequency"
+                        ),
+                    });
+                }
                 let (mut x, mut v, mut a) = (
                     Vec::with_capacity(n + 1),
                     Vec::with_capacity(n + 1),
@@ -448,7 +513,24 @@ impl Floor {
             }
         };
         let slope = |s: &[f64]| s.windows(2).map(|w| (w[1] - w[0]) / h).collect();
+        let excited = match e {
+            Excitation::Tone(s) => Some(Excited::Tone(s.f)),
+            Excitation::Sweep(s) => Some(Excited::Sweep {
+                f0: s.f0,
+                f1: s.f1,
+                octaves_per_s: s.octaves_per_s(),
+                t1: s.t1(),
+            }),
+            Excitation::Noise(n) => Some(Excited::Band { f0: n.f0, f1: n.f1 }),
+            Excitation::Road(r) => Some(Excited::Band {
+                f0: r.speed * road::N_LO,
+                f1: r.max_frequency(),
+            }),
+            Excitation::Sine { d, v, .. } => Some(Excited::Tone(v / (2.0 * d))),
+            _ => None,
+        };
         Ok(Floor {
+            excited,
             h,
             dx: slope(&x),
             dv: slope(&v),
@@ -723,7 +805,7 @@ mod tests {
 
     /// The two refusals that rest on which signals follow the floor: an input bound to the
     /// floor when `--excitation none` has none, and a moving floor that drives no input of
-    /// the FMU. Constants are always fine, and so are the seat's defaults.
+    /// the FMU. Constants are always fine; nothing is bound that the study does not bind.
     #[test]
     fn a_floor_binding_without_a_floor_and_a_floor_that_drives_nothing_are_refused() {
         use crate::drive::{Binding, Drive};
@@ -744,13 +826,19 @@ mod tests {
             assert!(msg.contains("--excitation none has no floor"), "{msg}");
             assert!(bindings(&seat, &d, &[], "seat.fmu").is_err(), "{signal}");
         }
-        // No floor: constants only, and no default binding.
+        // No floor: constants only.
         let d = drive(vec![bind("x_b=0.01")], false);
         let got = bindings(&seat, &d, &[], "seat.fmu").unwrap();
         assert_eq!(got.len(), 1, "{got:?}");
         assert_eq!(got[0].0.signal, Signal::Const(0.01));
-        // A floor, and the defaults bind x_b and v_b.
-        let got = bindings(&seat, &drive(vec![], true), &[], "seat.fmu").unwrap();
+        // A floor and no binding: nothing is bound by name, so the floor drives nothing.
+        let msg = bindings(&seat, &drive(vec![], true), &[], "seat.fmu")
+            .unwrap_err()
+            .to_string();
+        assert!(msg.contains("the floor drives no input"), "{msg}");
+        // Bound as the seat's default studies bind them.
+        let d = drive(vec![bind("x_b=x"), bind("v_b=v")], true);
+        let got = bindings(&seat, &d, &[], "seat.fmu").unwrap();
         let signals: Vec<Signal> = got.iter().map(|(b, _)| b.signal).collect();
         assert_eq!(signals, [Signal::X, Signal::V]);
         // A floor whose every input is held at a number drives nothing.

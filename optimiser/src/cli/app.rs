@@ -285,6 +285,12 @@ fn run(args: Args, ranks: Option<usize>) -> Result<u8, Error> {
                 Err(e @ Error::AllFailed(_)) => code = e.report(),
                 Err(e) => return Err(e),
             }
+            let designs: Vec<(String, Vec<f64>)> = config
+                .evaluate
+                .iter()
+                .map(|x| (crate::response::label(study, x), x.clone()))
+                .collect();
+            frequency_response(&fmu, study, &config, &designs)?;
             continue;
         }
         let bar = progress_bar(&config, study);
@@ -355,6 +361,8 @@ fn run(args: Args, ranks: Option<usize>) -> Result<u8, Error> {
                 .map_err(|e| cannot(&e))?;
             eprintln!("optimiser: wrote {}", path.display());
         }
+        let optimum: Vec<f64> = result.optimum.params.iter().map(|p| p.value).collect();
+        let frequency = frequency_response(&fmu, study, &config, &[("optimum".into(), optimum)])?;
         if let Some(dir) = &config.report {
             let heat = match analysis::objective_map(
                 &fmu,
@@ -372,7 +380,14 @@ fn run(args: Args, ranks: Option<usize>) -> Result<u8, Error> {
                     None
                 }
             };
-            done.push((result, Analysis { histories, heat }));
+            done.push((
+                result,
+                Analysis {
+                    histories,
+                    heat,
+                    frequency,
+                },
+            ));
             report::write_report(dir, &done, &command)
                 .map_err(|e| Error::failed(format!("cannot write the report: {e}")))?;
             eprintln!(
@@ -456,6 +471,42 @@ fn evaluate(
         )));
     }
     Ok(())
+}
+
+/// The study's frequency response (`--frequency-response`, or the pairs of its transfer
+/// metrics) for the passive design, `designs` and the reference: its CSV and figure in OUT.
+/// `None` when there is nothing to do.
+fn frequency_response(
+    fmu: &Arc<Fmu>,
+    study: &Study,
+    config: &Config,
+    designs: &[(String, Vec<f64>)],
+) -> Result<Option<crate::response::FrequencyResponse>, Error> {
+    let pairs = match &config.frequency_response {
+        Some(p) => p.clone(),
+        None => crate::response::pairs_of(study),
+    };
+    if pairs.is_empty() {
+        return Ok(None);
+    }
+    let designs = crate::frequency::designs(fmu, study, designs);
+    let fr = crate::frequency::compute(fmu, study, &designs, &pairs, config.resolution)
+        .map_err(|e| Error::input(format!("study {}: {e}", study.name)))?;
+    let cannot = |e: &dyn std::fmt::Display| {
+        Error::failed(format!(
+            "cannot write the frequency response to {}: {e}",
+            config.out.display()
+        ))
+    };
+    let csv = report::write_frequency_response(&config.out, &fr).map_err(|e| cannot(&e))?;
+    eprintln!("optimiser: wrote {}", csv.display());
+    let stem = config
+        .out
+        .join(format!("{}-frequency-response", study.name));
+    for p in report::frequency_response(&stem, &fr).map_err(|e| cannot(&e))? {
+        eprintln!("optimiser: wrote {}", p.display());
+    }
+    Ok(Some(fr))
 }
 
 fn progress_bar(config: &Config, study: &Study) -> indicatif::ProgressBar {

@@ -26,8 +26,10 @@ Exit codes: 0 done; 1 results could not be written; 2 bad input (flags, study fi
 names); 3 every simulation of a study failed (the other studies' results are written).";
 const ABOUT: &str = "Finds the parameter values of an FMI 2.0 Co-Simulation FMU that minimise a \
 weighted comfort objective, with a genetic algorithm driving many FMU instances in parallel. \
-With only --fmu seat.fmu it runs the paper's two studies (sinusoidal and step floor) on the \
-seat's k_se, c_se and prints the optimum beside the passive seat and the paper's results.";
+Settings the command line and a study file leave open come from the FMU's own default \
+studies (resources/studies.toml), when it carries them: with only --fmu seat.fmu it runs the \
+seat's two (a sinusoidal and a step floor). An FMU without them needs --param and \
+--objective, and is refused with its parameters and outputs listed.";
 
 #[derive(Parser, Debug, Default)]
 #[command(name = "optimiser", version, about = ABOUT, after_help = AFTER_HELP)]
@@ -40,7 +42,7 @@ pub struct Args {
     #[arg(help_heading = STUDY, long, value_name = "FILE")]
     pub study: Option<PathBuf>,
     /// A parameter to optimise and its bounds; repeat for each.
-    /// [default: k_se=5000..300000 and c_se=50..1000]
+    /// [default: the FMU's default studies' (resources/studies.toml)]
     #[arg(help_heading = STUDY, long = "param", value_name = "NAME=LO..HI")]
     pub params: Vec<String>,
     /// The floor motion, one study each: sine, hump (keys a, d, v), step (keys height,
@@ -48,14 +50,19 @@ pub struct Args {
     /// classes A-H, or gd=Gd(n0) in m³ instead of class; speed m/s, default 20; seed,
     /// default 1); csv:FILE with columns time, x_b[, v_b, a_b] (the study is named after the
     /// file and its window defaults to the file's length); none, for an FMU that needs no
-    /// floor. Repeat for several studies. [default: the paper's two, sine and step]
+    /// floor. For frequency work: sine:f=HZ,a=M or sine:f=HZ,acc=M/S2 (a sine at a
+    /// frequency, displacement or acceleration amplitude); sweep:f0=HZ,f1=HZ,rate=OCT/MIN,acc=..
+    /// (a logarithmic sweep); noise:f0=HZ,f1=HZ,rms=M/S2 (or psd=(M/S2)²/HZ or psd=FILE with
+    /// columns frequency,psd; seed=N): band-limited random acceleration; each takes ramp=S to
+    /// start at rest. Repeat for several studies. [default: the FMU's default studies', else none]
     #[arg(help_heading = STUDY, long, value_name = "SPEC")]
     pub excitation: Vec<String>,
     /// Binds an FMU input to the floor: NAME=SIGNAL, SIGNAL x (displacement, m), v
     /// (velocity, m/s), a (acceleration, m/s²) or a number (held constant), e.g. z_r=x.
     /// Repeat for each. An input left unbound keeps its start value. With
     /// canInterpolateInputs each bound input also gets its slope over every step.
-    /// [default: x_b=x and v_b=v, for each of them the FMU has]
+    /// [default: the FMU's default studies' bindings, for the inputs not bound here, when
+    /// there is a floor; else none]
     #[arg(help_heading = STUDY, long = "input", value_name = "NAME=SIGNAL")]
     pub inputs: Vec<String>,
     /// Holds a parameter (tunable or fixed) at a value for the study, set before
@@ -69,8 +76,12 @@ pub struct Args {
     /// A signal is an FMU output or calculated parameter, exc.x, exc.v, exc.a (the floor's
     /// displacement, velocity, acceleration), or one weighted by ISO 2631-1: wk(y), wd(y),
     /// wf(y). A metric takes its own window with from=T, to=T (s), e.g.
-    /// "rms(wk(a1), from=0.5) + 10*peak(ssws)".
-    /// [default: 1.5*peak(a1) + 1.0*peak(ssws) + 1.1*peak(a_se)]
+    /// "rms(wk(a1), from=0.5) + 10*peak(ssws)". Frequency metrics (Welch estimates over the
+    /// study window; Hz): tf(OUT, IN, f=HZ) (|H1| of OUT over IN, e.g. tf(a1, exc.a, f=4)),
+    /// peak_tf(OUT, IN, from=F0, to=F1) (its largest value in the band), resonance(OUT, IN,
+    /// from=F0, to=F1) (the frequency of that peak), band_rms(Y, from=F0, to=F1) (the rms of
+    /// Y in the band, from its PSD); each takes df=HZ, the resolution.
+    /// [default: the FMU's default studies']
     /// Give it several times for several objectives: the study then looks for their Pareto
     /// front with NSGA-II and writes OUT/NAME-pareto.csv.
     #[arg(help_heading = STUDY, long, value_name = "EXPR")]
@@ -175,6 +186,19 @@ pub struct Args {
     /// OUT/NAME-histories.csv (OUT/NAME-CASE-histories.csv with load cases).
     #[arg(help_heading = SEARCH, long, value_name = "NAME=VALUE,...", conflicts_with = "report")]
     pub evaluate: Vec<String>,
+    /// Also write each study's frequency response, OUT/NAME-frequency-response.csv and
+    /// .svg/.png: for each OUT/IN pair (an FMU output or exc.x, exc.v, exc.a over another)
+    /// Welch's H1 estimate (magnitude, phase, coherence) over the window, and the exact
+    /// response of an FMU with Model Exchange directional derivatives, for the passive
+    /// design, the --evaluate designs or the optimum, and the reference, e.g.
+    /// a1/exc.a,a_se/exc.a,F_b/exc.a. A study whose objective or constraints use a transfer
+    /// metric writes it for their pairs without this flag.
+    #[arg(help_heading = OUTPUT, long, value_name = "OUT/IN,...")]
+    pub frequency_response: Option<String>,
+    /// The resolution of --frequency-response, Hz. [default: the finest of 0.1, 0.2, 0.25,
+    /// 0.5, 1, ... Hz that gives at least 8 Welch segments in the window]
+    #[arg(help_heading = OUTPUT, long, value_name = "HZ")]
+    pub resolution: Option<f64>,
     /// No progress bar (it is shown only when stderr is a terminal anyway).
     #[arg(long, help_heading = OUTPUT)]
     pub no_progress: bool,
