@@ -228,3 +228,26 @@ fn limits_are_refused_with_the_limit_named() {
         e.message
     );
 }
+
+#[test]
+fn frequency_metrics_take_signal_expressions() {
+    // a1 = 3·exc.a, F_b = exc.a on a sine at 4 Hz: a1 − F_b is 2·exc.a, so its transfer to
+    // exc.a is 2; a1 over a1 − F_b is 1.5; a1 − 3·exc.a is nothing in every band.
+    let h = 1e-3;
+    let fl = floor("sine:f=4,acc=2", 12.0, h);
+    let sig = |name: &str, k: usize| match name {
+        "a1" => 3.0 * fl.a[k],
+        _ => fl.a[k],
+    };
+    let src = "tf(a1 - F_b, exc.a, f=4) + tf(2*a1, exc.a, f=4) + tf(a1, a1 - F_b, f=4) \
+               + band_rms(a1 - 3*exc.a, from=1, to=8) + tf(wk(a1 - F_b), wk(exc.a), f=4)";
+    let e = Expr::parse(src).unwrap();
+    assert_eq!(Expr::parse(&e.to_string()).unwrap(), e);
+    assert_eq!(e.variables(), ["a1", "F_b"]);
+    let m = metrics(src, &fl, all(&fl), &sig).unwrap();
+    assert!((m[0] - 2.0).abs() < 1e-9, "tf(a1 - F_b) {}", m[0]);
+    assert!((m[1] - 6.0).abs() < 1e-9, "tf(2*a1) {}", m[1]);
+    assert!((m[2] - 1.5).abs() < 1e-9, "tf(a1, a1 - F_b) {}", m[2]);
+    assert!(m[3].abs() < 1e-9, "band_rms {}", m[3]);
+    assert!((m[4] - 2.0).abs() < 1e-9, "tf(wk(a1 - F_b), wk(exc.a)) {}", m[4]);
+}
