@@ -5,7 +5,7 @@
 
 mod common;
 use optimiser::comfort::Weighting;
-use optimiser::drive::Drive;
+use optimiser::drive::{Binding, Drive};
 use optimiser::evaluate::Problem;
 use optimiser::excitation::{Excitation, Floor};
 use optimiser::expr::Window;
@@ -37,7 +37,11 @@ fn metrics_on_seat_fmu_equal_a_computation_from_its_time_histories() {
         &[],
         floor.clone(),
         &Drive {
-            inputs: vec![],
+            // seat.fmu's default bindings (an FMU's default studies give them on the CLI).
+            inputs: vec![
+                Binding::parse("x_b=x").unwrap(),
+                Binding::parse("v_b=v").unwrap(),
+            ],
             set: vec![],
             floor: true,
         },
