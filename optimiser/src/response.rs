@@ -87,7 +87,7 @@ pub struct FrequencyResponse {
     pub pairs: Vec<Pair>,
     /// Each pair's units, OUT and IN (`m/s2`, `N`), for the axes.
     pub units: Vec<(String, String)>,
-    /// The designs' labels (`passive`, `k_se=5000, c_se=50`).
+    /// The designs' labels (`passive`, `k=5000, c=50`).
     pub designs: Vec<String>,
     pub curves: Vec<Curve>,
     /// Why there is no exact response beside the estimate, when there is none.
@@ -117,7 +117,7 @@ pub fn pairs_of(study: &Study) -> Vec<Pair> {
     pairs
 }
 
-/// A design's label: `k_se=5000, c_se=50`.
+/// A design's label: `k=5000, c=50`.
 pub fn label(study: &Study, x: &[f64]) -> String {
     study
         .params

@@ -37,6 +37,12 @@ fn optimiser(fmu: &Path, out: &Path, extra: &[&str]) -> Output {
             "1*peak(y)",
             "--excitation",
             "sine",
+            // Bound here: an input is bound only by --input, a study file or the FMU's
+            // default studies, and the faulty FMU carries none.
+            "--input",
+            "x_b=x",
+            "--input",
+            "v_b=v",
             "--stop-time",
             "0.1",
             "--step",
