@@ -484,6 +484,9 @@ fn bad_systems_and_names_are_refused_naming_what_is_wrong() {
             "sine",
             "--param",
             "seat.k_se=4000..8000",
+            // A system carries no default studies: without an objective it has no study.
+            "--objective",
+            "rms(wk(seat.a1))",
         ])
         .output()
         .unwrap();
