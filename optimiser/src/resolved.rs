@@ -11,7 +11,7 @@ use crate::excitation::Floor;
 use crate::fmu::Fmu;
 use crate::objective::Objective;
 use crate::simulation::Simulation;
-use crate::study::Study;
+use crate::study::{Case, Study};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::io::Read;
@@ -163,11 +163,25 @@ pub struct ResolvedStudy {
     pub objectives: Vec<Objective>,
     pub constraints: Vec<Constraint>,
     pub simulation: Simulation,
+    /// The load cases (each a simulation of every candidate); none: `simulation` alone.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub cases: Vec<Case>,
     /// Communication step (s).
     pub step: f64,
 }
 
 impl ResolvedStudy {
+    /// Its load cases, or its simulation as its one unnamed case.
+    pub fn simulations(&self) -> Vec<Case> {
+        if !self.cases.is_empty() {
+            return self.cases.clone();
+        }
+        vec![Case {
+            name: String::new(),
+            simulation: self.simulation.clone(),
+        }]
+    }
+
     /// `study` on the FMU `fmu`.
     pub fn new(study: &Study, fmu: FmuIdentity) -> ResolvedStudy {
         ResolvedStudy {
@@ -177,6 +191,7 @@ impl ResolvedStudy {
             objectives: study.objectives().into_iter().cloned().collect(),
             constraints: study.constraints.clone(),
             simulation: study.simulation.clone(),
+            cases: study.cases.clone(),
             step: study.step,
         }
     }
@@ -189,7 +204,7 @@ impl ResolvedStudy {
             &self.params,
             &self.objectives,
             &self.constraints,
-            &self.simulation,
+            &self.simulations(),
             self.step,
             fmu,
             echo_log,
@@ -216,7 +231,7 @@ pub fn problem(study: &Study, fmu: Arc<Fmu>, echo_log: bool) -> Result<Problem, 
         &params,
         &objectives,
         &study.constraints,
-        &study.simulation,
+        &study.simulations(),
         study.step,
         fmu,
         echo_log,
@@ -229,25 +244,30 @@ fn build(
     params: &[String],
     objectives: &[Objective],
     constraints: &[Constraint],
-    sim: &Simulation,
+    cases: &[Case],
     step: f64,
     fmu: Arc<Fmu>,
     echo_log: bool,
 ) -> Result<Problem, String> {
     let input = |e: &dyn std::fmt::Display| format!("study {name}: {e}");
-    sim.check_window(step).map_err(|e| input(&e))?;
-    let floor = Floor::sample(&sim.excitation, sim.stop_time, step).map_err(|e| input(&e))?;
-    Problem::new(
-        fmu,
-        params,
-        objectives,
-        constraints,
-        floor,
-        &sim.drive(),
-        sim.window,
-        echo_log,
-    )
-    .map_err(|e| input(&e))
+    let setups = cases
+        .iter()
+        .map(|c| {
+            let sim = &c.simulation;
+            sim.check_window(step).map_err(|e| input(&c.named(e)))?;
+            let floor = Floor::sample(&sim.excitation, sim.stop_time, step)
+                .map_err(|e| input(&c.named(e.to_string())))?;
+            Ok(crate::evaluate::CaseSetup {
+                name: c.name.clone(),
+                floor,
+                drive: sim.drive(),
+                window: sim.window,
+                data: sim.data.clone(),
+            })
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    Problem::with_cases(fmu, params, objectives, constraints, setups, echo_log)
+        .map_err(|e| input(&e))
 }
 
 #[cfg(test)]

@@ -23,6 +23,28 @@ pub struct Simulation {
     pub stop_time: f64,
     /// The window of every metric (s), `0..stop_time` unless narrowed.
     pub window: Window,
+    /// Measured data, whose columns expressions read as `data.NAME` or `FILE.NAME` (it
+    /// travels as its samples).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub data: Vec<crate::data::Data>,
+}
+
+/// One load case: a name and a simulation setting (its keys are the study's own).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Case {
+    pub name: String,
+    pub simulation: Simulation,
+}
+
+impl Case {
+    /// `case NAME: MESSAGE`, or the message alone for a study's unnamed case.
+    pub fn named(&self, e: String) -> String {
+        if self.name.is_empty() {
+            e
+        } else {
+            format!("case {}: {e}", self.name)
+        }
+    }
 }
 
 impl Simulation {
@@ -52,16 +74,17 @@ impl Simulation {
         {
             if self.stop_time > last + 1e-9 * last.abs().max(1.0) {
                 return Err(format!(
-                    "--stop-time {} s is past the end of {} (last time {last} s)",
+                    "--stop-time {} s is past the end of {} (last time {} s)",
                     self.stop_time,
-                    path.display()
+                    path.display(),
+                    crate::table::show(last)
                 ));
             }
             if t[0] > 1e-12 {
                 return Err(format!(
                     "{} starts at {} s: expected its first time at 0 s (the window starts at 0)",
                     path.display(),
-                    t[0]
+                    crate::table::show(t[0])
                 ));
             }
         }
@@ -85,20 +108,50 @@ pub fn whole_steps(stop: f64, step: f64) -> bool {
 
 /// The simulation as a finished study's results give it: the floor described in words.
 pub(crate) fn for_results<S: serde::Serializer>(sim: &Simulation, s: S) -> Result<S::Ok, S::Error> {
-    #[derive(Serialize)]
-    struct Described<'a> {
-        excitation: String,
-        inputs: &'a [Binding],
-        set: &'a [Setting],
-        stop_time: f64,
-        window: Window,
-    }
+    described(sim).serialize(s)
+}
+
+#[derive(Serialize)]
+struct Described<'a> {
+    excitation: String,
+    inputs: &'a [Binding],
+    set: &'a [Setting],
+    stop_time: f64,
+    window: Window,
+    /// The data files by path.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    data: Vec<String>,
+}
+
+fn described(sim: &Simulation) -> Described<'_> {
     Described {
         excitation: sim.excitation.describe(),
         inputs: &sim.inputs,
         set: &sim.set,
         stop_time: sim.stop_time,
         window: sim.window,
+        data: sim
+            .data
+            .iter()
+            .map(|d| d.path.display().to_string())
+            .collect(),
     }
-    .serialize(s)
+}
+
+/// The load cases as a finished study's results give them: each its name and simulation
+/// described as [`for_results`] does.
+pub(crate) fn cases_for_results<S: serde::Serializer>(
+    cases: &[Case],
+    s: S,
+) -> Result<S::Ok, S::Error> {
+    #[derive(Serialize)]
+    struct Named<'a> {
+        name: &'a str,
+        #[serde(flatten)]
+        simulation: Described<'a>,
+    }
+    s.collect_seq(cases.iter().map(|c| Named {
+        name: &c.name,
+        simulation: described(&c.simulation),
+    }))
 }

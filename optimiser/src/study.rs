@@ -7,7 +7,7 @@ pub use crate::drive::{Binding, Drive, Setting};
 use crate::ga::nsga2::Operators;
 use crate::ga::Settings;
 use crate::objective::Objective;
-pub use crate::simulation::Simulation;
+pub use crate::simulation::{Case, Simulation};
 use serde::Serialize;
 
 /// One optimised parameter and its bounds.
@@ -79,6 +79,16 @@ pub struct Study {
     /// A point to score beside the optimum (e.g. a published optimum).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reference: Option<Reference>,
+    /// Refine the GA's optimum by Nelder–Mead ([`crate::refine`]), for a smooth objective.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub refine: bool,
+    /// The load cases, each simulated for every candidate; none: the study's `simulation`
+    /// is its one (unnamed) case.
+    #[serde(
+        skip_serializing_if = "Vec::is_empty",
+        serialize_with = "crate::simulation::cases_for_results"
+    )]
+    pub cases: Vec<Case>,
 }
 
 /// A design scored beside the optimum found, e.g. a published one.
@@ -103,9 +113,31 @@ impl Study {
         !self.further_objectives.is_empty()
     }
 
-    /// Checks the window: a positive step that divides a positive stop time.
+    /// The simulations of one candidate: the load cases, or the study's own simulation as
+    /// its one case (named "").
+    pub fn simulations(&self) -> Vec<Case> {
+        if !self.cases.is_empty() {
+            return self.cases.clone();
+        }
+        vec![Case {
+            name: String::new(),
+            simulation: self.simulation.clone(),
+        }]
+    }
+
+    /// Whether the study has named load cases.
+    pub fn has_cases(&self) -> bool {
+        !self.cases.is_empty()
+    }
+
+    /// Checks the window of every case: a positive step that divides a positive stop time.
     pub fn check_window(&self) -> Result<(), String> {
-        self.simulation.check_window(self.step)
+        for c in self.simulations() {
+            c.simulation
+                .check_window(self.step)
+                .map_err(|e| c.named(e))?;
+        }
+        Ok(())
     }
 
     /// How the study drives the FMU besides the optimised parameters.
@@ -117,7 +149,13 @@ impl Study {
     /// parameters (what can be checked without the FMU).
     pub fn check_inputs(&self) -> Result<(), String> {
         let params: Vec<String> = self.params.iter().map(|p| p.name.clone()).collect();
-        self.drive().check(&params)
+        for c in self.simulations() {
+            c.simulation
+                .drive()
+                .check(&params)
+                .map_err(|e| c.named(e))?;
+        }
+        Ok(())
     }
 }
 

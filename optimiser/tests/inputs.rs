@@ -397,6 +397,7 @@ fn a_held_parameter_acts_as_the_same_value_optimised() {
     });
     let mut held = base.clone();
     held.simulation.set = vec![Setting {
+        expr: None,
         name: "m1".into(),
         value: m1,
     }];
@@ -415,6 +416,7 @@ fn a_held_parameter_acts_as_the_same_value_optimised() {
     // Not a parameter, or optimised as well: refused before anything runs.
     let mut bad = base.clone();
     bad.simulation.set = vec![Setting {
+        expr: None,
         name: "a1".into(),
         value: 1.0,
     }];
@@ -428,6 +430,7 @@ fn a_held_parameter_acts_as_the_same_value_optimised() {
     );
     assert!(e.contains("m_se") && e.contains("k_se"), "{e}");
     bad.simulation.set = vec![Setting {
+        expr: None,
         name: "c_se".into(),
         value: 100.0,
     }];

@@ -218,6 +218,9 @@ fn run(args: Args, ranks: Option<usize>) -> Result<u8, Error> {
     // input leaves no run.json for --resume to try again.
     for study in &config.studies {
         run::problem(&fmu, study, false)?;
+        for w in crate::cases::data_warnings(study, &fmu.description) {
+            eprintln!("optimiser: warning: study {}: {w}", study.name);
+        }
     }
     if resumed.is_none() {
         // A new run: its command line for --resume, and no checkpoint of an earlier run.
@@ -450,6 +453,27 @@ fn evaluate(
         ))
     })?;
     eprintln!("optimiser: wrote {}", path.display());
+    if config.save_histories {
+        // Simulated here, one instance: the designs' histories in every case.
+        let problem = run::problem(fmu, study, config.fmu_log)?;
+        let data: Vec<_> = study
+            .simulations()
+            .into_iter()
+            .map(|c| c.simulation.data)
+            .collect();
+        let paths = crate::design::write_histories(
+            &config.out,
+            &study.name,
+            fmu,
+            &problem,
+            &data,
+            &config.evaluate,
+        )
+        .map_err(|err| Error::failed(format!("study {}: {err}", study.name)))?;
+        for p in paths {
+            eprintln!("optimiser: wrote {}", p.display());
+        }
+    }
     if e.all_failed() {
         return Err(Error::AllFailed(format!(
             "study {}: every design failed",

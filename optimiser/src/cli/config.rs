@@ -83,7 +83,7 @@ impl Config {
         })?;
         let archive_limits = args.limits.limits().archive;
         // The FMU's own default studies, beneath the study file and the flags.
-        let (file, default_inputs) = match preset::load(&fmu, &archive_limits).map_err(input)? {
+        let (mut file, default_inputs) = match preset::load(&fmu, &archive_limits).map_err(input)? {
             Some(p) => preset::beneath(file, p),
             None => (file, vec![]),
         };
@@ -269,6 +269,36 @@ impl Config {
         if threads == 0 {
             return Err(input("--threads 0: expected at least 1"));
         }
+        let data_files = if !args.data.is_empty() {
+            args.data.clone()
+        } else {
+            file.data.take().map(|d| d.into_vec()).unwrap_or_default()
+        };
+        let data = data_files
+            .iter()
+            .map(|p| crate::data::Data::read(p))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(input)?;
+        crate::data::check_names(&data).map_err(input)?;
+        let case_specs = if !args.cases.is_empty() {
+            args.cases
+                .iter()
+                .map(|c| crate::cases::CaseSpec::parse(c))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(input)?
+        } else {
+            file.case.take().unwrap_or_default()
+        };
+        let study_name = args.name.clone().or(file.name.take());
+        if let Some(n) = &study_name {
+            if n.is_empty() || n.contains(['/', '\\']) || n.starts_with('.') {
+                return Err(input(format!(
+                    "--name \"{n}\": expected a name for the result files, without '/' and not \
+                     starting with '.'"
+                )));
+            }
+        }
+        let refine = args.refine || file.refine.unwrap_or(false);
         let mut studies: Vec<Study> = vec![];
         for spec in &excitations {
             let excitation = Excitation::parse(spec).map_err(|e| input(e.to_string()))?;
@@ -301,6 +331,11 @@ impl Config {
             } else {
                 format!("{base}-{}", n + 1)
             };
+            let name = match &study_name {
+                Some(given) if excitations.len() == 1 => given.clone(),
+                Some(given) => format!("{given}-{name}"),
+                None => name,
+            };
             let window = match &window_spec {
                 Some(w) => Window::parse(w, stop_time).map_err(input)?,
                 None => Window {
@@ -326,6 +361,7 @@ impl Config {
                     set: held.clone(),
                     stop_time,
                     window,
+                    data: data.clone(),
                 },
                 objective: objective.clone(),
                 further_objectives: further_objectives.clone(),
@@ -337,7 +373,16 @@ impl Config {
                 hv_reference: hv_reference.clone(),
                 seed,
                 reference: None,
+                refine,
+                cases: vec![],
             };
+            crate::cases::apply(
+                &mut study,
+                &case_specs,
+                window_spec.is_some(),
+                &super::flags::held_in_file,
+            )
+            .map_err(input)?;
             study.reference = match &args.reference {
                 Some(r) => Some(given_reference(r, &params).map_err(input)?),
                 None => paper::reference(&study),

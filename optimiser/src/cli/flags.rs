@@ -182,7 +182,9 @@ pub struct Args {
     /// Score a design instead of searching: a value for each --param, e.g.
     /// k_se=5000,c_se=50; repeat for several. Each study prints every design's objective,
     /// terms, metrics and constraints and writes them to OUT/NAME-evaluation.json.
-    #[arg(help_heading = SEARCH, long, value_name = "NAME=VALUE,...", conflicts_with_all = ["report", "save_histories"])]
+    /// With --save-histories, every output of each design in every case is written to
+    /// OUT/NAME-histories.csv (OUT/NAME-CASE-histories.csv with load cases).
+    #[arg(help_heading = SEARCH, long, value_name = "NAME=VALUE,...", conflicts_with = "report")]
     pub evaluate: Vec<String>,
     /// Also write each study's frequency response, OUT/NAME-frequency-response.csv and
     /// .svg/.png: for each OUT/IN pair (an FMU output or exc.x, exc.v, exc.a over another)
@@ -234,6 +236,30 @@ pub struct Args {
     /// simulations run, never the result.
     #[arg(help_heading = RELIABILITY, long, value_name = "DIR", exclusive = true)]
     pub resume: Option<PathBuf>,
+    /// Measured data: a CSV with a time column (s) and named signals (units in a second
+    /// line or as NAME [UNIT] headers), each read in expressions as data.NAME (FILE.NAME
+    /// with several files, FILE the file's stem), linear between the rows, e.g.
+    /// --objective "rms(a1 - data.a1)". Repeat for several files.
+    #[arg(help_heading = STUDY, long = "data", value_name = "FILE")]
+    pub data: Vec<PathBuf>,
+    /// A load case: "NAME: KEY VALUE; KEY VALUE...", KEY set, excitation, input, stop_time,
+    /// window or data as for the study (a key left out is the study's; set adds to the
+    /// study's; a list's items separated by commas), e.g. "heavy: set m1=1.3*m1, m7=1.3*m7;
+    /// stop_time 10". Every candidate is simulated in every case; expressions name a case's
+    /// metric rms(a1)@heavy or take max_case(..), mean_case(..); a constraint without a case
+    /// holds in every case. Repeat for each; they replace the study file's [[case]] tables.
+    #[arg(help_heading = STUDY, long = "case", value_name = "\"NAME: KEY VALUE; ...\"")]
+    pub cases: Vec<String>,
+    /// The study's name, which its result files follow (NAME.json, ...); with several
+    /// excitations, NAME-EXCITATION. [default: the excitation's, e.g. sine, road-C, or a CSV
+    /// floor's stem]
+    #[arg(help_heading = STUDY, long, value_name = "NAME")]
+    pub name: Option<String>,
+    /// After the GA, refine its optimum by the Nelder-Mead simplex method (within the
+    /// bounds, feasible points only), for a smooth objective such as a fit to measured data;
+    /// the results give where it started and what it gained. Single-objective studies.
+    #[arg(help_heading = SEARCH, long)]
+    pub refine: bool,
     /// Serve as a worker process (the protocol on stdin and stdout).
     #[arg(long, hide = true, exclusive = true)]
     pub worker: bool,
@@ -324,6 +350,12 @@ pub struct StudyFile {
     pub threads: Option<usize>,
     pub out: Option<PathBuf>,
     pub ga: Option<Settings>,
+    pub name: Option<String>,
+    pub refine: Option<bool>,
+    /// `data = "meas.csv"` or a list.
+    pub data: Option<crate::cases::OneOrMany>,
+    /// `[[case]]` tables.
+    pub case: Option<Vec<crate::cases::CaseSpec>>,
 }
 
 #[derive(Deserialize, Debug)]
@@ -344,7 +376,7 @@ impl OneOrMany {
 
 /// Held parameters in a study file, `set = { m1 = 80 }` or `set = ["m1=80"]`, as
 /// `NAME=VALUE` strings.
-pub(super) fn held_in_file(set: toml::Value) -> Result<Vec<String>, String> {
+pub(crate) fn held_in_file(set: toml::Value) -> Result<Vec<String>, String> {
     let bad =
         |what: String| format!("set: {what}; expected set = {{ m1 = 80 }} or set = [\"m1=80\"]");
     match set {
@@ -353,7 +385,10 @@ pub(super) fn held_in_file(set: toml::Value) -> Result<Vec<String>, String> {
             .map(|(k, v)| match v {
                 toml::Value::Float(x) => Ok(format!("{k}={x}")),
                 toml::Value::Integer(i) => Ok(format!("{k}={i}")),
-                other => Err(bad(format!("{k} = {other} is not a number"))),
+                toml::Value::String(e) => Ok(format!("{k}={e}")),
+                other => Err(bad(format!(
+                    "{k} = {other} is neither a number nor an expression of parameters in quotes"
+                ))),
             })
             .collect(),
         toml::Value::Array(a) => a

@@ -133,6 +133,10 @@ pub fn beneath(file: StudyFile, preset: StudyFile) -> (StudyFile, Vec<String>) {
         threads: file.threads.or(preset.threads),
         out: file.out,
         ga: file.ga.or(preset.ga),
+        name: file.name,
+        refine: file.refine.or(preset.refine),
+        data: file.data,
+        case: file.case.or(preset.case),
     };
     (merged, defaults)
 }

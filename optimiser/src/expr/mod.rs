@@ -91,6 +91,12 @@ impl Expr {
         })
     }
 
+    /// Arithmetic of names and numbers alone (`-9.80665*(m_se + m1)`), as a signal is
+    /// written.
+    pub fn parse_arithmetic(src: &str) -> Result<ast::Source, ExprError> {
+        parser::Parser::new(src)?.arithmetic()
+    }
+
     /// `LEFT <= RIGHT` or `LEFT >= RIGHT`, as a constraint is written; both sides are
     /// expressions sharing the source text.
     pub fn parse_comparison(src: &str) -> Result<(Expr, Cmp, Expr), ExprError> {
@@ -105,7 +111,7 @@ impl Expr {
         Ok((e(left), cmp, e(right)))
     }
     /// The FMU variables the expression reads, in first-use order (the excitation's own
-    /// signals `exc.*` are not the FMU's and are left out).
+    /// signals `exc.*` and measured data are not the FMU's and are left out).
     pub fn variables(&self) -> Vec<String> {
         let mut calls = vec![];
         self.root.metric_calls(&mut calls);
@@ -113,9 +119,11 @@ impl Expr {
         for c in calls {
             let input = c.freq.as_ref().and_then(|q| q.input.as_ref());
             for s in std::iter::once(&c.signal).chain(input) {
-                if let ast::Source::Var(name) = &s.source {
-                    if !out.contains(name) {
-                        out.push(name.clone());
+                for leaf in s.source.leaves() {
+                    if let ast::Source::Var(name) = leaf {
+                        if !out.contains(name) {
+                            out.push(name.clone());
+                        }
                     }
                 }
             }
@@ -145,6 +153,12 @@ impl Expr {
             }
         }
         out
+    }
+
+    /// Data columns written `FILE.NAME`, `files` the data files' names, made data signals
+    /// (`data.NAME` is one already).
+    pub fn bind_data(&mut self, files: &[String]) {
+        self.root.bind_data(files);
     }
 
     /// The distinct weighted signals its metrics read, in first-use order: each `wk(y)`,
@@ -206,3 +220,5 @@ impl Expr {
 mod freq_tests;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_signals;
