@@ -46,7 +46,10 @@ impl Fmu {
 
     /// The loaded binary's path (FMI 3.0 tests load its fmi3* functions from the same file).
     pub fn library_path(&self) -> PathBuf {
-        let relative = self.import.shared_lib_path("seat").expect("the binary's path");
+        let relative = self
+            .import
+            .shared_lib_path("seat")
+            .expect("the binary's path");
         self.import.archive_path().join(relative)
     }
 

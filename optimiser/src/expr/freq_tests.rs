@@ -249,5 +249,9 @@ fn frequency_metrics_take_signal_expressions() {
     assert!((m[1] - 6.0).abs() < 1e-9, "tf(2*a1) {}", m[1]);
     assert!((m[2] - 1.5).abs() < 1e-9, "tf(a1, a1 - F_b) {}", m[2]);
     assert!(m[3].abs() < 1e-9, "band_rms {}", m[3]);
-    assert!((m[4] - 2.0).abs() < 1e-9, "tf(wk(a1 - F_b), wk(exc.a)) {}", m[4]);
+    assert!(
+        (m[4] - 2.0).abs() < 1e-9,
+        "tf(wk(a1 - F_b), wk(exc.a)) {}",
+        m[4]
+    );
 }

@@ -78,7 +78,9 @@ pub fn linearise(
     let input_vrs = inputs.iter().map(vr).collect::<Result<Vec<_>, _>>()?;
     let output_vrs = outputs.iter().map(vr).collect::<Result<Vec<_>, _>>()?;
     let super::Library::Fmi2(lib) = &unit._lib else {
-        return Err("an FMI 3.0 FMU: the exact response linearises FMI 2.0 Model Exchange only".into());
+        return Err(
+            "an FMI 3.0 FMU: the exact response linearises FMI 2.0 Model Exchange only".into(),
+        );
     };
     let missing = |name: &str| format!("the FMU's binary has no {name}");
     let Ok(dd) = &lib.fmi2GetDirectionalDerivative else {
