@@ -124,6 +124,7 @@ fn the_same_seed_gives_the_same_bits_on_threads_processes_and_1_2_4_ranks() {
                 "run.json",
                 "sine-generations.csv",
                 "sine-pareto.csv",
+                "sine.checkpoint.json",
                 "sine.json"
             ],
             "{ranks} ranks"
@@ -161,6 +162,10 @@ fn faulty_study(fmu: &Path, out: &Path, generations: usize) -> Vec<String> {
         "1*peak(y)",
         "--excitation",
         "sine",
+        "--input",
+        "x_b=x",
+        "--input",
+        "v_b=v",
         "--stop-time",
         "0.1",
         "--step",
