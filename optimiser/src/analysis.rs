@@ -5,8 +5,8 @@
 //! and its weighted rms against the ISO 2631-1 comfort ranges. Produces plain
 //! [`results`](crate::results) data; renders nothing.
 //!
-//! Which outputs are traced: for the paper's studies the outputs of its figures (those the
-//! FMU has); for any other study the objective's outputs, then every other Real output of the
+//! Which outputs are traced: for a study with published figures the outputs of those (the
+//! ones the FMU has); for any other study the objective's outputs, then every other Real output of the
 //! FMU, one figure per unit. The outputs that the objective weights are always traced.
 
 use crate::comfort::stats::Integral;
@@ -17,7 +17,6 @@ use crate::excitation::Floor;
 use crate::expr::ast::{Exc, Source};
 use crate::expr::ast::{MetricKind, Node, Op};
 use crate::fmu::{Causality, Fmu, Instance};
-use crate::paper;
 use crate::resolved::{FmuIdentity, ResolvedStudy};
 use crate::results::{
     Comfort, FrontTraces, Group, HeatMap, Histories, Peak, Rated, StudyResult, Traces, Weighted,
@@ -28,7 +27,7 @@ use std::sync::Arc;
 /// Panels per generic figure at most; more outputs of one unit make more figures.
 const PANELS: usize = 12;
 
-/// Outputs traced at most for a study that is not the paper's (the objective's first): the
+/// Outputs traced at most for a study without published figures (the objective's first): the
 /// histories are held in memory, two columns of every communication point per output.
 pub const TRACED: usize = 48;
 
@@ -43,14 +42,14 @@ pub fn histories(fmu: &Arc<Fmu>, r: &StudyResult) -> Result<Histories, String> {
     let problem = crate::resolved::problem(study, fmu.clone(), false)?;
     let md = &fmu.description;
     let has = |n: &str| md.output(n).is_ok();
-    let published = paper::published(study);
+    let published = study.published.as_ref().filter(|p| !p.figures.is_empty());
     let (names, groups, missing, labels): (Vec<String>, Vec<Group>, Vec<String>, Vec<String>);
     let mut untraced = 0;
-    if published.is_some() {
-        let figures = paper::figures(study.simulation.excitation.name());
+    if let Some(pb) = published {
+        let figures = &pb.figures;
         let all: Vec<&str> = figures
             .iter()
-            .flat_map(|f| f.outputs.iter().copied())
+            .flat_map(|f| f.outputs.iter().map(String::as_str))
             .collect();
         names = all
             .iter()
@@ -64,14 +63,14 @@ pub fn histories(fmu: &Arc<Fmu>, r: &StudyResult) -> Result<Histories, String> {
             .collect();
         labels = names
             .iter()
-            .map(|n| paper::segment(n).unwrap_or(n).to_string())
+            .map(|n| pb.label(n).unwrap_or(n).to_string())
             .collect();
         groups = figures
-            .into_iter()
+            .iter()
             .map(|f| Group {
-                stem: f.stem.into(),
-                title: f.title.into(),
-                caption: f.caption,
+                stem: f.stem.clone(),
+                title: f.title.clone(),
+                caption: f.caption.clone(),
                 names: f
                     .outputs
                     .iter()
@@ -489,22 +488,23 @@ fn by_unit(names: &[String], units: &[String], floor: &str) -> Vec<Group> {
     groups
 }
 
-/// Peak |y| of every traced output, with the paper's values beside them for its studies.
+/// Peak |y| of every traced output, with the published values beside them where the study
+/// has them.
 pub fn peaks(r: &StudyResult, h: &Histories) -> Vec<Peak> {
-    let published = paper::published(&r.study);
+    let published = r.study.published.as_ref();
     let peak = |c: &Vec<f64>| c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let tr = &h.traces;
     tr.names
         .iter()
         .enumerate()
         .map(|(j, name)| {
-            let paper = published.and_then(|p| p.peak(name));
+            let theirs = published.and_then(|p| p.peak(name));
             Peak {
                 output: name.clone(),
                 passive: tr.passive.as_ref().map(|p| peak(&p[j])),
                 optimum: peak(&tr.optimum[j]),
-                paper_passive: paper.map(|p| p.0),
-                paper_ga: paper.map(|p| p.1),
+                published_passive: theirs.map(|p| p.0),
+                published_optimum: theirs.map(|p| p.1),
             }
         })
         .collect()

@@ -61,7 +61,7 @@ mod tests {
 
     #[test]
     fn the_papers_objective_parses_and_prints() {
-        let o = Objective::parse(crate::paper::OBJECTIVE).unwrap();
+        let o = Objective::parse("1.5*peak(a1) + 1.0*peak(ssws) + 1.1*peak(a_se)").unwrap();
         assert_eq!(
             o.to_string(),
             "1.5*peak(a1) + 1*peak(ssws) + 1.1*peak(a_se)"

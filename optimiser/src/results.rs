@@ -109,16 +109,16 @@ impl std::fmt::Display for OnBound {
 }
 
 /// Peak |y| of one output over the window, passive and optimum, and the published values
-/// beside them where a paper gives them.
+/// beside them where the study has them.
 #[derive(Clone, Debug, Serialize)]
 pub struct Peak {
     pub output: String,
     pub passive: Option<f64>,
     pub optimum: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub paper_passive: Option<f64>,
+    pub published_passive: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub paper_ga: Option<f64>,
+    pub published_optimum: Option<f64>,
 }
 
 /// A weighted rms over the study's window and the ISO 2631-1 Annex C comfort ranges it
@@ -298,8 +298,7 @@ pub struct StudyResult {
     pub optimum: Point,
     /// At the FMU's start values (the "currently used" design), when it has them.
     pub passive: Option<Point>,
-    /// At the study's reference point, when it has one (for the paper's studies, the
-    /// paper's published optimum).
+    /// At the study's reference point, when it has one (e.g. a published optimum).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reference: Option<Point>,
     pub generations: usize,

@@ -89,6 +89,10 @@ pub struct Study {
         serialize_with = "crate::simulation::cases_for_results"
     )]
     pub cases: Vec<Case>,
+    /// Published results to print beside ours, when the study is made of the settings they
+    /// were published with (a study file's or the FMU's `[[published]]` table of its floor).
+    #[serde(skip)]
+    pub published: Option<crate::published::Published>,
 }
 
 /// A design scored beside the optimum found, e.g. a published one.

@@ -115,9 +115,9 @@ fn report_numbers_are_the_json_results() {
                 row[0],
                 row[4]
             );
-            if let Some(pp) = p["paper_passive"].as_f64() {
+            if let Some(pp) = p["published_passive"].as_f64() {
                 assert!(same(&row[5], pp));
-                assert!(same(&row[6], p["paper_ga"].as_f64().unwrap()));
+                assert!(same(&row[6], p["published_optimum"].as_f64().unwrap()));
             } else {
                 assert_eq!(row[5], "-");
             }

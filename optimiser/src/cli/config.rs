@@ -12,7 +12,6 @@ use crate::expr::Window;
 use crate::ga::Settings;
 use crate::limits::{self, Limits};
 use crate::objective::Objective;
-use crate::paper;
 use crate::run::InputError;
 use crate::simulation::Simulation;
 use crate::study::{whole_steps, Binding, ParamRange, Reference, Setting, Study};
@@ -83,7 +82,13 @@ impl Config {
         })?;
         let archive_limits = args.limits.limits().archive;
         // The FMU's own default studies, beneath the study file and the flags.
-        let (mut file, default_inputs) = match preset::load(&fmu, &archive_limits).map_err(input)? {
+        let preset = preset::load(&fmu, &archive_limits).map_err(input)?;
+        // Published results, with the settings they were published with: the study file's,
+        // else the FMU's.
+        let published = preset::PublishedWith::of(&file)
+            .or_else(|| preset.as_ref().and_then(preset::PublishedWith::of))
+            .unwrap_or_default();
+        let (mut file, default_inputs) = match preset {
             Some(p) => preset::beneath(file, p),
             None => (file, vec![]),
         };
@@ -375,6 +380,7 @@ impl Config {
                 reference: None,
                 refine,
                 cases: vec![],
+                published: None,
             };
             crate::cases::apply(
                 &mut study,
@@ -383,9 +389,16 @@ impl Config {
                 &super::flags::held_in_file,
             )
             .map_err(input)?;
+            study.published = published.matching(&study);
             study.reference = match &args.reference {
                 Some(r) => Some(given_reference(r, &params).map_err(input)?),
-                None => paper::reference(&study),
+                None => study.published.as_ref().and_then(|p| {
+                    let names: Vec<&str> = study.params.iter().map(|p| p.name.as_str()).collect();
+                    Some(Reference {
+                        label: p.reference.clone(),
+                        params: p.optimum_of(&names)?,
+                    })
+                }),
             };
             study.check_window().map_err(input)?;
             study.check_inputs().map_err(input)?;
@@ -404,7 +417,7 @@ impl Config {
             args.report.or_else(|| {
                 studies
                     .iter()
-                    .all(|s| paper::published(s).is_some())
+                    .all(|s| s.published.is_some())
                     .then(|| out.join("report"))
             })
         };

@@ -356,9 +356,11 @@ pub struct StudyFile {
     pub data: Option<crate::cases::OneOrMany>,
     /// `[[case]]` tables.
     pub case: Option<Vec<crate::cases::CaseSpec>>,
+    /// `[[published]]` tables: results to compare with, one per floor.
+    pub published: Option<Vec<crate::published::Published>>,
 }
 
-#[derive(Deserialize, Debug)]
+#[derive(Deserialize, Debug, Clone)]
 #[serde(untagged)]
 pub enum OneOrMany {
     One(String),
@@ -371,6 +373,10 @@ impl OneOrMany {
             OneOrMany::One(s) => vec![s],
             OneOrMany::Many(v) => v,
         }
+    }
+
+    pub(super) fn to_vec(&self) -> Vec<String> {
+        self.clone().into_vec()
     }
 }
 

@@ -8,7 +8,12 @@
 //! to tune and the outputs an objective may use ([`offer`]).
 
 use super::flags::{OneOrMany, StudyFile};
+use crate::excitation::Excitation;
+use crate::expr::Window;
 use crate::fmu::{ArchiveLimits, Causality, Fmu, FmuError};
+use crate::objective::Objective;
+use crate::published::Published;
+use crate::study::{Binding, ParamRange, Study};
 use std::io::Read;
 use std::path::Path;
 
@@ -137,6 +142,66 @@ pub fn beneath(file: StudyFile, preset: StudyFile) -> (StudyFile, Vec<String>) {
         refine: file.refine.or(preset.refine),
         data: file.data,
         case: file.case.or(preset.case),
+        published: file.published.or(preset.published),
     };
     (merged, defaults)
+}
+
+/// Published results and the settings they were published with: those of the study file
+/// when it has any, else the FMU's default studies'.
+#[derive(Debug, Default)]
+pub struct PublishedWith {
+    list: Vec<Published>,
+    objective: Option<String>,
+    params: Vec<String>,
+    inputs: Vec<String>,
+}
+
+impl PublishedWith {
+    /// What `file` carries (a study file or a preset, before they are merged).
+    pub fn of(file: &StudyFile) -> Option<PublishedWith> {
+        let list = file.published.clone().filter(|l| !l.is_empty())?;
+        let strings = |o: &Option<OneOrMany>| o.as_ref().map(|o| o.to_vec()).unwrap_or_default();
+        Some(PublishedWith {
+            list,
+            objective: strings(&file.objective).into_iter().next(),
+            params: file.params.clone().unwrap_or_default(),
+            inputs: strings(&file.input),
+        })
+    }
+
+    /// The published results that belong beside `study`: those of its floor, when the
+    /// study is made of the settings they were published with (the same first objective,
+    /// parameters in the same order, no input bound otherwise, no held parameter, the
+    /// whole window). Bounds, GA settings and constraints may differ.
+    pub fn matching(&self, study: &Study) -> Option<Published> {
+        let objective = Objective::parse(self.objective.as_deref()?).ok()?;
+        let params: Vec<String> = self
+            .params
+            .iter()
+            .map(|p| ParamRange::parse(p).ok().map(|r| r.name))
+            .collect::<Option<_>>()?;
+        let inputs: Vec<Binding> = self
+            .inputs
+            .iter()
+            .map(|b| Binding::parse(b).ok())
+            .collect::<Option<_>>()?;
+        let sim = &study.simulation;
+        let own = objective == study.objective
+            && study.params.iter().map(|p| &p.name).eq(params.iter())
+            && sim.set.is_empty()
+            && sim.window
+                == Window {
+                    from: 0.0,
+                    to: sim.stop_time,
+                }
+            && sim.inputs.iter().all(|b| inputs.contains(b));
+        if !own {
+            return None;
+        }
+        self.list
+            .iter()
+            .find(|p| Excitation::parse(&p.excitation).ok().as_ref() == Some(&sim.excitation))
+            .cloned()
+    }
 }

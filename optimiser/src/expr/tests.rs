@@ -168,7 +168,7 @@ fn the_papers_objective_gives_the_same_bits_as_the_weighted_sum() {
         "ssws" => 0.031 * (25.05 * t + 0.4).cos(),
         _ => 90.0 * (-40.0 * t).exp() + 3.0 * (7.7 * t).sin(),
     };
-    let (obj, terms, metrics, _) = run(crate::paper::OBJECTIVE, &floor, whole(&floor), &f).unwrap();
+    let (obj, terms, metrics, _) = run("1.5*peak(a1) + 1.0*peak(ssws) + 1.1*peak(a_se)", &floor, whole(&floor), &f).unwrap();
     // The former computation: max |y| per output, then Σ weight·value.
     let peak = |n: &str| {
         (0..=floor.steps())

@@ -1,9 +1,8 @@
 //! The table per study on stdout: the parameters and each metric's raw value, passive
 //! against optimum; the objective's weighted terms; the weighted signals' rms against the
-//! ISO 2631-1 comfort ranges; the parameters on a bound. For the paper's
-//! studies, its published numbers beside ours, like its Tables 4 and 6.
+//! ISO 2631-1 comfort ranges; the parameters on a bound. For a study with published
+//! results, those beside ours.
 
-use crate::paper;
 use crate::results::{Named, Point, Rated, StudyResult};
 use std::io::{self, Write};
 
@@ -143,12 +142,11 @@ pub fn print(r: &StudyResult, out: &mut impl Write) -> io::Result<()> {
     if let Some(p) = &r.passive {
         writeln!(out, "passive:   the FMU's start values{}", infeasible(p))?;
     }
-    let published = paper::published(s);
+    let published = s.published.as_ref();
     let reference = r.reference.as_ref();
-    let at_reference = if published.is_some() {
-        "ours at paper GA"
-    } else {
-        "at reference"
+    let at_reference = match published {
+        Some(pb) => format!("ours at {}", pb.heads[1]),
+        None => "at reference".into(),
     };
     let opt = Some(&r.optimum);
     let passive = r.passive.as_ref();
@@ -163,11 +161,11 @@ pub fn print(r: &StudyResult, out: &mut impl Write) -> io::Result<()> {
         "{:<22} {:>12} {:>12} {:>10}",
         "", "passive", "optimum", "reduction"
     )?;
-    if published.is_some() {
+    if let Some(pb) = published {
         write!(
             out,
             "  | {:>12} {:>12} {:>10}",
-            "paper passive", "paper GA", "reduction"
+            pb.heads[0], pb.heads[1], "reduction"
         )?;
     }
     if reference.is_some() {
@@ -178,7 +176,7 @@ pub fn print(r: &StudyResult, out: &mut impl Write) -> io::Result<()> {
         label: &'a str,
         passive: Option<f64>,
         optimum: Option<f64>,
-        paper: Option<(f64, f64)>,
+        theirs: Option<(f64, f64)>,
         reference: Option<f64>,
         reduction: bool,
     }
@@ -195,15 +193,15 @@ pub fn print(r: &StudyResult, out: &mut impl Write) -> io::Result<()> {
             num(r.optimum)
         )?;
         if published.is_some() {
-            let prd = match (r.reduction, r.paper) {
+            let prd = match (r.reduction, r.theirs) {
                 (true, Some((a, b))) => reduction(a, b),
                 _ => String::new(),
             };
             write!(
                 out,
                 "  | {:>12} {:>12} {prd:>10}",
-                num(r.paper.map(|p| p.0)),
-                num(r.paper.map(|p| p.1))
+                num(r.theirs.map(|p| p.0)),
+                num(r.theirs.map(|p| p.1))
             )?;
         }
         if reference.is_some() {
@@ -218,7 +216,7 @@ pub fn print(r: &StudyResult, out: &mut impl Write) -> io::Result<()> {
                 label: &p.name,
                 passive: param(passive, i),
                 optimum: param(opt, i),
-                paper: published.and_then(|pb| pb.setting(&p.name)),
+                theirs: published.and_then(|pb| pb.setting(&p.name)),
                 reference: param(reference, i),
                 reduction: false,
             },
@@ -231,7 +229,7 @@ pub fn print(r: &StudyResult, out: &mut impl Write) -> io::Result<()> {
                 label: &m.name,
                 passive: metric(passive, &m.name),
                 optimum: Some(m.value),
-                paper: published.and_then(|pb| pb.metric(&m.name)),
+                theirs: published.and_then(|pb| pb.metric(&m.name)),
                 reference: metric(reference, &m.name),
                 reduction: true,
             },
@@ -244,7 +242,7 @@ pub fn print(r: &StudyResult, out: &mut impl Write) -> io::Result<()> {
             label: "objective",
             passive: objective(passive),
             optimum: objective(opt),
-            paper: None,
+            theirs: None,
             reference: objective(reference),
             reduction: true,
         },

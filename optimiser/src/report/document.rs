@@ -1,20 +1,20 @@
 //! `report.md`: for each study, how it was made, the parameters of the optimum (and which lie
 //! on a bound), the objective's metrics and weighted terms, each output's peak, the weighted
 //! rms of the objective's weighted signals against the ISO 2631-1 comfort ranges (only when
-//! it weights any), and the figures. For the paper's studies, its Tables 4 and 6 with ours beside them and which of
-//! our numbers differ from its own and by how much.
+//! it weights any), and the figures. For a study with published results, their tables with
+//! ours beside them and which of our numbers differ from them and by how much.
 
 use super::figures::{self, Mark};
 use super::style;
 use crate::atomic;
 use crate::comfort::Reaction;
-use crate::paper::{self, Published};
+use crate::published::Published;
 use crate::results::{Analysis, Named, Point, Rated, StudyResult, Traces};
 use crate::study::Study;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// Differences from the paper above this (%) are listed.
+/// Differences from the published values above this (%) are listed.
 const NOTABLE: f64 = 5.0;
 
 fn pct(ours: f64, theirs: f64) -> f64 {
@@ -25,7 +25,8 @@ fn reduction(before: f64, after: f64) -> f64 {
     100.0 * (before - after) / before
 }
 
-/// The paper's outputs as it prints them: accelerations to 4 decimals, lengths to 5.
+/// Published peaks as tables print them: accelerations (outputs named `a…`) to 4
+/// decimals, lengths to 5.
 fn val(output: &str, v: f64) -> String {
     if output.starts_with('a') {
         format!("{v:.4}")
@@ -70,14 +71,17 @@ pub fn write_report(
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let mut written = vec![];
     let mut md = String::new();
-    let papers = studies
+    let titled = studies
         .iter()
-        .all(|(r, _)| paper::published(&r.study).is_some());
-    if papers {
-        writeln!(md, "# Seat suspension optimisation report\n").unwrap();
-    } else {
-        writeln!(md, "# Optimisation report\n").unwrap();
-    }
+        .map(|(r, _)| r.study.published.as_ref().and_then(|p| p.title.clone()))
+        .collect::<Option<Vec<String>>>()
+        .and_then(|t| t.into_iter().next());
+    writeln!(
+        md,
+        "# {}\n",
+        titled.as_deref().unwrap_or("Optimisation report")
+    )
+    .unwrap();
     let title = md.trim_start_matches("# ").trim().to_string();
     let mut intro = format!("Made by `{command}`.\n\n");
     if let Some((r, _)) = studies.first() {
@@ -218,13 +222,13 @@ pub(super) fn infeasible(p: &Point) -> &'static str {
 }
 
 /// A study's text sections in Markdown (its heading, set-up, tables), and the notes after
-/// its figures (differences from the paper, outputs left out).
+/// its figures (differences from the published values, outputs left out).
 pub(super) fn study_text(r: &StudyResult, an: &Analysis) -> (String, String) {
     let mut md = String::new();
     let differences = sections(&mut md, r, an);
     let mut notes = String::new();
-    if let Some(pb) = paper::published(&r.study) {
-        paper_differences(&mut notes, r, pb, differences);
+    if let Some(pb) = &r.study.published {
+        published_differences(&mut notes, r, pb, differences);
     }
     // Outputs the figures would show but the FMU lacks.
     if let Some(h) = an.histories.as_ref().filter(|h| !h.missing.is_empty()) {
@@ -260,10 +264,10 @@ fn study(
     Ok(files)
 }
 
-/// The heading, set-up and tables; returns the notable differences from the paper.
+/// The heading, set-up and tables; returns the notable differences from the published values.
 fn sections(md: &mut String, r: &StudyResult, an: &Analysis) -> Vec<String> {
     let s = &r.study;
-    let published = paper::published(s);
+    let published = s.published.as_ref();
     writeln!(md, "## Study `{}`\n", s.name).unwrap();
     for line in setup(r) {
         writeln!(md, "- {line}").unwrap();
@@ -271,7 +275,7 @@ fn sections(md: &mut String, r: &StudyResult, an: &Analysis) -> Vec<String> {
     writeln!(md).unwrap();
 
     match published {
-        Some(pb) => paper_settings(md, r, pb),
+        Some(pb) => published_settings(md, r, pb),
         None => settings(md, r),
     }
     if !r.on_bounds.is_empty() {
@@ -293,7 +297,7 @@ fn sections(md: &mut String, r: &StudyResult, an: &Analysis) -> Vec<String> {
     let mut differences = vec![];
     if !r.peaks.is_empty() {
         match published {
-            Some(_) => paper_peaks(md, r, &label, &mut differences),
+            Some(pb) => published_peaks(md, r, pb, &label, &mut differences),
             None => peaks(md, r, an),
         }
     }
@@ -312,7 +316,7 @@ fn figures(
 ) -> Result<Vec<PathBuf>, String> {
     let s = &r.study;
     let name = &s.name;
-    let published = paper::published(s);
+    let published = s.published.as_ref();
     let mut files = vec![];
     let stem = |what: &str| dir.join(format!("{name}-{what}"));
     let mut figure = |md: &mut String, paths: Vec<PathBuf>, caption: &str| {
@@ -330,11 +334,14 @@ fn figures(
     };
     writeln!(md, "### Figures\n").unwrap();
     let floor = s.simulation.excitation.name();
-    let (passive, against) = if published.is_some() {
-        ("passive seat", "passive seat against optimum")
-    } else {
-        ("passive (FMU start values)", "passive against optimum")
+    let (passive_label, against) = match published.and_then(|p| p.passive_label.as_deref()) {
+        Some(p) => (p.to_string(), format!("{p} against optimum")),
+        None => (
+            "passive (FMU start values)".to_string(),
+            "passive against optimum".to_string(),
+        ),
     };
+    let passive = passive_label.as_str();
     if let Some(h) = &an.histories {
         for (i, group) in h.groups.iter().enumerate() {
             let drawn = figures::histories(
@@ -476,10 +483,7 @@ fn figures(
         }];
         if let (Some(p), Some(rf)) = (&r.reference, &s.reference) {
             let (x, y) = at(p);
-            let label = match published {
-                Some(_) => "paper's optimum",
-                None => rf.label.as_str(),
-            };
+            let label = rf.label.as_str();
             marks.push(Mark {
                 label: format!("{label} ({x}, {y}){}", infeasible(p)),
                 at: (x, y),
@@ -542,12 +546,20 @@ fn settings(md: &mut String, r: &StudyResult) {
     writeln!(md).unwrap();
 }
 
-/// The paper's Table 4: the seat settings, ours beside its own.
-fn paper_settings(md: &mut String, r: &StudyResult, pb: &Published) {
-    writeln!(md, "### Seat settings (the paper's Table 4)\n").unwrap();
+/// The published settings table: the optimised parameters, ours beside the published ones.
+fn published_settings(md: &mut String, r: &StudyResult, pb: &Published) {
     writeln!(
         md,
-        "| setting | currently used | our optimum | paper's GA optimum | ours − paper |"
+        "### {}\n",
+        pb.settings_table.as_deref().unwrap_or("Settings")
+    )
+    .unwrap();
+    writeln!(
+        md,
+        "| setting | {} | our optimum | {} | ours − {} |",
+        pb.passive_label.as_deref().unwrap_or("passive"),
+        pb.reference,
+        pb.name
     )
     .unwrap();
     writeln!(md, "|---|---|---|---|---|").unwrap();
@@ -564,10 +576,10 @@ fn paper_settings(md: &mut String, r: &StudyResult, pb: &Published) {
         .unwrap();
     }
     let obj_passive = opt(r.passive.as_ref().map(|p| format!("{:.4}", p.objective)));
-    let obj_paper = opt(r.reference.as_ref().map(|p| format!("{:.4}", p.objective)));
+    let obj_theirs = opt(r.reference.as_ref().map(|p| format!("{:.4}", p.objective)));
     writeln!(
         md,
-        "| objective (our model) | {obj_passive} | {:.4} | {obj_paper} | {} |\n",
+        "| objective (our model) | {obj_passive} | {:.4} | {obj_theirs} | {} |\n",
         r.optimum.objective,
         r.reference
             .as_ref()
@@ -580,10 +592,9 @@ fn paper_settings(md: &mut String, r: &StudyResult, pb: &Published) {
 /// The objective: each metric's raw value, then the terms weighted and their sum.
 fn objective(md: &mut String, r: &StudyResult) {
     let reference = r.reference.as_ref();
-    let at = match (&r.study.reference, paper::published(&r.study)) {
-        (_, Some(_)) => "at the paper's optimum".to_string(),
-        (Some(rf), None) => format!("at {}", rf.label),
-        (None, None) => String::new(),
+    let at = match &r.study.reference {
+        Some(rf) => format!("at {}", rf.label),
+        None => String::new(),
     };
     let passive = r.passive.as_ref();
     writeln!(md, "### Objective\n").unwrap();
@@ -803,16 +814,23 @@ fn comfort(md: &mut String, r: &StudyResult, an: &Analysis) {
     }
 }
 
-/// The paper's Table 6: every segment's peak, ours beside its own; notable differences are
-/// collected into `differences`.
-fn paper_peaks(
+/// The published peaks table: every output's peak, ours beside the published one; notable
+/// differences are collected into `differences`.
+fn published_peaks(
     md: &mut String,
     r: &StudyResult,
+    pb: &Published,
     label: &dyn Fn(&str) -> String,
     differences: &mut Vec<String>,
 ) {
-    writeln!(md, "### Peak responses (the paper's Table 6)\n").unwrap();
-    writeln!(md, "| output | segment | passive | optimum | reduction | paper passive | paper GA | paper reduction | passive: ours − paper | optimum: ours − paper |").unwrap();
+    let (name, source) = (&pb.name, &pb.source);
+    writeln!(
+        md,
+        "### {}\n",
+        pb.peaks_table.as_deref().unwrap_or("Peak responses")
+    )
+    .unwrap();
+    writeln!(md, "| output | segment | passive | optimum | reduction | {} | {} | {name} reduction | passive: ours − {name} | optimum: ours − {name} |", pb.heads[0], pb.heads[1]).unwrap();
     writeln!(md, "|---|---|---|---|---|---|---|---|---|---|").unwrap();
     for p in &r.peaks {
         let o = &p.output;
@@ -820,11 +838,11 @@ fn paper_peaks(
             .passive
             .map(|a| format!("{:.2} %", reduction(a, p.optimum)));
         let pr = p
-            .paper_passive
-            .zip(p.paper_ga)
+            .published_passive
+            .zip(p.published_optimum)
             .map(|(a, b)| format!("{:.2} %", reduction(a, b)));
-        let dp = p.passive.zip(p.paper_passive).map(|(a, b)| pct(a, b));
-        let dg = p.paper_ga.map(|b| pct(p.optimum, b));
+        let dp = p.passive.zip(p.published_passive).map(|(a, b)| pct(a, b));
+        let dg = p.published_optimum.map(|b| pct(p.optimum, b));
         writeln!(
             md,
             "| `{o}` | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
@@ -832,21 +850,21 @@ fn paper_peaks(
             opt(p.passive.map(|v| val(o, v))),
             val(o, p.optimum),
             opt(red),
-            opt(p.paper_passive.map(|v| val(o, v))),
-            opt(p.paper_ga.map(|v| val(o, v))),
+            opt(p.published_passive.map(|v| val(o, v))),
+            opt(p.published_optimum.map(|v| val(o, v))),
             opt(pr),
             opt(dp.map(|d| format!("{d:+.1} %"))),
             opt(dg.map(|d| format!("{d:+.1} %")))
         )
         .unwrap();
         for (what, d, ours, theirs) in [
-            ("passive", dp, p.passive, p.paper_passive),
-            ("optimum", dg, Some(p.optimum), p.paper_ga),
+            ("passive", dp, p.passive, p.published_passive),
+            ("optimum", dg, Some(p.optimum), p.published_optimum),
         ] {
             if let (Some(d), Some(a), Some(b)) = (d, ours, theirs) {
                 if d.abs() > NOTABLE {
                     differences.push(format!(
-                        "`{o}` ({}), {what}: ours {} against the paper's {} ({d:+.1} %)",
+                        "`{o}` ({}), {what}: ours {} against {source}'s {} ({d:+.1} %)",
                         label(o),
                         val(o, a),
                         val(o, b)
@@ -858,14 +876,15 @@ fn paper_peaks(
     writeln!(md).unwrap();
 }
 
-/// Which of our numbers differ from the paper's by more than [`NOTABLE`].
-fn paper_differences(
+/// Which of our numbers differ from the published ones by more than [`NOTABLE`].
+fn published_differences(
     md: &mut String,
     r: &StudyResult,
     pb: &Published,
     mut differences: Vec<String>,
 ) {
-    writeln!(md, "### Where our numbers differ from the paper's\n").unwrap();
+    let source = &pb.source;
+    writeln!(md, "### Where our numbers differ from {source}'s\n").unwrap();
     for (i, p) in r.optimum.params.iter().enumerate() {
         if let Some((_, theirs)) = pb.setting(&p.name) {
             let d = pct(p.value, theirs);
@@ -873,7 +892,7 @@ fn paper_differences(
                 differences.insert(
                     0,
                     format!(
-                        "optimum `{}`: ours {:.1} against the paper's {theirs} ({d:+.1} %)",
+                        "optimum `{}`: ours {:.1} against {source}'s {theirs} ({d:+.1} %)",
                         r.study.params[i].name, p.value
                     ),
                 );
@@ -892,9 +911,10 @@ fn paper_differences(
     if let Some(p) = &r.reference {
         writeln!(
             md,
-            "Our optimum's objective, {:.4}, is {:.2} % below our model's objective at the paper's optimum, {:.4}.\n",
+            "Our optimum's objective, {:.4}, is {:.2} % below our model's objective at {}, {:.4}.\n",
             r.optimum.objective,
             reduction(p.objective, r.optimum.objective),
+            pb.reference,
             p.objective
         )
         .unwrap();
