@@ -1,6 +1,8 @@
 //! The floor motion: displacement `x` (m), velocity `v` (m/s) and acceleration `a`
 //! (m/s²) at every communication point, the signals an FMU's inputs are bound to
-//! (`--input NAME=SIGNAL`; by default `x_b = x`, `v_b = v`).
+//! (`--input NAME=SIGNAL`, or an FMU's default studies' bindings). A floor's settings are
+//! given with it (`sine:a=0.025,d=0.8,v=6.38`) or by the study's `[floor]` defaults
+//! ([`complete`]); the optimiser has no default amplitude, width, speed or height of its own.
 
 use crate::road::{self, Road};
 use crate::shaker::{self, Excited, Noise, Sweep, Tone};
@@ -9,12 +11,7 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
-/// The paper's sine/hump: amplitude `a` (m), hump width `d` (m), vehicle speed `v` (m/s).
-pub const A: f64 = 0.025;
-pub const D: f64 = 0.8;
-pub const V: f64 = 6.38;
-/// The paper's step height (m) and our default rise time (s).
-pub const STEP_HEIGHT: f64 = 0.02;
+/// A step's default rise time (s): short against a seat's periods, long against 1 ms steps.
 pub const STEP_RISE: f64 = 0.005;
 /// A random road's default speed (m/s) and seed.
 pub const ROAD_SPEED: f64 = 20.0;
@@ -49,8 +46,8 @@ pub enum Excitation {
     Tone(Tone),
     Sweep(Sweep),
     Noise(Noise),
-    /// A table read from a CSV file: time (s), `x_b` (m) and, if given, `v_b` (m/s) and `a_b`
-    /// (m/s²), linear between the rows.
+    /// A table read from a CSV file: time (s), displacement (m) and, if given, velocity
+    /// (m/s) and acceleration (m/s²), in columns the spec names; linear between the rows.
     Csv {
         path: PathBuf,
         t: Vec<f64>,
@@ -122,8 +119,10 @@ impl std::fmt::Display for Signal {
 }
 
 impl Excitation {
-    /// `none`, `sine`, `hump`, `step`, `step:rise=0.002`, `step:height=0.03,rise=0.01`,
-    /// `road:class=C,speed=20,seed=1`, `road:gd=256e-6`, `csv:FILE`.
+    /// `none`, `sine:a=0.025,d=0.8,v=6.38`, `hump:a=..,d=..,v=..`, `step:height=0.03`,
+    /// `step:height=0.03,rise=0.01`, `road:class=C,speed=20,seed=1`, `road:gd=256e-6`,
+    /// `csv:FILE,x=COLUMN[,v=COLUMN][,a=COLUMN]`. A floor's defaults are filled in before
+    /// ([`complete`]); what is still missing is refused, by name.
     pub fn parse(spec: &str) -> Result<Excitation, ExcitationError> {
         let (kind, args) = spec.split_once(':').unwrap_or((spec, ""));
         let bad = |what: String| ExcitationError::Bad {
@@ -144,7 +143,25 @@ impl Excitation {
                 if args.is_empty() {
                     return Err(bad("expected csv:FILE".into()));
                 }
-                Excitation::from_csv(Path::new(args))
+                let (file, columns) = csv_columns(args);
+                let mut named = Columns::default();
+                for (k, v) in columns {
+                    let slot = match k {
+                        "x" => &mut named.x,
+                        "v" => &mut named.v,
+                        _ => &mut named.a,
+                    };
+                    if v.is_empty() {
+                        return Err(bad(format!("{k}= names no column")));
+                    }
+                    *slot = Some(v.to_string());
+                }
+                let Some(x) = named.x.clone() else {
+                    return Err(bad(format!(
+                        "no column named for the displacement: expected csv:{file},x=COLUMN                          (and v=COLUMN, a=COLUMN for the velocity and acceleration, if the                          file has them), or the study's [floor] csv = \"x=COLUMN\""
+                    )));
+                };
+                Excitation::from_csv(Path::new(file), &x, named.v.as_deref(), named.a.as_deref())
             }
             "road" => {
                 let (mut class, mut gd, mut speed, mut seed) = (None, None, ROAD_SPEED, ROAD_SEED);
@@ -211,7 +228,8 @@ impl Excitation {
                 })
             }
             "sine" | "hump" | "step" => {
-                let (mut a, mut d, mut v, mut height, mut rise) = (A, D, V, STEP_HEIGHT, STEP_RISE);
+                let (mut a, mut d, mut v, mut height, mut rise) =
+                    (f64::NAN, f64::NAN, f64::NAN, f64::NAN, STEP_RISE);
                 for kv in pairs() {
                     let (k, val) = kv?;
                     let val: f64 = val
@@ -239,6 +257,30 @@ impl Excitation {
                     };
                     *slot = val;
                 }
+                let missing: Vec<&str> = match kind {
+                    "step" => [("height", height)].into_iter().collect::<Vec<_>>(),
+                    _ => vec![("a", a), ("d", d), ("v", v)],
+                }
+                .into_iter()
+                .filter(|(_, x)| x.is_nan())
+                .map(|(k, _)| k)
+                .collect();
+                if !missing.is_empty() {
+                    let example = if kind == "step" {
+                        "step:height=0.02 (m; rise=S, default 0.005)"
+                    } else {
+                        "sine:a=0.025,d=0.8,v=6.38 (amplitude m, wavelength or hump width m, speed m/s)"
+                    };
+                    return Err(bad(format!(
+                        "no {} given: expected {example}, or the study's [floor] {kind} = \"{}\"",
+                        missing.join(", "),
+                        missing
+                            .iter()
+                            .map(|k| format!("{k}=.."))
+                            .collect::<Vec<_>>()
+                            .join(",")
+                    )));
+                }
                 Ok(match kind {
                     "sine" => Excitation::Sine { a, d, v },
                     "hump" => Excitation::Hump { a, d, v },
@@ -249,22 +291,31 @@ impl Excitation {
         }
     }
 
-    /// A CSV (read with the `csv` crate) with a header naming a `time` column (s), `x_b` (m)
-    /// and optionally `v_b` (m/s) and `a_b` (m/s²); cells may be padded with spaces, blank
-    /// lines and lines starting with `#` are skipped, and line numbers in messages count every
-    /// line of the file. A missing `v_b` is derived from `x_b`, a missing `a_b` from `v_b`, by
-    /// central differences (one-sided at the ends).
-    pub fn from_csv(path: &Path) -> Result<Excitation, ExcitationError> {
+    /// A CSV (read with the `csv` crate) with a header naming a `time` column (s), the
+    /// displacement column `x` (m) and optionally the velocity `v` (m/s) and acceleration
+    /// `a` (m/s²) columns; cells may be padded with spaces, blank lines and lines starting
+    /// with `#` are skipped, and line numbers in messages count every line of the file. A
+    /// missing velocity is derived from the displacement, a missing acceleration from the
+    /// velocity, by central differences (one-sided at the ends).
+    pub fn from_csv(
+        path: &Path,
+        x_col: &str,
+        v_col: Option<&str>,
+        a_col: Option<&str>,
+    ) -> Result<Excitation, ExcitationError> {
         let err = |what: String| ExcitationError::Csv {
             path: path.display().to_string(),
             what,
         };
-        let table = Table::read(path, "time,x_b,v_b").map_err(err)?;
-        let col = |name: &str| table.column(name);
+        let table = Table::read(path, &format!("time,{x_col}")).map_err(err)?;
         let header = &table.names;
-        let xi =
-            col("x_b").ok_or_else(|| err(format!("no \"x_b\" column in the header {header:?}")))?;
-        let (vi, ai) = (col("v_b"), col("a_b"));
+        let col = |name: &str| {
+            table
+                .column(name)
+                .ok_or_else(|| err(format!("no \"{name}\" column in the header {header:?}")))
+        };
+        let xi = col(x_col)?;
+        let (vi, ai) = (v_col.map(col).transpose()?, a_col.map(col).transpose()?);
         let t = table.times().map_err(err)?;
         let x = table.values(xi).map_err(err)?;
         let given = |i: Option<usize>| i.map(|i| table.values(i)).transpose().map_err(err);
@@ -273,11 +324,12 @@ impl Excitation {
         // Central differences inside, one-sided at the ends, refused where they overflow.
         let v = match v {
             Some(v) => v,
-            None => table::derivative(&table, &t, &x, "x_b").map_err(err)?,
+            None => table::derivative(&table, &t, &x, x_col).map_err(err)?,
         };
         let a = match a {
             Some(a) => a,
-            None => table::derivative(&table, &t, &v, "v_b").map_err(err)?,
+            None => table::derivative(&table, &t, &v, v_col.unwrap_or("the derived velocity"))
+                .map_err(err)?,
         };
         Ok(Excitation::Csv {
             path: path.to_path_buf(),
@@ -401,7 +453,7 @@ impl Excitation {
         match self {
             Excitation::None => "none: no floor motion".into(),
             Excitation::Sine { a, d, v } => format!(
-                "sine: x_b = {a} sin({:.4} t) m (A = {a} m, D = {d} m, V = {v} m/s)",
+                "sine: x = {a} sin({:.4} t) m (A = {a} m, D = {d} m, V = {v} m/s)",
                 PI * v / d
             ),
             Excitation::Hump { a, d, v } => format!(
@@ -422,16 +474,82 @@ impl Excitation {
                 ..
             } => {
                 let derived = match (v_derived, a_derived) {
-                    (true, true) => {
-                        " (v_b derived from x_b and a_b from v_b by finite differences)"
-                    }
-                    (true, false) => " (v_b derived from x_b by finite differences)",
-                    (false, true) => " (a_b derived from v_b by finite differences)",
+                    (true, true) => " (v derived from x and a from v by finite differences)",
+                    (true, false) => " (v derived from x by finite differences)",
+                    (false, true) => " (a derived from v by finite differences)",
                     (false, false) => "",
                 };
                 format!("csv: {}{derived}", path.display())
             }
         }
+    }
+}
+
+/// The columns a CSV floor's spec names.
+#[derive(Default)]
+struct Columns {
+    x: Option<String>,
+    v: Option<String>,
+    a: Option<String>,
+}
+
+/// `FILE,x=COL,v=COL,a=COL` as the file and its column settings: the trailing `,KEY=VALUE`
+/// pieces with a key `x`, `v` or `a` (so a file name may hold commas of its own).
+fn csv_columns(args: &str) -> (&str, Vec<(&str, &str)>) {
+    let mut file = args;
+    let mut columns = vec![];
+    while let Some((head, tail)) = file.rsplit_once(',') {
+        match tail.split_once('=') {
+            Some((k, v)) if matches!(k.trim(), "x" | "v" | "a") => {
+                columns.push((k.trim(), v.trim()));
+                file = head;
+            }
+            _ => break,
+        }
+    }
+    columns.reverse();
+    (file, columns)
+}
+
+/// `spec` with the settings its floor takes by default added, those it does not give
+/// itself: `defaults` maps a floor's kind (`sine`, `hump`, `step`, `csv`, `road`) to
+/// `KEY=VALUE,...`, as a study file's or an FMU's `[floor]` table gives them. A sine at a
+/// frequency (`sine:f=..`) takes no sine defaults.
+pub fn complete(spec: &str, defaults: &std::collections::BTreeMap<String, String>) -> String {
+    let (kind, args) = spec.split_once(':').unwrap_or((spec, ""));
+    let Some(more) = defaults.get(kind) else {
+        return spec.to_string();
+    };
+    let keys = |args: &str| -> Vec<String> {
+        let pairs: Vec<&str> = if kind == "csv" {
+            csv_columns(args).1.into_iter().map(|(k, _)| k).collect()
+        } else {
+            args.split(',')
+                .filter_map(|kv| kv.split_once('='))
+                .map(|(k, _)| k.trim())
+                .collect()
+        };
+        pairs.into_iter().map(String::from).collect()
+    };
+    let given = keys(args);
+    if kind == "sine" && given.iter().any(|k| k == "f" || k == "acc") {
+        return spec.to_string();
+    }
+    let added: Vec<&str> = more
+        .split(',')
+        .map(str::trim)
+        .filter(|kv| {
+            kv.split_once('=')
+                .is_some_and(|(k, _)| !given.iter().any(|g| g == k.trim()))
+        })
+        .collect();
+    if added.is_empty() {
+        return spec.to_string();
+    }
+    if args.is_empty() {
+        format!("{kind}:{}", added.join(","))
+    } else {
+        format!("{kind}:{args},{}", added.join(","))
     }
 }
 
@@ -573,17 +691,24 @@ impl Floor {
 mod tests {
     use super::*;
 
+    /// A sine road's settings for the tests (m, m, m/s).
+    const A: f64 = 0.025;
+    const D: f64 = 0.8;
+    const V: f64 = 6.38;
+    const SINE: &str = "sine:a=0.025,d=0.8,v=6.38";
+    const HUMP: &str = "hump:a=0.025,d=0.8,v=6.38";
+
     #[test]
     fn shapes() {
-        let s = Excitation::parse("sine").unwrap();
+        let s = Excitation::parse(SINE).unwrap();
         let w = PI * V / D;
         assert_eq!(s.at(0.0).unwrap(), (0.0, A * w, 0.0));
         let t = 0.013;
         let (x, _, a) = s.at(t).unwrap();
         assert!((a + w * w * x).abs() < 1e-12);
-        let h = Excitation::parse("hump").unwrap();
+        let h = Excitation::parse(HUMP).unwrap();
         assert_eq!(h.at(D / V + 1e-6).unwrap(), (0.0, 0.0, 0.0));
-        let st = Excitation::parse("step:rise=0.01").unwrap();
+        let st = Excitation::parse("step:height=0.02,rise=0.01").unwrap();
         assert_eq!(st.at(0.0).unwrap().0, 0.0);
         assert_eq!(st.at(0.0).unwrap().1, 0.0);
         // a = h π² / (2 τ²) cos(π t/τ): 0.02 π² / 2e-4 at t = 0, 0 at mid-rise.
@@ -601,7 +726,7 @@ mod tests {
     #[test]
     fn acceleration_is_the_derivative_of_velocity() {
         let e = 1e-6;
-        for spec in ["sine:a=0.03,d=0.5,v=9", "hump", "step:rise=0.02"] {
+        for spec in ["sine:a=0.03,d=0.5,v=9", HUMP, "step:height=0.02,rise=0.02"] {
             let exc = Excitation::parse(spec).unwrap();
             for t in [0.004, 0.011, 0.037] {
                 let (_, vm, _) = exc.at(t - e).unwrap();
@@ -620,7 +745,9 @@ mod tests {
     fn bad_specs_say_what_is_wrong() {
         let e = Excitation::parse("square").unwrap_err().to_string();
         assert!(e.contains("\"square\" is not known"), "{e}");
-        let e = Excitation::parse("step:rise=-1").unwrap_err().to_string();
+        let e = Excitation::parse("step:height=0.02,rise=-1")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("rise = -1"), "{e}");
         let e = Excitation::parse("sine:rise=1").unwrap_err().to_string();
         assert!(
@@ -667,7 +794,7 @@ mod tests {
 
     #[test]
     fn the_floor_holds_every_signal_and_its_slopes() {
-        let e = Excitation::parse("sine").unwrap();
+        let e = Excitation::parse(SINE).unwrap();
         let f = Floor::sample(&e, 0.1, 0.01).unwrap();
         assert_eq!(f.steps(), 10);
         for k in 0..10 {
@@ -690,7 +817,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("floor.csv");
         std::fs::write(&p, "time,x_b\n0,0\n1,0.1\n2,0.4\n").unwrap();
-        let e = Excitation::from_csv(&p).unwrap();
+        let e = Excitation::from_csv(&p, "x_b", None, None).unwrap();
         assert!(e.describe().contains("derived"));
         assert_eq!(e.at(0.5).unwrap().0, 0.05);
         assert!((e.at(1.0).unwrap().1 - 0.2).abs() < 1e-12);
@@ -704,7 +831,9 @@ mod tests {
             "{msg}"
         );
         std::fs::write(&p, "time,x_b,v_b\n0,0,1\n1,1,x\n").unwrap();
-        let msg = Excitation::from_csv(&p).unwrap_err().to_string();
+        let msg = Excitation::from_csv(&p, "x_b", Some("v_b"), None)
+            .unwrap_err()
+            .to_string();
         assert!(msg.contains("line 3: v_b = \"x\""), "{msg}");
     }
 
@@ -717,23 +846,33 @@ mod tests {
             "# a floor\n\ntime, x_b, v_b, a_b\n0, 0, 0, 1\n\n1, 0.5, 1, 1\n  \n\n2, 2, 2, oops\n",
         )
         .unwrap();
-        let msg = Excitation::from_csv(&p).unwrap_err().to_string();
+        let msg = Excitation::from_csv(&p, "x_b", Some("v_b"), Some("a_b"))
+            .unwrap_err()
+            .to_string();
         assert!(msg.contains("line 9: a_b = \"oops\""), "{msg}");
         std::fs::write(&p, "\ntime,x_b\n0,0\n\n0,1\n").unwrap();
-        let msg = Excitation::from_csv(&p).unwrap_err().to_string();
+        let msg = Excitation::from_csv(&p, "x_b", None, None)
+            .unwrap_err()
+            .to_string();
         assert!(msg.contains("line 5: time 0 does not increase"), "{msg}");
         std::fs::write(&p, "time,x_b\r\n\r\n0,0\r\n# note\r\n\r\n1,z\r\n").unwrap();
-        let msg = Excitation::from_csv(&p).unwrap_err().to_string();
+        let msg = Excitation::from_csv(&p, "x_b", None, None)
+            .unwrap_err()
+            .to_string();
         assert!(msg.contains("line 6: x_b = \"z\""), "{msg}");
         std::fs::write(&p, "time,x_b\n0,0\n\n1\n").unwrap();
-        let msg = Excitation::from_csv(&p).unwrap_err().to_string();
+        let msg = Excitation::from_csv(&p, "x_b", None, None)
+            .unwrap_err()
+            .to_string();
         assert!(msg.contains("line 4: no x_b value"), "{msg}");
         std::fs::write(&p, "time,x_b,v_b,a_b\n0,0,0,1\n\n1,0.5,1,3\n").unwrap();
-        let e = Excitation::from_csv(&p).unwrap();
+        let e = Excitation::from_csv(&p, "x_b", Some("v_b"), Some("a_b")).unwrap();
         assert!(!e.describe().contains("derived"), "{}", e.describe());
         assert_eq!(e.at(0.5).unwrap(), (0.25, 0.5, 2.0));
         std::fs::write(&p, "").unwrap();
-        let msg = Excitation::from_csv(&p).unwrap_err().to_string();
+        let msg = Excitation::from_csv(&p, "x_b", None, None)
+            .unwrap_err()
+            .to_string();
         assert!(msg.contains("it is empty"), "{msg}");
     }
 
@@ -781,15 +920,95 @@ mod tests {
     }
 
     #[test]
+    fn a_floor_named_without_its_settings_is_refused_by_name_unless_defaults_give_them() {
+        for (spec, words) in [
+            ("sine", "no a, d, v given: expected sine:a="),
+            ("hump:a=0.01", "no d, v given"),
+            ("sine:a=0.01,v=3", "no d given"),
+            ("step", "no height given: expected step:height="),
+            ("step:rise=0.01", "no height given"),
+        ] {
+            let e = Excitation::parse(spec).unwrap_err().to_string();
+            assert!(e.contains(words), "{spec}: {e}");
+            assert!(
+                e.contains("[floor]"),
+                "{spec}: the study's defaults named: {e}"
+            );
+        }
+        let floors: std::collections::BTreeMap<String, String> = [
+            ("sine", "a=0.031,d=0.7,v=4.5"),
+            ("step", "height=0.013, rise=0.002"),
+            ("csv", "x=pos,v=vel"),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+        // The spec's own settings win, the rest are the defaults'.
+        assert_eq!(complete("sine", &floors), "sine:a=0.031,d=0.7,v=4.5");
+        assert_eq!(complete("sine:v=9", &floors), "sine:v=9,a=0.031,d=0.7");
+        assert_eq!(
+            Excitation::parse(&complete("sine:v=9", &floors)).unwrap(),
+            Excitation::Sine {
+                a: 0.031,
+                d: 0.7,
+                v: 9.0
+            }
+        );
+        assert_eq!(
+            Excitation::parse(&complete("step", &floors)).unwrap(),
+            Excitation::Step {
+                height: 0.013,
+                rise: 0.002
+            }
+        );
+        // No defaults for a hump, a road, nor for a sine at a frequency.
+        assert_eq!(complete("hump", &floors), "hump");
+        assert_eq!(complete("road:class=C", &floors), "road:class=C");
+        assert_eq!(complete("sine:f=2,a=0.01", &floors), "sine:f=2,a=0.01");
+        assert_eq!(complete("csv:a,b.csv", &floors), "csv:a,b.csv,x=pos,v=vel");
+        assert_eq!(complete("csv:f.csv,x=z", &floors), "csv:f.csv,x=z,v=vel");
+    }
+
+    #[test]
+    fn a_csv_floor_reads_the_columns_it_is_given_and_no_others() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("cols,1.csv");
+        std::fs::write(&p, "time,pos,vel,other\n0,0,0.5,9\n1,0.25,0.75,9\n").unwrap();
+        let spec = |cols: &str| format!("csv:{}{cols}", p.display());
+        let e = Excitation::parse(&spec(",x=pos,v=vel")).unwrap();
+        assert_eq!(e.at(0.5).unwrap(), (0.125, 0.625, 0.25));
+        // Velocity derived when not named, even with a column of that name in the file.
+        let e = Excitation::parse(&spec(",x=pos")).unwrap();
+        assert!(
+            e.describe().contains("v derived from x"),
+            "{}",
+            e.describe()
+        );
+        assert!((e.at(0.5).unwrap().1 - 0.25).abs() < 1e-12);
+        for (cols, words) in [
+            ("", "no column named for the displacement: expected csv:"),
+            (",v=vel", "no column named for the displacement"),
+            (",x=height", "no \"height\" column in the header"),
+            (",x=pos,a=acc", "no \"acc\" column in the header"),
+            (",x=", "x= names no column"),
+        ] {
+            let e = Excitation::parse(&spec(cols)).unwrap_err().to_string();
+            assert!(e.contains(words), "{cols}: {e}");
+        }
+    }
+
+    #[test]
     fn a_csv_needs_two_rows_and_two_are_enough() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("two.csv");
         std::fs::write(&p, "time,x_b\n0,0\n0.5,0.1\n").unwrap();
-        let e = Excitation::from_csv(&p).unwrap();
+        let e = Excitation::from_csv(&p, "x_b", None, None).unwrap();
         // One interval: v = 0.2 m/s by the one-sided difference at both ends, a = 0.
         assert_eq!(e.at(0.25).unwrap(), (0.05, 0.2, 0.0));
         std::fs::write(&p, "time,x_b\n0,0\n").unwrap();
-        let msg = Excitation::from_csv(&p).unwrap_err().to_string();
+        let msg = Excitation::from_csv(&p, "x_b", None, None)
+            .unwrap_err()
+            .to_string();
         assert!(msg.contains("expected at least two rows"), "{msg}");
     }
 

@@ -89,7 +89,10 @@ impl Published {
 
     /// The published optimum in the order of `params`, when it gives every one of them.
     pub fn optimum_of(&self, params: &[&str]) -> Option<Vec<f64>> {
-        params.iter().map(|p| self.optimum.get(*p).copied()).collect()
+        params
+            .iter()
+            .map(|p| self.optimum.get(*p).copied())
+            .collect()
     }
 
     /// What an output is, where the source names it.

@@ -349,7 +349,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let csv = dir.path().join("floor.csv");
         // Times and values with digits that a lossy float format would change.
-        let mut text = String::from("time,x_b\n");
+        let mut text = String::from("time,z\n");
         for k in 0..=100 {
             let t = k as f64 * 0.01;
             text.push_str(&format!("{t},{}\n", (t * 7.3).sin() / 3.0));
@@ -359,10 +359,10 @@ mod tests {
             fmu: Some("some.fmu".into()),
             params: vec!["k=0.1..0.7".into(), "c=1e-3..2.5".into()],
             excitation: vec![
-                "sine".into(),
-                "step:rise=0.0123".into(),
+                "sine:a=0.0213,d=0.77,v=5.9".into(),
+                "step:height=0.017,rise=0.0123".into(),
                 "road:class=C,speed=13.7,seed=5".into(),
-                format!("csv:{}", csv.display()),
+                format!("csv:{},x=z", csv.display()),
             ],
             inputs: vec!["u=x".into(), "w=-0.3".into()],
             sets: vec!["m1=81.7".into()],

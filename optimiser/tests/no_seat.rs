@@ -1,26 +1,9 @@
 //! The engine knows no model: no module of the optimiser names the seat's variables (`k_se`,
-//! `c_se`, `x_b`, `v_b`) or the paper, in its code or its messages, but those listed in
-//! [`LEFT`] with the reason each still does. The seat's studies are data in seat.fmu's
-//! `resources/studies.toml`. The check fails both ways: a module that starts naming the seat,
-//! and a module of the list that no longer does (take it off).
+//! `c_se`, `x_b`, `v_b`, `a_b`) or the paper, in its code, its doc comments or its messages.
+//! The seat's studies, the paper's published numbers and figures, its floors' settings and a
+//! CSV floor's columns are data in seat.fmu's `resources/studies.toml`.
 
 use std::path::{Path, PathBuf};
-
-/// Modules that still name the seat or the paper, and why.
-const LEFT: [(&str, &str); 9] = [
-    ("lib.rs", "declares the paper module among the others"),
-    (
-        "paper.rs",
-        "the paper's published numbers, optimum and figures, for the comparison (to move into the preset)",
-    ),
-    ("analysis.rs", "takes the paper's published peaks and figures for the report"),
-    ("results.rs", "a study's results hold the paper's published values beside ours"),
-    ("report/console.rs", "prints the paper's columns beside ours"),
-    ("report/document.rs", "writes the paper's tables and figures into the report"),
-    ("excitation.rs", "a CSV floor's columns are named x_b, v_b, a_b"),
-    ("cli/flags.rs", "--help gives a CSV floor's columns, x_b, v_b, a_b"),
-    ("cli/config.rs", "scores the paper's optimum beside the paper's studies and reports them by default"),
-];
 
 /// Whether `text` names one of the seat's variables or the paper as a word.
 fn names_the_seat(text: &str) -> Option<String> {
@@ -28,7 +11,7 @@ fn names_the_seat(text: &str) -> Option<String> {
         for word in line.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_')) {
             let w = word.to_ascii_lowercase();
             let paper = w == "paper" || w == "papers" || w.starts_with("paper_");
-            if paper || ["k_se", "c_se", "x_b", "v_b"].contains(&word) {
+            if paper || ["k_se", "c_se", "x_b", "v_b", "a_b"].contains(&word) {
                 return Some(line.trim().to_string());
             }
         }
@@ -66,30 +49,22 @@ fn no_generic_module_names_the_seat_or_the_paper() {
     sources(&src, &mut files);
     files.sort();
     let mut wrong = vec![];
-    let mut clean = vec![];
     for f in &files {
         let rel = f
             .strip_prefix(&src)
             .unwrap()
             .to_string_lossy()
             .replace('\\', "/");
-        let found = names_the_seat(&code(f));
-        let left = LEFT.iter().any(|(m, _)| *m == rel);
-        match (found, left) {
-            (Some(line), false) => wrong.push(format!("{rel}: {line}")),
-            (None, true) => clean.push(rel),
-            _ => {}
+        if let Some(line) = names_the_seat(&code(f)) {
+            wrong.push(format!("{rel}: {line}"));
         }
     }
+    assert!(files.len() > 50, "the sources were not found: {files:?}");
     assert!(
         wrong.is_empty(),
         "generic modules name the seat or the paper (its settings belong in seat.fmu's \
          resources/studies.toml):\n{}",
         wrong.join("\n")
-    );
-    assert!(
-        clean.is_empty(),
-        "these modules no longer name the seat: take them off LEFT: {clean:?}"
     );
 }
 
@@ -99,6 +74,7 @@ fn the_check_sees_the_seat_as_a_word_only() {
     assert!(names_the_seat("/// the paper's optimum").is_some());
     assert!(names_the_seat("use crate::paper;").is_some());
     assert!(names_the_seat("bind x_b=x").is_some());
+    assert!(names_the_seat("csv = \"x=x_b,v=v_b,a=a_b\"").is_some());
     assert!(names_the_seat(".max_by(|a, b| a.0.total_cmp(&b.0))").is_none());
     assert!(names_the_seat("let vb = v_base; // newspaper").is_none());
 }

@@ -7,7 +7,7 @@ use super::flags::{held_in_file, Args, OneOrMany, StudyFile};
 use super::preset;
 use crate::constraint::Constraint;
 use crate::engine::EngineKind;
-use crate::excitation::Excitation;
+use crate::excitation::{self, Excitation};
 use crate::expr::Window;
 use crate::ga::Settings;
 use crate::limits::{self, Limits};
@@ -145,6 +145,8 @@ impl Config {
                 return Err(input(format!("--param {} is given twice", p.name)));
             }
         }
+        // The floors' settings by default, by kind (`[floor]`).
+        let floors = file.floor.take().unwrap_or_default();
         let excitations = if !args.excitation.is_empty() {
             args.excitation
         } else {
@@ -294,6 +296,14 @@ impl Config {
         } else {
             file.case.take().unwrap_or_default()
         };
+        // A case's floor takes the same defaults.
+        let case_specs: Vec<crate::cases::CaseSpec> = case_specs
+            .into_iter()
+            .map(|mut c| {
+                c.excitation = c.excitation.map(|e| excitation::complete(&e, &floors));
+                c
+            })
+            .collect();
         let study_name = args.name.clone().or(file.name.take());
         if let Some(n) = &study_name {
             if n.is_empty() || n.contains(['/', '\\']) || n.starts_with('.') {
@@ -306,7 +316,8 @@ impl Config {
         let refine = args.refine || file.refine.unwrap_or(false);
         let mut studies: Vec<Study> = vec![];
         for spec in &excitations {
-            let excitation = Excitation::parse(spec).map_err(|e| input(e.to_string()))?;
+            let excitation = Excitation::parse(&excitation::complete(spec, &floors))
+                .map_err(|e| input(e.to_string()))?;
             // A CSV floor's window is the file's, unless a stop time is given.
             let stop_time = match (stop_time, excitation.last_time()) {
                 (Some(s), _) => s,
@@ -389,7 +400,7 @@ impl Config {
                 &super::flags::held_in_file,
             )
             .map_err(input)?;
-            study.published = published.matching(&study);
+            study.published = published.matching(&study, &floors);
             study.reference = match &args.reference {
                 Some(r) => Some(given_reference(r, &params).map_err(input)?),
                 None => study.published.as_ref().and_then(|p| {

@@ -45,12 +45,14 @@ pub struct Args {
     /// [default: the FMU's default studies' (resources/studies.toml)]
     #[arg(help_heading = STUDY, long = "param", value_name = "NAME=LO..HI")]
     pub params: Vec<String>,
-    /// The floor motion, one study each: sine, hump (keys a, d, v), step (keys height,
-    /// rise), e.g. step:rise=0.002; road:class=C,speed=20,seed=1 (an ISO 8608 random road,
+    /// The floor motion, one study each: sine:a=M,d=M,v=M/S (amplitude, wavelength, speed),
+    /// hump (the same keys: one half sine), step:height=M[,rise=S] (rise default 0.005),
+    /// settings left out taken from the study's [floor] defaults (an FMU's default studies
+    /// may give them); road:class=C,speed=20,seed=1 (an ISO 8608 random road,
     /// classes A-H, or gd=Gd(n0) in m³ instead of class; speed m/s, default 20; seed,
-    /// default 1); csv:FILE with columns time, x_b[, v_b, a_b] (the study is named after the
-    /// file and its window defaults to the file's length); none, for an FMU that needs no
-    /// floor. For frequency work: sine:f=HZ,a=M or sine:f=HZ,acc=M/S2 (a sine at a
+    /// default 1); csv:FILE,x=COLUMN[,v=COLUMN][,a=COLUMN] with a time column (the
+    /// study is named after the file and its window defaults to the file's length); none,
+    /// for an FMU that needs no floor. For frequency work: sine:f=HZ,a=M or sine:f=HZ,acc=M/S2 (a sine at a
     /// frequency, displacement or acceleration amplitude); sweep:f0=HZ,f1=HZ,rate=OCT/MIN,acc=..
     /// (a logarithmic sweep); noise:f0=HZ,f1=HZ,rms=M/S2 (or psd=(M/S2)²/HZ or psd=FILE with
     /// columns frequency,psd; seed=N): band-limited random acceleration; each takes ramp=S to
@@ -94,9 +96,10 @@ pub struct Args {
     #[arg(help_heading = STUDY, long = "constraint", value_name = "\"EXPR <= VALUE\"")]
     pub constraints: Vec<String>,
     /// A design scored beside the passive one and the optimum (console, JSON, report): a
-    /// value for every --param, in any order, e.g. "seat.k_se=5000,seat.c_se=269.3", say a
-    /// design found by another study. [default: the paper's GA optimum for the paper's
-    /// studies, none otherwise]
+    /// value for every --param, in any order, e.g. "seat.k=5000,seat.c=269.3", say a
+    /// design found by another study. [default: the published optimum, for a study with
+    /// published results ([[published]] in a study file or the FMU's default studies), none
+    /// otherwise]
     #[arg(help_heading = STUDY, long, value_name = "NAME=VALUE,...")]
     pub reference: Option<String>,
     /// The window of every metric, s: FROM..TO, FROM.. or ..TO (a metric's from=, to= replace
@@ -166,10 +169,10 @@ pub struct Args {
     #[arg(help_heading = OUTPUT, long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Folder for the report (report.md, figures as SVG and PNG). [default: OUT/report when
-    /// the studies are the paper's, none otherwise]
+    /// every study has published results to compare with, none otherwise]
     #[arg(help_heading = OUTPUT, long, value_name = "DIR")]
     pub report: Option<PathBuf>,
-    /// No report, even for the paper's studies.
+    /// No report, even for studies with published results.
     #[arg(help_heading = OUTPUT, long, conflicts_with = "report")]
     pub no_report: bool,
     /// Points per axis of the report's objective map, computed with the FMU. [default: 41]
@@ -180,7 +183,7 @@ pub struct Args {
     #[arg(long, help_heading = OUTPUT)]
     pub save_histories: bool,
     /// Score a design instead of searching: a value for each --param, e.g.
-    /// k_se=5000,c_se=50; repeat for several. Each study prints every design's objective,
+    /// k=5000,c=50; repeat for several. Each study prints every design's objective,
     /// terms, metrics and constraints and writes them to OUT/NAME-evaluation.json.
     /// With --save-histories, every output of each design in every case is written to
     /// OUT/NAME-histories.csv (OUT/NAME-CASE-histories.csv with load cases).
@@ -358,6 +361,9 @@ pub struct StudyFile {
     pub case: Option<Vec<crate::cases::CaseSpec>>,
     /// `[[published]]` tables: results to compare with, one per floor.
     pub published: Option<Vec<crate::published::Published>>,
+    /// `[floor]`: the settings a floor named without them takes, by kind, e.g.
+    /// `sine = "a=0.025,d=0.8,v=6.38"`, `csv = "x=z,v=dz"` (a CSV floor's columns).
+    pub floor: Option<std::collections::BTreeMap<String, String>>,
 }
 
 #[derive(Deserialize, Debug, Clone)]

@@ -8,12 +8,13 @@
 //! to tune and the outputs an objective may use ([`offer`]).
 
 use super::flags::{OneOrMany, StudyFile};
-use crate::excitation::Excitation;
+use crate::excitation::{self, Excitation};
 use crate::expr::Window;
 use crate::fmu::{ArchiveLimits, Causality, Fmu, FmuError};
 use crate::objective::Objective;
 use crate::published::Published;
 use crate::study::{Binding, ParamRange, Study};
+use std::collections::BTreeMap;
 use std::io::Read;
 use std::path::Path;
 
@@ -143,6 +144,15 @@ pub fn beneath(file: StudyFile, preset: StudyFile) -> (StudyFile, Vec<String>) {
         data: file.data,
         case: file.case.or(preset.case),
         published: file.published.or(preset.published),
+        floor: match (file.floor, preset.floor) {
+            (Some(mut f), Some(p)) => {
+                for (k, v) in p {
+                    f.entry(k).or_insert(v);
+                }
+                Some(f)
+            }
+            (f, p) => f.or(p),
+        },
     };
     (merged, defaults)
 }
@@ -174,7 +184,7 @@ impl PublishedWith {
     /// study is made of the settings they were published with (the same first objective,
     /// parameters in the same order, no input bound otherwise, no held parameter, the
     /// whole window). Bounds, GA settings and constraints may differ.
-    pub fn matching(&self, study: &Study) -> Option<Published> {
+    pub fn matching(&self, study: &Study, floors: &BTreeMap<String, String>) -> Option<Published> {
         let objective = Objective::parse(self.objective.as_deref()?).ok()?;
         let params: Vec<String> = self
             .params
@@ -201,7 +211,12 @@ impl PublishedWith {
         }
         self.list
             .iter()
-            .find(|p| Excitation::parse(&p.excitation).ok().as_ref() == Some(&sim.excitation))
+            .find(|p| {
+                Excitation::parse(&excitation::complete(&p.excitation, floors))
+                    .ok()
+                    .as_ref()
+                    == Some(&sim.excitation)
+            })
             .cloned()
     }
 }

@@ -168,7 +168,13 @@ fn the_papers_objective_gives_the_same_bits_as_the_weighted_sum() {
         "ssws" => 0.031 * (25.05 * t + 0.4).cos(),
         _ => 90.0 * (-40.0 * t).exp() + 3.0 * (7.7 * t).sin(),
     };
-    let (obj, terms, metrics, _) = run("1.5*peak(a1) + 1.0*peak(ssws) + 1.1*peak(a_se)", &floor, whole(&floor), &f).unwrap();
+    let (obj, terms, metrics, _) = run(
+        "1.5*peak(a1) + 1.0*peak(ssws) + 1.1*peak(a_se)",
+        &floor,
+        whole(&floor),
+        &f,
+    )
+    .unwrap();
     // The former computation: max |y| per output, then Σ weight·value.
     let peak = |n: &str| {
         (0..=floor.steps())
@@ -218,7 +224,12 @@ fn metrics_of_a_sine_floor_are_the_closed_forms() {
 #[test]
 fn windows_study_wide_and_per_call() {
     // A hump of 0.8/6.38 s: after it the floor is still.
-    let floor = Floor::sample(&Excitation::parse("hump").unwrap(), 2.0, 1e-3).unwrap();
+    let floor = Floor::sample(
+        &Excitation::parse("hump:a=0.025,d=0.8,v=6.38").unwrap(),
+        2.0,
+        1e-3,
+    )
+    .unwrap();
     let late = Window { from: 0.5, to: 2.0 };
     let (_, _, m, _) = run(
         "peak(exc.x) + peak(exc.x, from=0) + peak(a1, from=1.5) + peak(a1, to=1.2)",

@@ -182,9 +182,9 @@ fn bad_frequency_floors_say_what_is_wrong() {
         e.contains("fewer than two harmonics at the spacing 1/T = 0.5 Hz"),
         "{e}"
     );
-    // The paper's sine stays as it was.
+    // A sine without a frequency is the road's sine.
     assert!(matches!(
-        Excitation::parse("sine:a=0.01").unwrap(),
+        Excitation::parse("sine:a=0.01,d=0.5,v=4").unwrap(),
         Excitation::Sine { .. }
     ));
 }
