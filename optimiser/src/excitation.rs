@@ -121,7 +121,8 @@ impl std::fmt::Display for Signal {
 impl Excitation {
     /// `none`, `sine:a=0.025,d=0.8,v=6.38`, `hump:a=..,d=..,v=..`, `step:height=0.03`,
     /// `step:height=0.03,rise=0.01`, `road:class=C,speed=20,seed=1`, `road:gd=256e-6`,
-    /// `csv:FILE,x=COLUMN[,v=COLUMN][,a=COLUMN]`. A floor's defaults are filled in before
+    /// `csv:FILE,x=COLUMN[,v=COLUMN][,a=COLUMN]` (`v=NAME?`: that column where the file has
+    /// it, else derived). A floor's defaults are filled in before
     /// ([`complete`]); what is still missing is refused, by name.
     pub fn parse(spec: &str) -> Result<Excitation, ExcitationError> {
         let (kind, args) = spec.split_once(':').unwrap_or((spec, ""));
@@ -161,6 +162,11 @@ impl Excitation {
                         "no column named for the displacement: expected csv:{file},x=COLUMN                          (and v=COLUMN, a=COLUMN for the velocity and acceleration, if the                          file has them), or the study's [floor] csv = \"x=COLUMN\""
                     )));
                 };
+                if x.ends_with('?') {
+                    return Err(bad(format!(
+                        "x={x}: the displacement column cannot be optional"
+                    )));
+                }
                 Excitation::from_csv(Path::new(file), &x, named.v.as_deref(), named.a.as_deref())
             }
             "road" => {
@@ -315,7 +321,13 @@ impl Excitation {
                 .ok_or_else(|| err(format!("no \"{name}\" column in the header {header:?}")))
         };
         let xi = col(x_col)?;
-        let (vi, ai) = (v_col.map(col).transpose()?, a_col.map(col).transpose()?);
+        // A name ending in `?` is used where the file has it (else derived).
+        let optional = |name: Option<&str>| match name.map(|n| (n.strip_suffix('?'), n)) {
+            None => Ok(None),
+            Some((Some(n), _)) => Ok(table.column(n)),
+            Some((None, n)) => col(n).map(Some),
+        };
+        let (vi, ai) = (optional(v_col)?, optional(a_col)?);
         let t = table.times().map_err(err)?;
         let x = table.values(xi).map_err(err)?;
         let given = |i: Option<usize>| i.map(|i| table.values(i)).transpose().map_err(err);
@@ -328,8 +340,13 @@ impl Excitation {
         };
         let a = match a {
             Some(a) => a,
-            None => table::derivative(&table, &t, &v, v_col.unwrap_or("the derived velocity"))
-                .map_err(err)?,
+            None => table::derivative(
+                &table,
+                &t,
+                &v,
+                v_col.map_or("the derived velocity", |c| c.trim_end_matches('?')),
+            )
+            .map_err(err)?,
         };
         Ok(Excitation::Csv {
             path: path.to_path_buf(),
@@ -985,12 +1002,21 @@ mod tests {
             e.describe()
         );
         assert!((e.at(0.5).unwrap().1 - 0.25).abs() < 1e-12);
+        // `?`: where the file has it.
+        let e = Excitation::parse(&spec(",x=pos,v=vel?,a=acc?")).unwrap();
+        assert_eq!(e.at(0.5).unwrap(), (0.125, 0.625, 0.25));
+        assert!(
+            e.describe().contains("a derived from v"),
+            "{}",
+            e.describe()
+        );
         for (cols, words) in [
             ("", "no column named for the displacement: expected csv:"),
             (",v=vel", "no column named for the displacement"),
             (",x=height", "no \"height\" column in the header"),
             (",x=pos,a=acc", "no \"acc\" column in the header"),
             (",x=", "x= names no column"),
+            (",x=pos?", "the displacement column cannot be optional"),
         ] {
             let e = Excitation::parse(&spec(cols)).unwrap_err().to_string();
             assert!(e.contains(words), "{cols}: {e}");

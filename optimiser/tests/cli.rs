@@ -395,7 +395,7 @@ fn extra_attributes_and_elements_of_a_valid_description_load() {
         "--fmu",
         fmu.to_str().unwrap(),
         "--excitation",
-        "sine",
+        "sine:a=0.025,d=0.8,v=6.38",
         "--generations",
         "2",
         "--out",

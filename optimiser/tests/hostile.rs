@@ -469,7 +469,7 @@ fn long_study(tmp: &Path, fmu: &Path, out: &Path) -> (Running, PathBuf) {
     let mut c = optimiser(tmp);
     c.arg("--fmu").arg(fmu).arg("--out").arg(out).args([
         "--excitation",
-        "sine",
+        "sine:a=0.025,d=0.8,v=6.38",
         "--generations",
         "100000",
         "--stall-generations",

@@ -328,7 +328,7 @@ fn an_fmu_without_inputs_is_optimised_with_excitation_none() {
         "--fmu",
         fmu.to_str().unwrap(),
         "--excitation",
-        "sine",
+        "sine:a=0.025,d=0.8,v=6.38",
         "--param",
         "k=0.1..10",
         "--objective",

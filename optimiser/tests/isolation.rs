@@ -36,7 +36,7 @@ fn optimiser(fmu: &Path, out: &Path, extra: &[&str]) -> Output {
             "--objective",
             "1*peak(y)",
             "--excitation",
-            "sine",
+            "sine:a=0.025,d=0.8,v=6.38",
             // Bound here: an input is bound only by --input, a study file or the FMU's
             // default studies, and the faulty FMU carries none.
             "--input",
@@ -228,7 +228,7 @@ fn workers_that_cannot_start_fail_the_candidates_with_the_reason_and_do_not_hang
     let config = Config::from_args(Args {
         fmu: Some(fmu.clone()),
         params: vec!["p=0..1".into()],
-        excitation: vec!["sine".into()],
+        excitation: vec!["sine:a=0.025,d=0.8,v=6.38".into()],
         objective: vec!["peak(y)".into()],
         stop_time: Some(0.1),
         step: Some(0.01),

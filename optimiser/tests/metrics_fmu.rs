@@ -21,7 +21,7 @@ const SRC: &str = "peak(a1, from=0.5) + 0.3*rms(x1) - vdv(a_se, to=4) / 7 \
 #[test]
 fn metrics_on_seat_fmu_equal_a_computation_from_its_time_histories() {
     let fmu = Arc::new(Fmu::open(&common::seat_fmu()).unwrap());
-    let excitation = Excitation::parse("sine").unwrap();
+    let excitation = Excitation::parse("sine:a=0.025,d=0.8,v=6.38").unwrap();
     let (stop, h) = (4.5, 1e-3);
     let floor = Floor::sample(&excitation, stop, h).unwrap();
     let window = Window {
@@ -150,9 +150,9 @@ fn the_floor_acceleration_is_the_derivative_of_its_velocity() {
     // away from the instants where a jumps (the hump's end, the step's end of rise).
     let h = 1e-3;
     for (spec, jump) in [
-        ("sine", None),
-        ("hump", Some(0.8 / 6.38)),
-        ("step:rise=0.05", Some(0.05)),
+        ("sine:a=0.025,d=0.8,v=6.38", None),
+        ("hump:a=0.025,d=0.8,v=6.38", Some(0.8 / 6.38)),
+        ("step:height=0.02,rise=0.05", Some(0.05)),
     ] {
         let f = Floor::sample(&Excitation::parse(spec).unwrap(), 1.0, h).unwrap();
         let scale = f.a.iter().fold(0.0f64, |m, v| m.max(v.abs()));

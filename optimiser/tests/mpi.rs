@@ -161,7 +161,7 @@ fn faulty_study(fmu: &Path, out: &Path, generations: usize) -> Vec<String> {
         "--objective",
         "1*peak(y)",
         "--excitation",
-        "sine",
+        "sine:a=0.025,d=0.8,v=6.38",
         "--input",
         "x_b=x",
         "--input",

@@ -187,7 +187,7 @@ fn without_default_studies_no_input_is_bound_by_its_name() {
         "--fmu",
         bare,
         "--excitation",
-        "sine",
+        "sine:a=0.025,d=0.8,v=6.38",
         "--param",
         "k_se=5000..300000",
         "--objective",
@@ -230,4 +230,278 @@ fn a_bad_preset_is_refused_naming_it() {
             "{err}"
         );
     }
+}
+
+/// The floors' settings are the preset's `[floor]` (read here with the toml crate), the
+/// spec's own win, and an FMU without them gets none: a floor named without its settings,
+/// or a CSV floor without its columns, is refused naming what is missing.
+#[test]
+fn a_floors_settings_and_a_csv_floors_columns_come_from_the_preset_or_the_spec() {
+    use optimiser::excitation::Excitation;
+    let p = preset();
+    let floor = p["floor"].as_table().unwrap();
+    let num = |kind: &str, key: &str| -> f64 {
+        floor[kind]
+            .as_str()
+            .unwrap()
+            .split(',')
+            .find_map(|kv| {
+                let (k, v) = kv.split_once('=')?;
+                (k.trim() == key).then(|| v.trim().parse().unwrap())
+            })
+            .unwrap()
+    };
+    let c = seat(Args {
+        excitation: vec!["sine".into(), "hump:v=3.3".into(), "step:rise=0.004".into()],
+        ..Default::default()
+    });
+    let e: Vec<&Excitation> = c.studies.iter().map(|s| &s.simulation.excitation).collect();
+    assert_eq!(
+        *e[0],
+        Excitation::Sine {
+            a: num("sine", "a"),
+            d: num("sine", "d"),
+            v: num("sine", "v")
+        }
+    );
+    assert_eq!(
+        *e[1],
+        Excitation::Hump {
+            a: num("hump", "a"),
+            d: num("hump", "d"),
+            v: 3.3
+        }
+    );
+    assert_eq!(
+        *e[2],
+        Excitation::Step {
+            height: num("step", "height"),
+            rise: 0.004
+        }
+    );
+
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("floor.csv");
+    std::fs::write(&csv, "time,x_b,h\n0,0,0\n0.5,0.01,0.02\n1,0.03,0.01\n").unwrap();
+    // seat.fmu's preset names the columns: x_b, and v_b, a_b where the file has them.
+    let cols = floor["csv"].as_str().unwrap();
+    assert!(cols.contains("x=x_b"), "{cols}");
+    let with = seat(Args {
+        excitation: vec![format!("csv:{},x=h", csv.display())],
+        ..Default::default()
+    });
+    let Excitation::Csv { x, .. } = &with.studies[0].simulation.excitation else {
+        panic!()
+    };
+    assert_eq!(
+        x,
+        &[0.0, 0.02, 0.01],
+        "the spec's column wins over the preset's"
+    );
+
+    let bare = common::variant(
+        dir.path(),
+        "bare.fmu",
+        |name, bytes| (name != "resources/studies.toml").then_some(bytes),
+        &[],
+    );
+    for (spec, words) in [
+        ("sine".to_string(), "no a, d, v given"),
+        ("hump:a=0.01,d=1".to_string(), "no v given"),
+        ("step".to_string(), "no height given"),
+        (
+            format!("csv:{}", csv.display()),
+            "no column named for the displacement",
+        ),
+    ] {
+        let err = config(Args {
+            fmu: Some(bare.clone()),
+            excitation: vec![spec.clone()],
+            params: vec!["k_se=5000..300000".into()],
+            objective: vec!["peak(a1)".into()],
+            ..Default::default()
+        })
+        .unwrap_err();
+        assert!(
+            err.contains(words) && err.contains("[floor]"),
+            "{spec}: {err}"
+        );
+    }
+    let ok = config(Args {
+        fmu: Some(bare),
+        excitation: vec![format!("csv:{},x=x_b", csv.display())],
+        inputs: vec!["x_b=x".into()],
+        params: vec!["k_se=5000..300000".into()],
+        objective: vec!["peak(a1)".into()],
+        ..Default::default()
+    })
+    .unwrap();
+    let Excitation::Csv { x, .. } = &ok.studies[0].simulation.excitation else {
+        panic!()
+    };
+    assert_eq!(x, &[0.0, 0.01, 0.03]);
+}
+
+/// The published values are the preset's `[[published]]` tables of the study's floor, for a
+/// study made of the preset's own settings only: its reference is the published optimum and
+/// its report is made by default. Another objective, a held parameter or a narrower window
+/// leaves the comparison out, and with it the reference and the report.
+#[test]
+fn published_values_belong_to_the_presets_own_studies_only() {
+    let p = preset();
+    let tables = p["published"].as_array().unwrap();
+    let c = seat(Args::default());
+    assert!(
+        c.report.is_some(),
+        "every study has published values: a report"
+    );
+    for s in &c.studies {
+        let table = tables
+            .iter()
+            .find(|t| t["excitation"].as_str() == Some(s.name.as_str()))
+            .unwrap();
+        let pb = s
+            .published
+            .as_ref()
+            .unwrap_or_else(|| panic!("{}: none", s.name));
+        let peaks = table["peaks"].as_table().unwrap();
+        assert_eq!(pb.peaks.len(), peaks.len());
+        for (o, v) in peaks {
+            let v = v.as_array().unwrap();
+            assert_eq!(
+                pb.peak(o),
+                Some((v[0].as_float().unwrap(), v[1].as_float().unwrap())),
+                "{o}"
+            );
+        }
+        let r = s.reference.as_ref().unwrap();
+        let optimum = table["optimum"].as_table().unwrap();
+        let want: Vec<f64> = s
+            .params
+            .iter()
+            .map(|q| optimum[&q.name].as_float().unwrap())
+            .collect();
+        assert_eq!(r.params, want);
+        assert_eq!(r.label, table["reference"].as_str().unwrap());
+    }
+    for extra in [
+        Args {
+            objective: vec!["peak(a1)".into()],
+            ..Default::default()
+        },
+        Args {
+            sets: vec!["m1=70".into()],
+            ..Default::default()
+        },
+        Args {
+            window: Some("1..".into()),
+            ..Default::default()
+        },
+        Args {
+            excitation: vec!["road:class=C".into()],
+            ..Default::default()
+        },
+    ] {
+        let what = format!(
+            "{:?} {:?} {:?} {:?}",
+            extra.objective, extra.sets, extra.window, extra.excitation
+        );
+        let c = seat(extra);
+        for s in &c.studies {
+            assert!(
+                s.published.is_none() && s.reference.is_none(),
+                "{what}: {}",
+                s.name
+            );
+        }
+        assert!(c.report.is_none(), "{what}");
+    }
+    // Bounds and GA settings may differ.
+    let c = seat(Args {
+        params: vec!["k_se=6000..90000".into(), "c_se=40..900".into()],
+        population: Some(8),
+        ..Default::default()
+    });
+    assert!(c.studies.iter().all(|s| s.published.is_some()));
+}
+
+/// Any study file may carry published values: here for the decay FMU, which has no preset.
+#[test]
+fn a_study_file_gives_published_values_to_any_fmu() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = common::c_fmu(dir.path(), "decay", "decay", |x| x);
+    let study = dir.path().join("study.toml");
+    std::fs::write(
+        &study,
+        r#"
+params = ["k=0.5..3"]
+objective = "peak(x)"
+excitation = "none"
+[[published]]
+excitation = "none"
+source = "the handbook"
+name = "handbook"
+heads = ["handbook passive", "handbook best"]
+reference = "the handbook's optimum"
+passive = { k = 1.0 }
+optimum = { k = 2.75 }
+peaks = { x = [0.875, 0.375] }
+"#,
+    )
+    .unwrap();
+    let c = config(Args {
+        fmu: Some(fmu.clone()),
+        study: Some(study.clone()),
+        ..Default::default()
+    })
+    .unwrap();
+    let s = &c.studies[0];
+    let pb = s.published.as_ref().unwrap();
+    assert_eq!(pb.peak("x"), Some((0.875, 0.375)));
+    assert_eq!(s.reference.as_ref().unwrap().params, [2.75]);
+    // The console prints the published columns, with their reduction.
+    let out = dir.path().join("out");
+    let run = optimiser(&[
+        "--fmu",
+        fmu.to_str().unwrap(),
+        "--study",
+        study.to_str().unwrap(),
+        "--population",
+        "4",
+        "--elite",
+        "1",
+        "--generations",
+        "1",
+        "--no-report",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let text = String::from_utf8_lossy(&run.stdout);
+    assert_eq!(
+        run.status.code(),
+        Some(0),
+        "{text}{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(
+        text.contains("handbook passive") && text.contains("handbook best"),
+        "{text}"
+    );
+    assert!(text.contains("ours at handbook best"), "{text}");
+    let row = text.lines().find(|l| l.starts_with("peak(x)")).unwrap();
+    let red = format!("{:.2} %", 100.0 * (0.875 - 0.375) / 0.875);
+    assert!(
+        row.contains("0.875") && row.contains("0.375") && row.contains(&red),
+        "{row}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("none.json")).unwrap()).unwrap();
+    let peak = json["peaks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["output"] == "x")
+        .unwrap();
+    assert_eq!(peak["published_passive"], 0.875);
+    assert_eq!(peak["published_optimum"], 0.375);
 }
