@@ -5,8 +5,7 @@
 //! serial form it replaced. Measures `SEAT_FMU` (e.g. target/fmu/seat.fmu, scripts/build-fmu.sh),
 //! else this build's own library.
 
-#[path = "../tests/common/mod.rs"]
-mod common;
+use test_support::capi as common;
 
 use common::*;
 use criterion::{criterion_group, criterion_main, Criterion};

@@ -5,9 +5,8 @@
 //! directional ones; Model Exchange's derivatives as FMI 2.0's; and the refusals FMI 3.0
 //! adds (event mode, intermediate update, Scheduled Execution, a wrong token, other types).
 
-mod common;
-#[path = "common/paper.rs"]
-mod paper;
+use test_support::capi as common;
+use test_support::paper;
 use common::*;
 use fmi_export::fmi_sys::fmi3::{self as f3, Fmi3Binding};
 use paper::*;

@@ -2,7 +2,7 @@
 //! message, never a hang, a panic (fmi2Fatal) or a non-finite value with fmi2OK; after every
 //! fmi2Error, fmi2Reset recovers the instance.
 
-mod common;
+use test_support::capi as common;
 use common::*;
 use fmi::traits::FmiImport;
 use std::time::{Duration, Instant};

@@ -1,9 +1,8 @@
 //! The FMU through its C API as a master loads it: a whole simulation, the calling-sequence
 //! state machine, instantiation refusals and reset.
 
-mod common;
-#[path = "common/paper.rs"]
-mod paper;
+use test_support::capi as common;
+use test_support::paper;
 use common::*;
 use fmi::fmi2::binding as sys;
 use fmi::traits::FmiImport;

@@ -1,13 +1,12 @@
 //! FMI 2.0 Model Exchange through the C API of the same `seat.fmu`: the calling sequence
 //! (event mode, continuous-time mode, no events), the state vector and its nominal values,
-//! the derivatives against the paper's equations typed in again (`common/paper.rs`), the
+//! the derivatives against the paper's equations typed in again (`test-support/src/paper.rs`), the
 //! directional derivatives over states and inputs against the paper's `A`, `B`, `C`, `D`
 //! (built here by differentiating those equations, one unit vector at a time: exact, as they
 //! are linear), and the refusals that keep the two interfaces apart.
 
-mod common;
-#[path = "common/paper.rs"]
-mod paper;
+use test_support::capi as common;
+use test_support::paper;
 use common::*;
 use fmi::fmi2::binding as sys;
 use paper::*;

@@ -1,14 +1,13 @@
 //! Every output of the FMU through the C API, its first and second output derivatives and its
 //! directional derivatives, against the exact solution of the paper's equations computed
-//! here (`common/paper.rs`, no code shared with the model), at 1e-10 of each quantity's peak
+//! here (`test-support/src/paper.rs`, no code shared with the model), at 1e-10 of each quantity's peak
 //! (or, for a sum of much larger terms, 1e-13 of those):
 //! for Table 1 and for parameter sets with every value its own random number, in
 //! initialisation mode and over held inputs, ramped inputs (input derivatives set),
 //! tunable parameters changed mid-run and several step sizes.
 
-mod common;
-#[path = "common/paper.rs"]
-mod paper;
+use test_support::capi as common;
+use test_support::paper;
 use common::*;
 use paper::*;
 use seat::model::Params;

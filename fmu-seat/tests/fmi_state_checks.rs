@@ -4,7 +4,7 @@
 //! as it was. The byte layout is the one documented in fmi-export's `states` module; the
 //! CRC-32 is computed here independently (bitwise, IEEE polynomial).
 
-mod common;
+use test_support::capi as common;
 use common::*;
 use fmi::fmi2::binding as sys;
 

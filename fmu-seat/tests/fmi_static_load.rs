@@ -1,7 +1,7 @@
 //! The static load through the C API: `m_susp`, `sag` and `F_total` against hand computation,
 //! for distinct random parameter values inside their declared ranges.
 
-mod common;
+use test_support::capi as common;
 use common::*;
 
 const G: f64 = 9.80665;

@@ -1,7 +1,7 @@
 //! Values through the C API: bad values refused with a message naming the variable and the
 //! value, tunable parameters, directional and output derivatives, input interpolation, logging.
 
-mod common;
+use test_support::capi as common;
 use common::*;
 use fmi::fmi2::binding as sys;
 use fmi::traits::FmiImport;

@@ -15,7 +15,7 @@
 //!
 //! `FUZZ_CASES` sets the sequences per interface (default 200: a few seconds each).
 
-mod common;
+use test_support::capi as common;
 use common::*;
 use fmi::fmi2::binding as sys;
 use fmi_export::fmi_sys::fmi3::{self as f3, Fmi3Binding};

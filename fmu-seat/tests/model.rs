@@ -1,11 +1,10 @@
 //! The model's mathematics, checked against independent computations: the paper's equations
 //! typed in again, a static solve, a fine-step RK4 integrator, the semigroup property of the
 //! exact step, and a second eigenvalue method; each for Table 1 and for parameter sets with
-//! every value its own random number (`common/paper.rs`: the label of a failure names the
+//! every value its own random number (`test-support/src/paper.rs`: the label of a failure names the
 //! seed, and `SEAT_TEST_SEED=N` adds one).
 
-#[path = "common/paper.rs"]
-mod paper;
+use test_support::paper;
 use nalgebra::{DMatrix, SMatrix, SVector};
 use paper::{paper_accelerations, param_sets, table1};
 use seat::description::start_params;

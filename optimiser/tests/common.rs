@@ -6,9 +6,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 // `SEAT_FMU`, or seat.fmu assembled from the seat library cargo built for this run (a
-// dev-dependency for that reason), shared by source with the seat's own tests.
-#[path = "../../fmu-seat/tests/common/fmu_file.rs"]
-mod fmu_file;
+// dev-dependency for that reason), shared with the seat's own tests (the test-support crate).
+use test_support::fmu_file;
 #[allow(unused_imports)] // only fmi3.rs assembles an archive from the library
 pub use fmu_file::built_library;
 pub use fmu_file::fmu_path as seat_fmu;

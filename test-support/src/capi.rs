@@ -2,7 +2,6 @@
 //! assembled from the library cargo built for this run) with the `fmi` crate
 //! (unzip, model description, bindgen bindings), drives instances through the raw C API and
 //! captures what the FMU logs.
-#![allow(dead_code, unused_imports)]
 
 use fmi::fmi2::binding::{self as sys, Fmi2Binding};
 use fmi::fmi2::import::Fmi2Import;
@@ -16,9 +15,7 @@ pub use sys::{
 };
 pub type Status = sys::fmi2Status;
 
-#[path = "fmu_file.rs"]
-mod fmu_file;
-pub use fmu_file::{fmu_path, sweep};
+pub use crate::fmu_file::{fmu_path, sweep};
 
 pub struct Fmu {
     pub import: Fmi2Import,

@@ -3,7 +3,6 @@
 //! sets with every value its own random number, and an exact solution built from those
 //! equations alone, by a matrix exponential of another method than the crate's (Taylor
 //! series with scaling and squaring, not Padé approximants).
-#![allow(dead_code)]
 
 use nalgebra::SMatrix;
 use seat::model::Params;

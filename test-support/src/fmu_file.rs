@@ -109,8 +109,7 @@ pub fn sweep(root: &Path) {
     }
 }
 
-/// `CARGO_TARGET_TMPDIR/fmus/<pid>/<name>-<test>.fmu` (under an example's own folder for an
-/// example; [`own_dir`], removed by a later test run once this process has ended): the
+/// `<target>/tmp/fmus/<pid>/<name>-<test>.fmu` ([`own_dir`], removed by a later test run once this process has ended): the
 /// repository's model description `xml` (relative to the repository), `lib` as
 /// `binaries/<platform>/<name>.<so>` and the files of a `resources/` folder beside the model
 /// description, as `scripts/build-fmu.sh` packs them. Written aside and renamed, so a thread of the same test
@@ -123,10 +122,10 @@ pub fn assemble(name: &str, xml: &str, lib: &Path) -> PathBuf {
         std::fs::read(lib).unwrap_or_else(|e| panic!("cannot read {}: {e}", lib.display()));
     let exe = std::env::current_exe().unwrap();
     let stem = exe.file_stem().unwrap().to_string_lossy();
-    let dir = own_dir(&match option_env!("CARGO_TARGET_TMPDIR") {
-        Some(d) => PathBuf::from(d),
-        None => exe.parent().unwrap().to_path_buf(),
-    });
+    // The target directory's `tmp` (cargo's CARGO_TARGET_TMPDIR): the binary runs as
+    // `<target>/<profile>/deps/<name>` or `<target>/<profile>/examples/<name>`.
+    let target = exe.ancestors().nth(3).expect("a binary in <target>/<profile>/<folder>");
+    let dir = own_dir(&target.join("tmp"));
     let fmu = dir.join(format!("{name}-{stem}.fmu"));
     let part = dir.join(format!("{name}-{stem}.fmu.{}.part", std::process::id()));
     let mut zip = zip::ZipWriter::new(std::fs::File::create(&part).unwrap());

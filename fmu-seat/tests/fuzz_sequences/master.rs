@@ -125,9 +125,7 @@ pub struct Fmu {
 unsafe impl Sync for Fmu {}
 unsafe impl Send for Fmu {}
 
-#[path = "../common/fmu_file.rs"]
-mod fmu_file;
-pub use fmu_file::fmu_path;
+pub use test_support::fmu_file::fmu_path;
 
 /// The FMU, loaded once per process.
 pub fn fmu() -> &'static Fmu {

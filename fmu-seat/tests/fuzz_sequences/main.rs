@@ -1,6 +1,6 @@
 //! Random FMI 2.0 Co-Simulation call sequences through the C API of `seat.fmu` (`SEAT_FMU`,
 //! or assembled from the library cargo built for this run), checked against a
-//! shadow of the standard's state machine (`fuzz/shadow.rs`).
+//! shadow of the standard's state machine (`fuzz_sequences/shadow.rs`).
 //!
 //! Each sequence is 1–40 calls on one instance: setup, initialisation, fmi2SetReal and
 //! fmi2GetReal with valid and unknown value references and hostile values (NaN, ±inf,
@@ -47,11 +47,8 @@
 //!
 //! (`PROPTEST_RNG_SEED=N` repeats a run; `FUZZ_MAX_CALLS` changes the 40 calls per sequence.)
 
-#[path = "fuzz/master.rs"]
 mod master;
-#[path = "fuzz/ops.rs"]
 mod ops;
-#[path = "fuzz/shadow.rs"]
 mod shadow;
 
 use fmi::fmi2::binding as sys;
