@@ -2,8 +2,8 @@
 //! sinusoidal floor (0-5 s, 1 ms steps), printing the peak responses beside the paper's
 //! Table 6. Usage: `cargo run --release -p fmu-seat --example passive [-- path/to/seat.fmu]`.
 
-use test_support::capi as common;
 use common::*;
+use test_support::capi as common;
 
 fn main() {
     if let Some(path) = std::env::args().nth(1) {

@@ -5,14 +5,14 @@
 //! directional ones; Model Exchange's derivatives as FMI 2.0's; and the refusals FMI 3.0
 //! adds (event mode, intermediate update, Scheduled Execution, a wrong token, other types).
 
-use test_support::capi as common;
-use test_support::paper;
 use common::*;
 use fmi_export::fmi_sys::fmi3::{self as f3, Fmi3Binding};
 use paper::*;
 use std::ffi::{c_void, CStr, CString};
 use std::ptr::null_mut;
 use std::sync::{Mutex, OnceLock};
+use test_support::capi as common;
+use test_support::paper;
 
 const OK3: f3::fmi3Status = f3::fmi3Status_fmi3OK;
 const ERROR3: f3::fmi3Status = f3::fmi3Status_fmi3Error;

@@ -2,10 +2,10 @@
 //! message, never a hang, a panic (fmi2Fatal) or a non-finite value with fmi2OK; after every
 //! fmi2Error, fmi2Reset recovers the instance.
 
-use test_support::capi as common;
 use common::*;
 use fmi::traits::FmiImport;
 use std::time::{Duration, Instant};
+use test_support::capi as common;
 
 /// Every output and calculated parameter by name.
 fn readable(fmu: &Fmu) -> Vec<String> {

@@ -1,11 +1,11 @@
 //! The FMU through its C API as a master loads it: a whole simulation, the calling-sequence
 //! state machine, instantiation refusals and reset.
 
-use test_support::capi as common;
-use test_support::paper;
 use common::*;
 use fmi::fmi2::binding as sys;
 use fmi::traits::FmiImport;
+use test_support::capi as common;
+use test_support::paper;
 
 #[test]
 fn full_simulation_of_the_passive_seat_on_the_sine_floor() {

@@ -5,11 +5,11 @@
 //! (built here by differentiating those equations, one unit vector at a time: exact, as they
 //! are linear), and the refusals that keep the two interfaces apart.
 
-use test_support::capi as common;
-use test_support::paper;
 use common::*;
 use fmi::fmi2::binding as sys;
 use paper::*;
+use test_support::capi as common;
+use test_support::paper;
 
 const DOFS: [&str; 8] = ["_se", "1", "2", "3", "4", "5", "6", "7"];
 

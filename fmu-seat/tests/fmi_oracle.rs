@@ -6,11 +6,11 @@
 //! initialisation mode and over held inputs, ramped inputs (input derivatives set),
 //! tunable parameters changed mid-run and several step sizes.
 
-use test_support::capi as common;
-use test_support::paper;
 use common::*;
 use paper::*;
 use seat::model::Params;
+use test_support::capi as common;
+use test_support::paper;
 
 /// What an exact method must reach: rounding, summed over a run.
 const TOL: f64 = 1e-10;

@@ -1,8 +1,8 @@
 //! FMU state get/set and (de)serialisation round trips, many instances on many threads,
 //! and variable communication step sizes.
 
-use test_support::capi as common;
 use common::*;
+use test_support::capi as common;
 
 const OUT: [&str; 5] = ["a1", "a_se", "ssws", "x1", "F_b"];
 

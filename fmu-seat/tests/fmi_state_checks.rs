@@ -4,9 +4,9 @@
 //! as it was. The byte layout is the one documented in fmi-export's `states` module; the
 //! CRC-32 is computed here independently (bitwise, IEEE polynomial).
 
-use test_support::capi as common;
 use common::*;
 use fmi::fmi2::binding as sys;
+use test_support::capi as common;
 
 const OUT: [&str; 4] = ["a1", "a_se", "ssws", "F_total"];
 

@@ -1,8 +1,8 @@
 //! The static load through the C API: `m_susp`, `sag` and `F_total` against hand computation,
 //! for distinct random parameter values inside their declared ranges.
 
-use test_support::capi as common;
 use common::*;
+use test_support::capi as common;
 
 const G: f64 = 9.80665;
 const MASSES: [&str; 8] = ["m_se", "m1", "m2", "m3", "m4", "m5", "m6", "m7"];

@@ -1,10 +1,10 @@
 //! Values through the C API: bad values refused with a message naming the variable and the
 //! value, tunable parameters, directional and output derivatives, input interpolation, logging.
 
-use test_support::capi as common;
 use common::*;
 use fmi::fmi2::binding as sys;
 use fmi::traits::FmiImport;
+use test_support::capi as common;
 
 #[test]
 fn bad_values_are_refused_named_and_not_applied() {

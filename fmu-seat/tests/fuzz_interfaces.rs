@@ -15,7 +15,6 @@
 //!
 //! `FUZZ_CASES` sets the sequences per interface (default 200: a few seconds each).
 
-use test_support::capi as common;
 use common::*;
 use fmi::fmi2::binding as sys;
 use fmi_export::fmi_sys::fmi3::{self as f3, Fmi3Binding};
@@ -23,6 +22,7 @@ use proptest::prelude::*;
 use std::ffi::{c_void, CString};
 use std::ptr::null_mut;
 use std::sync::OnceLock;
+use test_support::capi as common;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Api {

@@ -4,11 +4,11 @@
 //! every value its own random number (`test-support/src/paper.rs`: the label of a failure names the
 //! seed, and `SEAT_TEST_SEED=N` adds one).
 
-use test_support::paper;
 use nalgebra::{DMatrix, SMatrix, SVector};
 use paper::{paper_accelerations, param_sets, table1};
 use seat::description::start_params;
 use seat::model::*;
+use test_support::paper;
 
 type V16 = SVector<f64, 16>;
 

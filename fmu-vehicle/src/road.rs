@@ -233,7 +233,7 @@ impl Tape {
             return;
         }
         self.heights.push(z);
-        if k % RESYNC as usize == 0 {
+        if k.is_multiple_of(RESYNC as usize) {
             self.resyncs.push(t);
         }
     }

@@ -273,6 +273,9 @@ impl Sweep {
     }
 }
 
+/// `(x, v, a)` at every communication point.
+pub type Samples = (Vec<f64>, Vec<f64>, Vec<f64>);
+
 impl Noise {
     /// The acceleration PSD at `f` Hz, (m/s²)²/Hz: 0 outside the band.
     pub fn psd(&self, f: f64) -> f64 {
@@ -295,7 +298,7 @@ impl Noise {
     }
 
     /// `(x, v, a)` at `t_k = k h`, `k = 0..=n`, periodic over `n h`: one inverse FFT each.
-    pub fn sample(&self, h: f64, n: usize) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>), String> {
+    pub fn sample(&self, h: f64, n: usize) -> Result<Samples, String> {
         let period = n as f64 * h;
         let nyquist = 0.5 / h;
         if self.f1 >= nyquist {

@@ -341,7 +341,7 @@ impl Welch {
         };
         for k in 0..bins {
             // One-sided: the power at 0 and at the Nyquist frequency is not doubled.
-            let edge = f.is_none() && (k == 0 || (self.n % 2 == 0 && k == self.n / 2));
+            let edge = f.is_none() && (k == 0 || (self.n.is_multiple_of(2) && k == self.n / 2));
             let s = self.scale / m.max(1) as f64 * if edge { 0.5 } else { 1.0 };
             pxx[k] *= s;
             pyy[k] *= s;

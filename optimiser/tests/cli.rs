@@ -600,7 +600,7 @@ fn study_files_hold_inputs_and_held_parameters() {
         .map(|p| (p.name.as_str(), p.value))
         .collect();
     assert_eq!(set, [("k1", 1.5e5), ("m1", 45.0)]);
-    assert!(optimiser::paper::published(s).is_none());
+    assert!(s.published.is_none());
     // A list works too, and flags win over the file.
     let c = load(
         "input = \"x_b=a\"\nset = [\"m2=12.5\"]\n",

@@ -7,10 +7,10 @@ use std::process::{Command, Output};
 
 // `SEAT_FMU`, or seat.fmu assembled from the seat library cargo built for this run (a
 // dev-dependency for that reason), shared with the seat's own tests (the test-support crate).
-use test_support::fmu_file;
 #[allow(unused_imports)] // only fmi3.rs assembles an archive from the library
 pub use fmu_file::built_library;
 pub use fmu_file::fmu_path as seat_fmu;
+use test_support::fmu_file;
 
 /// `vehicle_seat.ssp`: beside `SEAT_FMU` when that is set (`scripts/test.sh`: the shipped
 /// system), else made once per test binary from this build's seat and vehicle libraries by

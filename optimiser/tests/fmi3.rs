@@ -7,6 +7,9 @@
 //! FMI 3.0 seat, whose paper study gives the FMI 2.0 seat's optimum bit for bit when both
 //! hold the floor over a step (FMI 3.0 Co-Simulation has no input derivatives).
 
+// `j` is the step number of the closed forms as well as an index.
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 use common::{decay_objective, ok, optimiser};
 use optimiser::cli::{Args, Config};
@@ -44,7 +47,7 @@ fn an_fmi3_fmu_is_optimised_to_its_closed_form_and_as_its_fmi2_twin_bit_for_bit(
     let d = dir.path();
     let fmu3 = decay3(d, "decay3", |x| x);
     let fmu2 = common::c_fmu(d, "decay", "decay", |x| x);
-    assert_eq!(Fmu::open(&fmu3).unwrap().system().is_none(), true);
+    assert!(Fmu::open(&fmu3).unwrap().system().is_none());
     let (w, h, n) = (0.1, 0.01, 500);
     let mut results = vec![];
     for (fmu, out) in [(&fmu3, d.join("r3")), (&fmu2, d.join("r2"))] {

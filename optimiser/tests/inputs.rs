@@ -401,7 +401,7 @@ fn a_held_parameter_acts_as_the_same_value_optimised() {
         name: "m1".into(),
         value: m1,
     }];
-    assert!(optimiser::paper::published(&held).is_none());
+    assert!(held.published.is_none());
     let eval = |s: &Study, x: Vec<f64>| {
         let p = optimiser::run::problem(&fmu, s, false).unwrap();
         Pool::new(Arc::new(p), 1).evaluate(&[x]).remove(0).unwrap()

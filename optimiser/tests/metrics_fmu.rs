@@ -194,14 +194,14 @@ fn the_window_comes_from_the_flag_or_the_study_file_and_narrows_every_metric() {
         whole.studies[0].simulation.window,
         Window { from: 0.0, to: 5.0 }
     );
-    assert!(optimiser::paper::published(&whole.studies[0]).is_some());
+    assert!(whole.studies[0].published.is_some());
     let late = config(Some("0.5.."), None).unwrap();
     assert_eq!(
         late.studies[1].simulation.window,
         Window { from: 0.5, to: 5.0 }
     );
     // Not the paper's study any more: its numbers are over the whole run.
-    assert!(optimiser::paper::published(&late.studies[0]).is_none());
+    assert!(late.studies[0].published.is_none());
     let file = config(None, Some("window = \"1..4\"\n")).unwrap();
     assert_eq!(
         file.studies[0].simulation.window,

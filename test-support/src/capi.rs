@@ -3,6 +3,10 @@
 //! (unzip, model description, bindgen bindings), drives instances through the raw C API and
 //! captures what the FMU logs.
 
+// The master hands the FMU its own handles (instances, states, strings) back: checking them
+// is the FMU's job, which the tests test.
+#![allow(clippy::not_unsafe_ptr_arg_deref)]
+
 use fmi::fmi2::binding::{self as sys, Fmi2Binding};
 use fmi::fmi2::import::Fmi2Import;
 use fmi::traits::FmiImport;

@@ -124,7 +124,10 @@ pub fn assemble(name: &str, xml: &str, lib: &Path) -> PathBuf {
     let stem = exe.file_stem().unwrap().to_string_lossy();
     // The target directory's `tmp` (cargo's CARGO_TARGET_TMPDIR): the binary runs as
     // `<target>/<profile>/deps/<name>` or `<target>/<profile>/examples/<name>`.
-    let target = exe.ancestors().nth(3).expect("a binary in <target>/<profile>/<folder>");
+    let target = exe
+        .ancestors()
+        .nth(3)
+        .expect("a binary in <target>/<profile>/<folder>");
     let dir = own_dir(&target.join("tmp"));
     let fmu = dir.join(format!("{name}-{stem}.fmu"));
     let part = dir.join(format!("{name}-{stem}.fmu.{}.part", std::process::id()));

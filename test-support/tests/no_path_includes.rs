@@ -23,7 +23,11 @@ fn no_file_is_included_by_path() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let mut files = vec![];
     rust_files(&root, &mut files);
-    assert!(files.len() > 100, "the workspace's sources were not found: {} files", files.len());
+    assert!(
+        files.len() > 100,
+        "the workspace's sources were not found: {} files",
+        files.len()
+    );
     // Spelt in two pieces so that this file does not name it.
     let attribute = concat!("#[", "path");
     let found: Vec<String> = files

@@ -662,6 +662,9 @@ impl Plan {
     }
 }
 
+/// The spectra of an (output, input, estimator), kept for the band metrics that read them.
+type CachedSpectra = ((Record, Option<Record>, usize), Spectra);
+
 impl Builder<'_> {
     fn metric(&mut self, m: &MetricCall, src: &str) -> Result<usize, ExprError> {
         let label = m.to_string();
@@ -1132,7 +1135,7 @@ impl Accumulators<'_> {
             _ => None,
         };
         let rms = |i: usize| integral(i).map_or(f64::NAN, Integral::rms);
-        let mut spectra: Vec<((Record, Option<Record>, usize), Spectra)> = vec![];
+        let mut spectra: Vec<CachedSpectra> = vec![];
         self.plan
             .metrics
             .iter()
@@ -1167,11 +1170,7 @@ impl Accumulators<'_> {
 
     /// Frequency metric `i`'s value; the spectra over the FFT's grid of an (output, input,
     /// estimator) are taken once and shared by the band metrics that read them.
-    fn frequency(
-        &self,
-        i: usize,
-        cache: &mut Vec<((Record, Option<Record>, usize), Spectra)>,
-    ) -> f64 {
+    fn frequency(&self, i: usize, cache: &mut Vec<CachedSpectra>) -> f64 {
         let p = &self.plan.freqs[i];
         let welch = &self.plan.welch[p.welch];
         let y = self.samples(p.out);

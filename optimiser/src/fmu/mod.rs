@@ -201,8 +201,9 @@ pub(crate) enum Apis {
     Fmi3(fmi3::Api3),
 }
 
-/// Held to keep the library loaded (and read by [`linear`] for Model Exchange).
-#[allow(dead_code)]
+/// Held to keep the library loaded (and read by [`linear`] for Model Exchange). One per
+/// loaded FMU, made once and never moved in a loop, so the larger variant is not boxed.
+#[allow(dead_code, clippy::large_enum_variant)]
 pub(crate) enum Library {
     Fmi2(Fmi2Binding),
     Fmi3(fmi3::Fmi3Binding),
