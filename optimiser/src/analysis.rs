@@ -20,8 +20,8 @@ use crate::fmu::{Causality, Fmu, Instance};
 use crate::paper;
 use crate::resolved::{FmuIdentity, ResolvedStudy};
 use crate::results::{
-    Comfort, FrontTraces, Group, HeatMap, Histories, Peak, Rated, StudyResult, Traces, Weighted,
-    WeightedSignal,
+    Comfort, Fit, FrontTraces, Group, HeatMap, Histories, Peak, Rated, StudyResult, Traces,
+    Weighted, WeightedSignal,
 };
 use std::sync::Arc;
 
@@ -376,12 +376,83 @@ fn acceleration(unit: &str) -> bool {
 /// comfort ranges of ISO 2631-1 Annex C it falls in: for the comfort weightings (Wk, Wd) of
 /// an acceleration in m/s²; for any other signal or Wf the rms alone, and why.
 pub fn comfort(r: &StudyResult, h: &Histories) -> Vec<Comfort> {
+    comfort_over(r, h, &r.study.simulation.window, "")
+}
+
+/// For a study with load cases, [`comfort`] in every case, case after case (each row named
+/// by its case): the passive design and the optimum simulated in each case's setting and
+/// rated over its window. Empty without cases or weightings.
+pub fn case_comfort(fmu: &Arc<Fmu>, r: &StudyResult) -> Result<Vec<Comfort>, String> {
+    let study = &r.study;
+    let signals = study.objective.expr.weighted_signals();
+    if !study.has_cases() || signals.is_empty() {
+        return Ok(vec![]);
+    }
+    let problem = crate::resolved::problem(study, fmu.clone(), false)?;
+    let mut names: Vec<String> = vec![];
+    for s in &signals {
+        if let Source::Var(n) = &s.source {
+            if !names.contains(n) {
+                names.push(n.clone());
+            }
+        }
+    }
+    let units = units(fmu, &names);
+    let labels: Vec<String> = names.iter().map(|n| description(fmu, n)).collect();
+    let mut inst = Instance::new(fmu, "comfort", false).map_err(|e| e.to_string())?;
+    let mut fresh = true;
+    let mut out = vec![];
+    for (i, case) in study.cases.iter().enumerate() {
+        let sim = &case.simulation;
+        let floor = Floor::sample(&sim.excitation, sim.stop_time, study.step)
+            .map_err(|e| case.named(e.to_string()))?;
+        let mut at = |p: &crate::results::Point| -> Result<Vec<Vec<f64>>, String> {
+            if !fresh {
+                inst.reset().map_err(|e| e.to_string())?;
+            }
+            fresh = false;
+            let x: Vec<f64> = p.params.iter().map(|p| p.value).collect();
+            problem
+                .trace_case(i, &mut inst, &x, &names)
+                .map_err(|e| case.named(e))
+        };
+        let optimum = at(&r.optimum)?;
+        let passive = r.passive.as_ref().map(&mut at).transpose()?;
+        let traces = Traces {
+            t: (0..floor.x.len()).map(|k| k as f64 * floor.h).collect(),
+            names: names.clone(),
+            units: units.clone(),
+            labels: labels.clone(),
+            passive,
+            optimum,
+            reference: None,
+        };
+        let h = Histories {
+            weighted: Some(weigh(&signals, &traces, &floor)?),
+            traces,
+            groups: vec![],
+            missing: vec![],
+            untraced: 0,
+            front: None,
+        };
+        out.extend(comfort_over(r, &h, &sim.window, &case.name));
+    }
+    Ok(out)
+}
+
+/// [`comfort`] over `window`, the rows named by `case`.
+fn comfort_over(
+    r: &StudyResult,
+    h: &Histories,
+    window: &crate::expr::Window,
+    case: &str,
+) -> Vec<Comfort> {
     let Some(wt) = &h.weighted else {
         return vec![];
     };
     let tr = &wt.traces;
     let (step, steps) = (r.study.step, tr.t.len().saturating_sub(1));
-    let (k0, k1) = r.study.simulation.window.samples(step, steps);
+    let (k0, k1) = window.samples(step, steps);
     let rms = |y: &[f64]| {
         let mut i = Integral::new(2);
         y[k0..=k1].iter().for_each(|&v| i.push(v));
@@ -419,6 +490,7 @@ pub fn comfort(r: &StudyResult, h: &Histories) -> Vec<Comfort> {
             };
             Comfort {
                 signal: s.signal.clone(),
+                case: case.to_string(),
                 unit,
                 passive: tr.passive.as_ref().map(|p| rate(&p[j])),
                 optimum: rate(&tr.optimum[j]),
@@ -487,6 +559,81 @@ fn by_unit(names: &[String], units: &[String], floor: &str) -> Vec<Group> {
         }
     }
     groups
+}
+
+/// The fits its objectives and constraints make (a metric of `OUT - FILE.COL` or
+/// `FILE.COL - OUT`, an output against a measured column), each once, at the optimum: the
+/// measurement interpolated onto the communication points and the residual's rms over the
+/// metric's window. Outputs that were not traced, and data outside the window, give none.
+pub fn fits(r: &StudyResult, h: &Histories) -> Vec<Fit> {
+    let study = &r.study;
+    let tr = &h.traces;
+    let mut calls = vec![];
+    let exprs: Vec<&crate::expr::Expr> = study
+        .objectives()
+        .into_iter()
+        .map(|o| &o.expr)
+        .chain(study.constraints.iter().map(|c| &c.expr))
+        .collect();
+    for e in &exprs {
+        e.root.metric_calls(&mut calls);
+    }
+    let steps = tr.t.len().saturating_sub(1);
+    let mut out: Vec<Fit> = vec![];
+    for call in calls {
+        let Source::Bin(Op::Sub, a, b) = &call.signal.source else {
+            continue;
+        };
+        let (out_name, file, column) = match (&**a, &**b) {
+            (Source::Var(n), Source::Data { file, column })
+            | (Source::Data { file, column }, Source::Var(n)) => (n, file, column),
+            _ => continue,
+        };
+        let window = crate::expr::Window {
+            from: call.from.unwrap_or(study.simulation.window.from),
+            to: call.to.unwrap_or(study.simulation.window.to),
+        };
+        let data = format!("{file}.{column}");
+        if out.iter().any(|f| {
+            f.output == *out_name && f.data == data && f.window == (window.from, window.to)
+        }) {
+            continue;
+        }
+        let Some(j) = tr.names.iter().position(|n| n == out_name) else {
+            continue;
+        };
+        let Ok(d) = crate::data::find(&study.simulation.data, file) else {
+            continue;
+        };
+        let Some(col) = d.column(column) else {
+            continue;
+        };
+        let measured = d.sample(col, study.step, steps);
+        let fitted = tr.optimum[j].clone();
+        let (k0, k1) = window.samples(study.step, steps);
+        let rms = |y: &mut dyn Iterator<Item = f64>| {
+            let mut i = Integral::new(2);
+            y.for_each(|v| i.push(v));
+            i.rms()
+        };
+        let residual_rms = rms(&mut (k0..=k1).map(|k| fitted[k] - measured[k]));
+        let measured_rms = rms(&mut (k0..=k1).map(|k| measured[k]));
+        if !(residual_rms.is_finite() && measured_rms.is_finite()) {
+            continue;
+        }
+        out.push(Fit {
+            output: out_name.clone(),
+            data,
+            unit: tr.units[j].clone(),
+            t: tr.t.clone(),
+            measured,
+            fitted,
+            window: (window.from, window.to),
+            residual_rms,
+            measured_rms,
+        });
+    }
+    out
 }
 
 /// Peak |y| of every traced output, with the paper's values beside them for its studies.

@@ -4,6 +4,7 @@
 //! offers Model Exchange with directional derivatives, the exact `C(jωI − A)⁻¹B + D` beside
 //! it ([`crate::fmu::linear`]). Produces [`crate::response`] data; renders nothing.
 
+use crate::comfort::weighting::Filter;
 use crate::excitation::Signal;
 use crate::fmu::linear::{self, StateSpace};
 use crate::fmu::{Fmu, Instance};
@@ -25,34 +26,40 @@ fn phasor(s: Signal, w: f64) -> Complex64 {
 }
 
 /// The exact `OUT/IN` of a linearised FMU at `f` Hz, its inputs driven by the floor as
-/// `bound` says.
+/// `bound` says, each side through its weighting's discrete filter `filters` (step `step`, s).
 fn exact_ratio(
     ss: &StateSpace,
     bound: &[Signal],
     pair: &Pair,
+    filters: &[Option<Filter>; 2],
+    step: f64,
     f: f64,
 ) -> Result<Complex64, String> {
     let w = 2.0 * std::f64::consts::PI * f;
     let h = ss.response(f)?;
-    let of = |name: &str| -> Complex64 {
-        match name {
-            "exc.x" => phasor(Signal::X, w),
-            "exc.v" => phasor(Signal::V, w),
-            "exc.a" => phasor(Signal::A, w),
-            n => {
-                let r = ss
-                    .outputs
-                    .iter()
-                    .position(|o| o == n)
-                    .expect("linearised output");
-                h[r].iter()
-                    .zip(bound)
-                    .map(|(hj, &s)| hj * phasor(s, w))
-                    .sum()
+    let of = |name: &str, weighting: Option<&Filter>| -> Complex64 {
+        // A weighted signal is the response times the discrete weighting's own (the filter
+        // the estimate's signal went through).
+        let weight = weighting.map_or(Complex64::new(1.0, 0.0), |w| w.response(f, step));
+        weight
+            * match name {
+                "exc.x" => phasor(Signal::X, w),
+                "exc.v" => phasor(Signal::V, w),
+                "exc.a" => phasor(Signal::A, w),
+                n => {
+                    let r = ss
+                        .outputs
+                        .iter()
+                        .position(|o| o == n)
+                        .expect("linearised output");
+                    h[r].iter()
+                        .zip(bound)
+                        .map(|(hj, &s)| hj * phasor(s, w))
+                        .sum()
+                }
             }
-        }
     };
-    Ok(of(&pair.out) / of(&pair.input))
+    Ok(of(&pair.out, filters[0].as_ref()) / of(&pair.input, filters[1].as_ref()))
 }
 
 /// The frequencies to report: the grid's from `df` to the top of what the floor excites (all
@@ -97,6 +104,21 @@ pub fn compute(
         }
     }
     let floor = &problem.floor;
+    // Each pair's weightings as discrete filters at the study's step.
+    let filters: Vec<[Option<Filter>; 2]> = pairs
+        .iter()
+        .map(|p| {
+            let filter = |w: Option<crate::comfort::Weighting>| {
+                w.map(|w| {
+                    crate::comfort::check_step(w, floor.h)?;
+                    w.discretise(floor.h)
+                })
+                .transpose()
+                .map_err(|e| format!("--frequency-response {p}: {e}"))
+            };
+            Ok([filter(p.weightings[0])?, filter(p.weightings[1])?])
+        })
+        .collect::<Result<_, String>>()?;
     let (k0, k1) = study.simulation.window.samples(floor.h, floor.steps());
     let len = k1 - k0 + 1;
     let welch = match df {
@@ -152,14 +174,22 @@ pub fn compute(
         let columns = problem
             .trace(&mut inst, x, &traced)
             .map_err(|e| format!("design {label}: {e}"))?;
-        let signal = |s: &str| -> &[f64] {
+        // A weighted signal is filtered from t = 0, as a metric weighs it, then windowed.
+        let signal = |s: &str, w: &Option<Filter>| -> Vec<f64> {
             let all = match s {
                 "exc.x" => &floor.x,
                 "exc.v" => &floor.v,
                 "exc.a" => &floor.a,
                 n => &columns[traced.iter().position(|t| t == n).expect("traced")],
             };
-            &all[k0..=k1]
+            match w {
+                Some(w) => {
+                    let mut w = *w;
+                    let y: Vec<f64> = all[..=k1].iter().map(|&v| w.push(v)).collect();
+                    y[k0..].to_vec()
+                }
+                None => all[k0..=k1].to_vec(),
+            }
         };
         let ss = if no_exact.is_none() {
             let mut set = held.clone();
@@ -175,10 +205,11 @@ pub fn compute(
             None
         };
         for (p, pair) in pairs.iter().enumerate() {
+            let filters = &filters[p];
             let exact = match &ss {
                 Some(ss) => Some(
                     f.iter()
-                        .map(|&fk| exact_ratio(ss, &bound, pair, fk))
+                        .map(|&fk| exact_ratio(ss, &bound, pair, filters, floor.h, fk))
                         .collect::<Result<Vec<_>, _>>()
                         .map_err(|e| format!("design {label}: {pair}: {e}"))?,
                 ),
@@ -186,13 +217,13 @@ pub fn compute(
             };
             let (xs, ys): (Segments, Segments) = if tone {
                 (
-                    welch.transform_at(signal(&pair.input), f[0]),
-                    welch.transform_at(signal(&pair.out), f[0]),
+                    welch.transform_at(&signal(&pair.input, &filters[1]), f[0]),
+                    welch.transform_at(&signal(&pair.out, &filters[0]), f[0]),
                 )
             } else {
                 (
-                    welch.transform(signal(&pair.input)),
-                    welch.transform(signal(&pair.out)),
+                    welch.transform(&signal(&pair.input, &filters[1])),
+                    welch.transform(&signal(&pair.out, &filters[0])),
                 )
             };
             let s = welch.spectra(&xs, &ys, tone.then_some(f[0]));

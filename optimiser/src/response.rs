@@ -3,20 +3,45 @@
 //! window (magnitude, phase, coherence) and, where the FMU could be linearised, the exact
 //! response. [`crate::frequency`] computes it with the FMU; the report renders it.
 
+use crate::comfort::Weighting;
+use crate::expr::ast::{Signal, Source};
 use crate::study::Study;
 use num_complex::Complex64;
 
-/// One `OUT/IN`: an FMU output or a floor signal (`exc.x`, `exc.v`, `exc.a`) over another.
+/// One `OUT/IN`: an FMU output or a floor signal (`exc.x`, `exc.v`, `exc.a`) over another,
+/// each as it is or frequency-weighted (`wk(a1)/exc.a`, as a metric `tf(wk(a1), exc.a, ..)`
+/// reads it).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Pair {
     pub out: String,
     pub input: String,
+    /// The weightings of OUT and IN, when weighted.
+    pub weightings: [Option<Weighting>; 2],
 }
 
 impl std::fmt::Display for Pair {
     fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-        write!(f, "{}/{}", self.out, self.input)
+        let side = |name: &str, w: Option<Weighting>| match w {
+            Some(w) => format!("{}({name})", w.name()),
+            None => name.to_string(),
+        };
+        write!(
+            f,
+            "{}/{}",
+            side(&self.out, self.weightings[0]),
+            side(&self.input, self.weightings[1])
+        )
     }
+}
+
+/// `wk(a1)` as (`a1`, Wk); `a1` as it is.
+fn weighted(s: &str) -> (&str, Option<Weighting>) {
+    if let Some((w, rest)) = s.split_once('(') {
+        if let (Some(w), Some(inner)) = (Weighting::from_name(w.trim()), rest.strip_suffix(')')) {
+            return (inner.trim(), Some(w));
+        }
+    }
+    (s, None)
 }
 
 impl Pair {
@@ -35,16 +60,24 @@ impl Pair {
                 .map(|(o, i)| (o.trim(), i.trim()))
                 .filter(|(o, i)| !o.is_empty() && !i.is_empty())
                 .ok_or_else(|| bad(format!("\"{p}\" is not OUT/IN")))?;
+            let ((o, wo), (i, wi)) = (weighted(o), weighted(i));
             for s in [o, i] {
                 if s.starts_with("exc.") && !matches!(s, "exc.x" | "exc.v" | "exc.a") {
                     return Err(bad(format!(
                         "\"{s}\" is not a signal of the floor (exc.x, exc.v, exc.a)"
                     )));
                 }
+                if s.is_empty() || s.contains(['(', ')']) {
+                    return Err(bad(format!(
+                        "\"{s}\" is not an output or a floor signal, weighted or not (a1, \
+                         wk(a1), exc.a)"
+                    )));
+                }
             }
             let pair = Pair {
                 out: o.into(),
                 input: i.into(),
+                weightings: [wo, wi],
             };
             if out.contains(&pair) {
                 return Err(bad(format!("{pair} is given twice")));
@@ -95,9 +128,18 @@ pub struct FrequencyResponse {
 }
 
 /// The (output, input) pairs of a study's transfer metrics (objectives, then constraints), by
-/// the names of their signals, in first-use order.
-pub fn pairs_of(study: &Study) -> Vec<Pair> {
+/// the names of their signals with their weightings (`tf(wk(a1), exc.a, f=4)` gives
+/// `wk(a1)/exc.a`), in first-use order; and the metrics' pairs left out, as written, for a
+/// signal that is neither an output nor the floor's (`a1 - data.a1`: a measurement has no
+/// response to estimate beside the model's).
+pub fn pairs_of(study: &Study) -> (Vec<Pair>, Vec<String>) {
     let mut pairs = vec![];
+    let mut left_out = vec![];
+    let name = |s: &Signal| match &s.source {
+        Source::Var(n) => Some(n.clone()),
+        Source::Exc(e) => Some(e.name().to_string()),
+        _ => None,
+    };
     for e in study
         .objectives()
         .into_iter()
@@ -105,16 +147,24 @@ pub fn pairs_of(study: &Study) -> Vec<Pair> {
         .chain(study.constraints.iter().map(|c| &c.expr))
     {
         for (o, i) in e.transfer_pairs() {
+            let (Some(out), Some(input)) = (name(&o), name(&i)) else {
+                let s = format!("{o}/{i}");
+                if !left_out.contains(&s) {
+                    left_out.push(s);
+                }
+                continue;
+            };
             let p = Pair {
-                out: o.source.to_string(),
-                input: i.source.to_string(),
+                out,
+                input,
+                weightings: [o.weighting, i.weighting],
             };
             if !pairs.contains(&p) {
                 pairs.push(p);
             }
         }
     }
-    pairs
+    (pairs, left_out)
 }
 
 /// A design's label: `k=5000, c=50`.

@@ -135,6 +135,9 @@ pub struct Rated {
 pub struct Comfort {
     /// As written in expressions, e.g. `wk(a1)`.
     pub signal: String,
+    /// The load case it was simulated in ("" for a study without cases).
+    #[serde(skip_serializing_if = "String::is_empty")]
+    pub case: String,
     /// The unweighted signal's unit, which its weighting keeps ("" when the FMU gives none).
     pub unit: String,
     /// Why the comfort ranges are not given, when they are not (a signal that is not an
@@ -284,6 +287,7 @@ pub struct Refinement {
     pub from_objective: f64,
     pub objective: f64,
     pub iterations: usize,
+    /// Co-simulations (designs times load cases), as [`StudyResult::simulations`].
     pub simulations: usize,
     pub converged: bool,
 }
@@ -306,7 +310,8 @@ pub struct StudyResult {
     pub termination: Termination,
     /// Candidates the GA asked for.
     pub evaluations: usize,
-    /// Co-simulations run (repeated candidates are looked up, not re-simulated).
+    /// Co-simulations run: the designs simulated times the load cases, each design being
+    /// simulated once in every case (repeated candidates are looked up, not re-simulated).
     pub simulations: usize,
     /// Co-simulations that failed (scored +inf).
     pub failures: usize,
@@ -361,6 +366,37 @@ pub struct Hypervolume {
     pub value: f64,
 }
 
+/// A fit's simulated signal against the measured one it is fitted to (an objective's
+/// `rms(a1 - data.a1)`): both at the communication points from t = 0 (the measurement
+/// interpolated onto them), and the residual over the metric's window.
+#[derive(Clone, Debug)]
+pub struct Fit {
+    /// The simulated output, e.g. `a1`.
+    pub output: String,
+    /// The measured column as written, e.g. `data.a1`.
+    pub data: String,
+    /// The output's unit ("" when the FMU gives none).
+    pub unit: String,
+    pub t: Vec<f64>,
+    /// NaN where the file has no sample (outside its times).
+    pub measured: Vec<f64>,
+    /// At the optimum.
+    pub fitted: Vec<f64>,
+    /// The window (s) the residual is over.
+    pub window: (f64, f64),
+    /// `rms(fitted − measured)` over the window (trapezoidal, as the metric `rms`).
+    pub residual_rms: f64,
+    /// `rms(measured)` over the window.
+    pub measured_rms: f64,
+}
+
+impl Fit {
+    /// The residual over the measurement's rms.
+    pub fn normalised(&self) -> f64 {
+        self.residual_rms / self.measured_rms
+    }
+}
+
 /// What the analysis after the GA adds to a study's result for the report.
 #[derive(Clone, Debug, Default)]
 pub struct Analysis {
@@ -370,4 +406,6 @@ pub struct Analysis {
     pub heat: Option<HeatMap>,
     /// The frequency response, when asked for or when a frequency metric is used.
     pub frequency: Option<crate::response::FrequencyResponse>,
+    /// The fits of the objectives and constraints (measured against simulated signals).
+    pub fits: Vec<Fit>,
 }

@@ -53,6 +53,7 @@ struct Evaluator {
     /// The labels of an evaluation's metrics.
     labels: Vec<String>,
     cache: HashMap<Vec<u64>, Outcome>,
+    /// Designs simulated (each in every load case).
     simulations: usize,
     failures: usize,
     failure_examples: Vec<String>,
@@ -453,7 +454,7 @@ pub fn run_study_with(
                 from_objective: e.objective,
                 objective: r.value.min(e.objective),
                 iterations: r.iterations,
-                simulations: ev.simulations - before,
+                simulations: (ev.simulations - before) * study.simulations().len(),
                 converged: r.converged,
             });
         }
@@ -478,7 +479,8 @@ pub fn run_study_with(
         generations: outcome.generations,
         termination: outcome.termination,
         evaluations: outcome.evaluations,
-        simulations: ev.simulations,
+        // A candidate is simulated once in each load case.
+        simulations: ev.simulations * study.simulations().len(),
         failures: ev.failures,
         failure_examples: ev.failure_examples,
         time,
@@ -680,7 +682,8 @@ fn pareto(
             limit: study.ga.generations,
         },
         evaluations: outcome.evaluations,
-        simulations: ev.simulations,
+        // A candidate is simulated once in each load case.
+        simulations: ev.simulations * study.simulations().len(),
         failures: ev.failures,
         failure_examples: ev.failure_examples,
         time,

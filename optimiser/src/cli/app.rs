@@ -344,6 +344,15 @@ fn run(args: Args, ranks: Option<usize>) -> Result<u8, Error> {
             result.peaks = analysis::peaks(&result, h);
             result.comfort = analysis::comfort(&result, h);
         }
+        // With load cases, every case's comfort (two simulations a case).
+        match analysis::case_comfort(&fmu, &result) {
+            Ok(c) if !c.is_empty() => result.comfort = c,
+            Ok(_) => {}
+            Err(e) => eprintln!(
+                "optimiser: warning: study {}: no comfort per load case: {e}",
+                study.name
+            ),
+        }
         if !finished {
             let mut stdout = std::io::stdout().lock();
             report::print(&result, &mut stdout)
@@ -390,9 +399,14 @@ fn run(args: Args, ranks: Option<usize>) -> Result<u8, Error> {
                     None
                 }
             };
+            let fits = histories
+                .as_ref()
+                .map(|h| analysis::fits(&result, h))
+                .unwrap_or_default();
             done.push((
                 result,
                 Analysis {
+                    fits,
                     histories,
                     heat,
                     frequency,
@@ -494,7 +508,18 @@ fn frequency_response(
 ) -> Result<Option<crate::response::FrequencyResponse>, Error> {
     let pairs = match &config.frequency_response {
         Some(p) => p.clone(),
-        None => crate::response::pairs_of(study),
+        None => {
+            let (pairs, left_out) = crate::response::pairs_of(study);
+            if !left_out.is_empty() {
+                eprintln!(
+                    "optimiser: study {}: no frequency response of {}: only outputs and the \
+                     floor's signals, weighted or not, have one to estimate",
+                    study.name,
+                    left_out.join(", ")
+                );
+            }
+            pairs
+        }
     };
     if pairs.is_empty() {
         return Ok(None);

@@ -299,6 +299,12 @@ impl Config {
             }
         }
         let refine = args.refine || file.refine.unwrap_or(false);
+        let frequency_response = args.frequency_response.clone().or_else(|| {
+            file.frequency_response
+                .take()
+                .map(|p| p.into_vec().join(","))
+        });
+        let resolution = args.resolution.or(file.resolution);
         let mut studies: Vec<Study> = vec![];
         for spec in &excitations {
             let excitation = Excitation::parse(spec).map_err(|e| input(e.to_string()))?;
@@ -439,13 +445,12 @@ impl Config {
             report_grid,
             save_histories: args.save_histories,
             evaluate,
-            frequency_response: args
-                .frequency_response
+            frequency_response: frequency_response
                 .as_deref()
                 .map(crate::response::Pair::parse_list)
                 .transpose()
                 .map_err(input)?,
-            resolution: args.resolution,
+            resolution,
             progress: !args.no_progress && std::io::stderr().is_terminal(),
             fmu_log: args.fmu_log,
             limits: args.limits.limits(),

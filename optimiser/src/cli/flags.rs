@@ -356,6 +356,10 @@ pub struct StudyFile {
     pub data: Option<crate::cases::OneOrMany>,
     /// `[[case]]` tables.
     pub case: Option<Vec<crate::cases::CaseSpec>>,
+    /// `frequency_response = "a1/exc.a,F_b/exc.a"` or a list of pairs, as the flag.
+    pub frequency_response: Option<OneOrMany>,
+    /// Its resolution (Hz), as `--resolution`.
+    pub resolution: Option<f64>,
 }
 
 #[derive(Deserialize, Debug)]

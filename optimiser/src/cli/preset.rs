@@ -137,6 +137,8 @@ pub fn beneath(file: StudyFile, preset: StudyFile) -> (StudyFile, Vec<String>) {
         refine: file.refine.or(preset.refine),
         data: file.data,
         case: file.case.or(preset.case),
+        frequency_response: file.frequency_response.or(preset.frequency_response),
+        resolution: file.resolution.or(preset.resolution),
     };
     (merged, defaults)
 }

@@ -107,8 +107,8 @@ pub fn print(r: &StudyResult, out: &mut impl Write) -> io::Result<()> {
     let simulations = if n_cases > 0 {
         format!(
             "{} designs simulated in {n_cases} load cases each ({} simulations)",
-            r.simulations,
-            r.simulations * n_cases
+            r.simulations / n_cases,
+            r.simulations
         )
     } else {
         format!("{} simulations", r.simulations)
@@ -280,10 +280,15 @@ pub fn print(r: &StudyResult, out: &mut impl Write) -> io::Result<()> {
     }
 
     if !r.comfort.is_empty() {
+        let over = if r.comfort.iter().any(|c| !c.case.is_empty()) {
+            "each load case's window".to_string()
+        } else {
+            let w = &r.study.simulation.window;
+            format!("{} to {} s", w.from, w.to)
+        };
         writeln!(
             out,
-            "\ncomfort: weighted rms over {} to {} s, against ISO 2631-1 Annex C:",
-            r.study.simulation.window.from, r.study.simulation.window.to
+            "\ncomfort: weighted rms over {over}, against ISO 2631-1 Annex C:"
         )?;
         let rated = |x: &Rated, unit: &str| {
             let ranges: Vec<&str> = x.ranges.iter().map(|r| r.label()).collect();
@@ -294,7 +299,10 @@ pub fn print(r: &StudyResult, out: &mut impl Write) -> io::Result<()> {
                 format!("{} {unit}: {}", num(Some(x.rms)), ranges.join(" / "))
             }
         };
-        for c in &r.comfort {
+        if r.comfort.iter().any(|c| !c.case.is_empty()) {
+            comfort_cases(r, out, &rated)?;
+        }
+        for c in r.comfort.iter().filter(|c| c.case.is_empty()) {
             let mut first = true;
             let mut line = |out: &mut dyn Write, what: &str, x: &Rated| -> io::Result<()> {
                 let lead = if first { c.signal.as_str() } else { "" };
@@ -432,6 +440,45 @@ fn front(r: &StudyResult, out: &mut impl Write) -> io::Result<()> {
             num(Some(h.value)),
             refs.join(", ")
         )?;
+    }
+    Ok(())
+}
+
+/// The comfort of a study with load cases: one row per weighted signal and case.
+fn comfort_cases(
+    r: &StudyResult,
+    out: &mut dyn Write,
+    rated: &dyn Fn(&Rated, &str) -> String,
+) -> io::Result<()> {
+    let width = r
+        .comfort
+        .iter()
+        .map(|c| c.case.chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(4);
+    let passive = r.comfort.iter().any(|c| c.passive.is_some());
+    write!(out, "{:<22} {:<width$}", "signal", "case")?;
+    if passive {
+        write!(out, "  {:<40}", "passive")?;
+    }
+    writeln!(out, "  optimum")?;
+    let mut said: Vec<&str> = vec![];
+    for c in &r.comfort {
+        write!(out, "{:<22} {:<width$}", c.signal, c.case)?;
+        if passive {
+            let p = c.passive.as_ref().map_or("-".into(), |p| rated(p, &c.unit));
+            write!(out, "  {p:<40}")?;
+        }
+        writeln!(out, "  {}", rated(&c.optimum, &c.unit))?;
+    }
+    for c in &r.comfort {
+        if let Some(why) = &c.unrated {
+            if !said.contains(&c.signal.as_str()) {
+                said.push(&c.signal);
+                writeln!(out, "{:<22} no comfort range: {why}", c.signal)?;
+            }
+        }
     }
     Ok(())
 }

@@ -300,7 +300,51 @@ fn sections(md: &mut String, r: &StudyResult, an: &Analysis) -> Vec<String> {
     if !s.objective.expr.weighted_signals().is_empty() {
         comfort(md, r, an);
     }
+    fits(md, an);
     differences
+}
+
+/// The fits to measured data: each residual's rms, as it is and over the measurement's.
+fn fits(md: &mut String, an: &Analysis) {
+    if an.fits.is_empty() {
+        return;
+    }
+    writeln!(
+        md,
+        "### Fit to the measured data
+"
+    )
+    .unwrap();
+    writeln!(
+        md,
+        "The fitted design's simulated signal against the measurement (interpolated linearly onto the communication points): the residual `fitted − measured`, its rms over the window (trapezoidal rule, as the metric `rms`) and that over the measurement's rms.
+"
+    )
+    .unwrap();
+    writeln!(
+        md,
+        "| simulated | measured | window (s) | residual rms | measured rms | residual / measured rms |"
+    )
+    .unwrap();
+    writeln!(md, "|---|---|---|---|---|---|").unwrap();
+    for f in &an.fits {
+        let u = figures::unit(&f.unit);
+        let u = if u.is_empty() { u } else { format!(" {u}") };
+        writeln!(
+            md,
+            "| `{}` | `{}` | {} to {} | {}{u} | {}{u} | {} ({:.3} %) |",
+            f.output,
+            f.data,
+            f.window.0,
+            f.window.1,
+            digits(f.residual_rms, 7),
+            digits(f.measured_rms, 7),
+            digits(f.normalised(), 7),
+            100.0 * f.normalised()
+        )
+        .unwrap();
+    }
+    writeln!(md).unwrap();
 }
 
 /// The figures, written beside report.md and embedded in it; returns the files written.
@@ -401,6 +445,50 @@ fn figures(
             &format!(
                 "Each weighted signal of the objective as it is (left) and weighted (right), {floor} floor; the weighted rms is over {} to {} s (times outside it shaded)",
                 s.simulation.window.from, s.simulation.window.to
+            ),
+        );
+    }
+    for (i, f) in an.fits.iter().enumerate() {
+        let traces = Traces {
+            t: f.t.clone(),
+            names: vec![f.output.clone()],
+            units: vec![f.unit.clone()],
+            labels: vec![format!("fitted to {}", f.data)],
+            passive: Some(vec![f.measured.clone()]),
+            optimum: vec![f.fitted.clone()],
+            reference: None,
+        };
+        // Where the file has samples (it may start after 0 or end before the stop time).
+        let have: Vec<usize> = (0..f.t.len())
+            .filter(|&k| f.measured[k].is_finite())
+            .collect();
+        let traces = match (have.first(), have.last()) {
+            (Some(&a), Some(&b)) => traces.between(f.t[a], f.t[b]),
+            _ => continue,
+        };
+        let drawn = figures::labelled(
+            &stem(&if an.fits.len() == 1 {
+                "fit".to_string()
+            } else {
+                format!("fit-{}", i + 1)
+            }),
+            &format!("{} measured against fitted, {floor} floor", f.output),
+            (&format!("measured ({})", f.data), "fitted (optimum)"),
+            &traces,
+            &traces.names,
+            Some(f.window),
+        )?;
+        figure(
+            md,
+            drawn,
+            &format!(
+                "`{}` of the fitted design against the measurement `{}`; residual rms {} over {} to {} s ({:.3} % of the measurement's), times outside the window shaded",
+                f.output,
+                f.data,
+                digits(f.residual_rms, 5),
+                f.window.0,
+                f.window.1,
+                100.0 * f.normalised()
             ),
         );
     }
@@ -773,8 +861,13 @@ fn comfort(md: &mut String, r: &StudyResult, an: &Analysis) {
         let o = &c.optimum;
         writeln!(
             md,
-            "| `{}` | {} | {} | {} | {} | {} | {} | {} |",
+            "| `{}{}` | {} | {} | {} | {} | {} | {} | {} |",
             c.signal,
+            if c.case.is_empty() {
+                String::new()
+            } else {
+                format!("@{}", c.case)
+            },
             label(&c.signal),
             figures::unit(&c.unit),
             opt(c.passive.as_ref().map(|p| sig(p.rms))),
@@ -789,7 +882,16 @@ fn comfort(md: &mut String, r: &StudyResult, an: &Analysis) {
         .unwrap();
     }
     writeln!(md).unwrap();
-    for c in r.comfort.iter().filter(|c| c.unrated.is_some()) {
+    let first_case = r
+        .comfort
+        .first()
+        .map(|c| c.case.clone())
+        .unwrap_or_default();
+    for c in r
+        .comfort
+        .iter()
+        .filter(|c| c.unrated.is_some() && c.case == first_case)
+    {
         writeln!(
             md,
             "- `{}`: no comfort range, as {}.",

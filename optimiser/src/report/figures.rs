@@ -106,6 +106,19 @@ pub fn windowed(
     names: &[String],
     window: Option<(f64, f64)>,
 ) -> Result<Vec<PathBuf>, String> {
+    labelled(stem, title, (passive, "optimum"), traces, names, window)
+}
+
+/// [`windowed`] with both series named: `labels` (passive, optimum), e.g. ("measured",
+/// "fitted") for a fit, whose measurement takes the passive series' place.
+pub fn labelled(
+    stem: &Path,
+    title: &str,
+    labels: (&str, &str),
+    traces: &Traces,
+    names: &[String],
+    window: Option<(f64, f64)>,
+) -> Result<Vec<PathBuf>, String> {
     let cols: Vec<usize> = names
         .iter()
         .filter_map(|n| traces.names.iter().position(|m| m == n))
@@ -117,14 +130,14 @@ pub fn windowed(
     render!(
         stem,
         (1100, 90 + 260 * rows),
-        draw_histories(title, passive, traces, &cols, window)
+        draw_histories(title, labels, traces, &cols, window)
     )
 }
 
 fn draw_histories<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
-    passive: &str,
+    (passive, optimum): (&str, &str),
     tr: &Traces,
     cols: &[usize],
     window: Option<(f64, f64)>,
@@ -152,7 +165,7 @@ where
             .as_ref()
             .map(|c| (passive, passive_c, &c[j]))
             .into_iter()
-            .chain([("optimum", optimum_c, &tr.optimum[j])])
+            .chain([(optimum, optimum_c, &tr.optimum[j])])
             .collect();
         let lo = series
             .iter()

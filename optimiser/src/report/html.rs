@@ -267,6 +267,30 @@ fn study(r: &StudyResult, an: &Analysis) -> Value {
         "front": front,
         "map": map,
         "convergence": convergence,
+        "fits": an.fits.iter().map(fit).collect::<Vec<_>>(),
+    })
+}
+
+/// A fit as the page draws it: measured against fitted (NaN, outside the file's times, as
+/// null), and the residual.
+fn fit(f: &crate::results::Fit) -> Value {
+    let per = kept(f.t.len(), SAMPLES);
+    let measured: Vec<Option<f64>> = extremes(&f.measured, per)
+        .into_iter()
+        .map(|v| v.is_finite().then_some(v))
+        .collect();
+    json!({
+        "output": f.output,
+        "data": f.data,
+        "unit": super::figures::unit(&f.unit),
+        "window": [f.window.0, f.window.1],
+        "t": times(&f.t, per),
+        "bucket": per.unwrap_or(1),
+        "measured": measured,
+        "fitted": encode(&extremes(&f.fitted, per)),
+        "residual_rms": f.residual_rms,
+        "measured_rms": f.measured_rms,
+        "normalised": f.normalised(),
     })
 }
 

@@ -474,6 +474,35 @@
     st.convergence = new uPlot({ width: width(box), height: 320, scales: scales, axes: axes, series: series, cursor: noShiftDrag, plugins: [zoomPan()] }, data, holder);
   }
 
+  // ---- fits: the measurement against the fitted design's signal, and the residual ----
+  function fitChart(box, st, f, k) {
+    box.appendChild(el('h3', {}, 'Fit: ' + f.output + ' against ' + f.data));
+    box.appendChild(
+      el('p', { class: 'hint' }, 'Residual rms over ' + f.window[0] + ' to ' + f.window[1] + ' s: ' + num(f.residual_rms, 6) + (f.unit ? ' ' + f.unit : '') + ', ' + num(100 * f.normalised, 4) + ' % of the measurement\'s rms (' + num(f.measured_rms, 6) + ').' + (f.bucket > 1 ? ' Kept as the lowest and highest of every ' + f.bucket + ' samples.' : ''))
+    );
+    const holder = el('div', { class: 'chart' });
+    box.appendChild(holder);
+    const fitted = decode(f.fitted);
+    const residual = fitted.map((v, i) => (f.measured[i] == null ? null : v - f.measured[i]));
+    const opts = {
+      width: width(box),
+      height: 360,
+      title: f.output + ': measured against fitted',
+      scales: { x: { time: false } },
+      axes: [{ label: 't (s)' }, { label: withUnit(f.output, f.unit), size: 70 }],
+      series: [
+        { label: 't (s)', value: (u, v) => num(v, 6) },
+        { label: 'measured (' + f.data + ')', stroke: ST.passive.color, width: 1.5, value: (u, v) => num(v, 6) },
+        { label: 'fitted (optimum)', stroke: ST.optimum.color, width: 1.5, value: (u, v) => num(v, 6) },
+        { label: 'residual', stroke: '#777777', width: 1, dash: [4, 4], value: (u, v) => num(v, 6) },
+      ],
+      cursor: noShiftDrag,
+      plugins: [zoomPan()],
+    };
+    st.fits = st.fits || [];
+    st.fits[k] = new uPlot(opts, [f.t, f.measured, fitted, residual], holder);
+  }
+
   DATA.studies.forEach((s, i) => {
     const box = document.querySelector('.charts[data-study="' + i + '"]');
     const st = { index: i, name: s.name, data: s };
@@ -487,6 +516,7 @@
     if (s.histories) part((b) => historiesChart(b, st, s.histories));
     if (s.front) part((b) => frontChart(b, st, s));
     if (s.map) part((b) => mapChart(b, st, s));
+    (s.fits || []).forEach((f, k) => part((b) => fitChart(b, st, f, k)));
     part((b) => convergenceChart(b, st, s));
     // Further sections (e.g. frequency responses) go here, one part() each.
   });
