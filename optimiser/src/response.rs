@@ -5,6 +5,7 @@
 
 use crate::comfort::Weighting;
 use crate::expr::ast::{Signal, Source};
+use crate::expr::Expr;
 use crate::study::Study;
 use num_complex::Complex64;
 
@@ -133,6 +134,17 @@ pub struct FrequencyResponse {
 /// signal that is neither an output nor the floor's (`a1 - data.a1`: a measurement has no
 /// response to estimate beside the model's).
 pub fn pairs_of(study: &Study) -> (Vec<Pair>, Vec<String>) {
+    let exprs: Vec<&Expr> = study
+        .objectives()
+        .into_iter()
+        .map(|o| &o.expr)
+        .chain(study.constraints.iter().map(|c| &c.expr))
+        .collect();
+    pairs_in(&exprs)
+}
+
+/// [`pairs_of`] the expressions `exprs`.
+pub fn pairs_in(exprs: &[&Expr]) -> (Vec<Pair>, Vec<String>) {
     let mut pairs = vec![];
     let mut left_out = vec![];
     let name = |s: &Signal| match &s.source {
@@ -140,12 +152,7 @@ pub fn pairs_of(study: &Study) -> (Vec<Pair>, Vec<String>) {
         Source::Exc(e) => Some(e.name().to_string()),
         _ => None,
     };
-    for e in study
-        .objectives()
-        .into_iter()
-        .map(|o| &o.expr)
-        .chain(study.constraints.iter().map(|c| &c.expr))
-    {
+    for e in exprs {
         for (o, i) in e.transfer_pairs() {
             let (Some(out), Some(input)) = (name(&o), name(&i)) else {
                 let s = format!("{o}/{i}");
@@ -176,4 +183,50 @@ pub fn label(study: &Study, x: &[f64]) -> String {
         .map(|(p, v)| format!("{}={v}", p.name))
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pairs(src: &str) -> (Vec<Pair>, Vec<String>) {
+        let mut e = Expr::parse(src).unwrap();
+        e.bind_data(&["meas".to_string()]);
+        pairs_in(&[&e])
+    }
+
+    #[test]
+    fn a_weighted_metric_s_frequency_pair_keeps_its_weighting() {
+        let (p, left) = pairs(
+            "tf(wk(a1), exc.a, f=4) + peak_tf(a_se, wd(exc.a), from=1, to=8) + tf(a1, exc.a, f=2)",
+        );
+        assert!(left.is_empty(), "{left:?}");
+        let shown: Vec<String> = p.iter().map(Pair::to_string).collect();
+        assert_eq!(shown, ["wk(a1)/exc.a", "a_se/wd(exc.a)", "a1/exc.a"]);
+        assert_eq!(p[0].weightings, [Some(Weighting::Wk), None]);
+        assert_eq!(p[1].weightings, [None, Some(Weighting::Wd)]);
+        // The flag reads what the metrics give back, weightings and all.
+        assert_eq!(Pair::parse_list(&shown.join(",")).unwrap(), p);
+    }
+
+    #[test]
+    fn a_frequency_pair_of_a_residual_is_left_out_and_named() {
+        let (p, left) = pairs("tf(a1 - meas.a1, exc.a, f=4) + tf(x1, exc.x, f=4)");
+        assert_eq!(p.len(), 1);
+        assert_eq!(p[0].to_string(), "x1/exc.x");
+        assert_eq!(left, ["a1 - meas.a1/exc.a"]);
+    }
+
+    #[test]
+    fn a_badly_weighted_frequency_pair_is_refused() {
+        for bad in [
+            "wk(a1/exc.a",
+            "wq(a1)/exc.a",
+            "wk()/exc.a",
+            "wk(wk(a1))/exc.a",
+        ] {
+            let e = Pair::parse_list(bad).unwrap_err();
+            assert!(e.contains("expected OUT/IN pairs"), "{bad}: {e}");
+        }
+    }
 }

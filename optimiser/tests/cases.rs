@@ -469,3 +469,110 @@ fn a_systems_static_load_follows_the_drivers_masses_in_each_case() {
     // 30 % more body mass than the vehicle was told about: 0.3 · 81.39 kg · g more on it.
     assert!(get("peak(vehicle.x_floor)@unbalanced") > 1e-4, "{m:?}");
 }
+
+/// `simulations` in the JSON counts co-simulations, designs × cases: a three-case study whose
+/// objective reads only its first case (the study's own setting, so the GA takes the same
+/// path bit for bit) simulates three times what the one-case study does. Its console prints
+/// the comfort of every case, one row each, as the study's metrics give them.
+#[test]
+fn a_three_case_study_counts_designs_times_cases_and_prints_every_case_s_comfort() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = common::seat_fmu();
+    let out = dir.path().join("out");
+    let run = |extra: &[&str]| {
+        let mut a = vec![
+            "--fmu",
+            fmu.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--excitation",
+            "sine",
+            "--stop-time",
+            "0.4",
+            "--param",
+            "k_se=5000..60000",
+            "--param",
+            "c_se=100..1500",
+            "--population",
+            "6",
+            "--generations",
+            "3",
+            "--threads",
+            "2",
+            "--no-progress",
+        ];
+        a.extend(extra);
+        let r = optimiser(&a);
+        common::ok(&r);
+        r
+    };
+    run(&["--objective", "rms(wk(a1))", "--name", "one"]);
+    let three = run(&[
+        "--case",
+        "a",
+        "--case",
+        "b: set m1=7.215, m7=36.01",
+        "--case",
+        "c: excitation hump:a=0.03",
+        "--objective",
+        "rms(wk(a1))@a + 0*rms(wk(a1))@b + 0*rms(wk(a1))@c",
+        "--name",
+        "three",
+    ]);
+    let json = |name: &str| -> serde_json::Value {
+        let text = std::fs::read_to_string(out.join(format!("{name}.json"))).unwrap();
+        serde_json::from_str(&text).unwrap()
+    };
+    let (one, three_json) = (json("one"), json("three"));
+    assert_eq!(
+        one["optimum"]["objective"],
+        three_json["optimum"]["objective"]
+    );
+    let (n1, n3) = (
+        one["simulations"].as_u64().unwrap(),
+        three_json["simulations"].as_u64().unwrap(),
+    );
+    assert!(n1 >= 6, "{n1}");
+    assert_eq!(n3, 3 * n1, "three cases: {n3} simulations, one case: {n1}");
+    let stdout = String::from_utf8_lossy(&three.stdout);
+    assert!(
+        stdout.contains(&format!(
+            "{n1} designs simulated in 3 load cases each ({n3} simulations)"
+        )),
+        "{stdout}"
+    );
+    // One comfort row per case, each with the passive design's and the optimum's weighted
+    // rms as the study's metrics computed them.
+    let metric = |point: &str, label: &str| -> f64 {
+        three_json[point]["metrics"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|m| m["name"] == label)
+            .unwrap_or_else(|| panic!("{point}: no {label}"))["value"]
+            .as_f64()
+            .unwrap()
+    };
+    let comfort = stdout
+        .split("\ncomfort:")
+        .nth(1)
+        .unwrap_or_else(|| panic!("no comfort section:\n{stdout}"));
+    for case in ["a", "b", "c"] {
+        let row = comfort
+            .lines()
+            .find(|l| l.split_whitespace().take(2).eq(["wk(a1)", case]))
+            .unwrap_or_else(|| panic!("no row for case {case}:\n{comfort}"));
+        for point in ["passive", "optimum"] {
+            let want = format!("{:.5}", metric(point, &format!("rms(wk(a1))@{case}")));
+            assert!(row.contains(&want), "case {case}, {point} {want}: {row}");
+        }
+    }
+    // The JSON gives every case's comfort too, named by its case.
+    let cases: Vec<&str> = three_json["comfort"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["case"].as_str().unwrap())
+        .collect();
+    assert_eq!(cases, ["a", "b", "c"]);
+}

@@ -477,6 +477,7 @@ fn figures(
             &traces,
             &traces.names,
             Some(f.window),
+            1,
         )?;
         figure(
             md,

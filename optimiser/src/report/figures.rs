@@ -106,11 +106,12 @@ pub fn windowed(
     names: &[String],
     window: Option<(f64, f64)>,
 ) -> Result<Vec<PathBuf>, String> {
-    labelled(stem, title, (passive, "optimum"), traces, names, window)
+    labelled(stem, title, (passive, "optimum"), traces, names, window, 2)
 }
 
-/// [`windowed`] with both series named: `labels` (passive, optimum), e.g. ("measured",
-/// "fitted") for a fit, whose measurement takes the passive series' place.
+/// [`windowed`] with both series named, `labels` (passive, optimum), e.g. ("measured",
+/// "fitted") for a fit, whose measurement takes the passive series' place, and `across`
+/// panels a row (1 or 2).
 pub fn labelled(
     stem: &Path,
     title: &str,
@@ -118,6 +119,7 @@ pub fn labelled(
     traces: &Traces,
     names: &[String],
     window: Option<(f64, f64)>,
+    across: usize,
 ) -> Result<Vec<PathBuf>, String> {
     let cols: Vec<usize> = names
         .iter()
@@ -126,11 +128,12 @@ pub fn labelled(
     if cols.is_empty() {
         return Ok(vec![]);
     }
-    let rows = cols.len().div_ceil(2) as u32;
+    let across = across.clamp(1, 2);
+    let rows = cols.len().div_ceil(across) as u32;
     render!(
         stem,
         (1100, 90 + 260 * rows),
-        draw_histories(title, labels, traces, &cols, window)
+        draw_histories(title, labels, traces, &cols, window, across)
     )
 }
 
@@ -141,14 +144,15 @@ fn draw_histories<DB: DrawingBackend>(
     tr: &Traces,
     cols: &[usize],
     window: Option<(f64, f64)>,
+    across: usize,
 ) -> Drawn
 where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE)?;
     let root = root.titled(title, (FONT, 26).into_font().style(FontStyle::Bold))?;
-    let rows = cols.len().div_ceil(2);
-    let panels = root.split_evenly((rows, 2));
+    let rows = cols.len().div_ceil(across);
+    let panels = root.split_evenly((rows, across));
     let t_end = *tr.t.last().unwrap_or(&1.0);
     let t_start = tr.t.first().copied().unwrap_or(0.0).min(t_end);
     let t_end = if t_end > t_start {
