@@ -11,8 +11,16 @@ use optimiser::ga::rng::Rng;
 /// The values the measurement is made with (Table 1: k1 = 53640, c1 = 3651, k8 = 25500).
 const TRUE: [(&str, f64); 3] = [("k1", 61234.0), ("c1", 1850.0), ("k8", 27750.0)];
 
+/// A GA of 40 × 40 and its refinement on a 3 s road: the slowest test of the crate (about 40 s
+/// of a loaded two-core machine), run only with `SEAT_SLOW_TESTS=1` (docs/testing.md). Without
+/// it, the fit report's test below still checks the fit objective against the residual
+/// computed here from the CSV files.
 #[test]
 fn the_ga_recovers_the_parameters_of_a_noisy_measurement_within_one_percent() {
+    if std::env::var_os("SEAT_SLOW_TESTS").is_none() {
+        eprintln!("skipped: set SEAT_SLOW_TESTS=1 to run the 40 × 40 calibration");
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     let fmu = common::seat_fmu();
     let out = dir.path().join("out");
