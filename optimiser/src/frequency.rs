@@ -2,7 +2,9 @@
 //! floor, every pair `OUT/IN` estimated by Welch's H1 ([`crate::spectral`]) over the study
 //! window at the grid's frequencies in the band the floor excites, and, for an FMU that
 //! offers Model Exchange with directional derivatives, the exact `C(jωI − A)⁻¹B + D` beside
-//! it ([`crate::fmu::linear`]). Produces [`crate::response`] data; renders nothing.
+//! it ([`crate::fmu::linear`]). A weighted side of a pair (`wk(a1)/exc.a`) is the signal
+//! weighted from t = 0, as a metric weighs it, and its exact response is the model's times
+//! the discrete weighting's. Produces [`crate::response`] data; renders nothing.
 
 use crate::comfort::weighting::Filter;
 use crate::excitation::Signal;

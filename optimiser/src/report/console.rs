@@ -104,14 +104,13 @@ pub fn print(r: &StudyResult, out: &mut impl Write) -> io::Result<()> {
     )?;
     }
     let n_cases = s.cases.len();
-    let simulations = if n_cases > 0 {
-        format!(
-            "{} designs simulated in {n_cases} load cases each ({} simulations)",
-            r.simulations / n_cases,
+    // `simulations` counts designs × cases.
+    let simulations = match r.simulations.checked_div(n_cases) {
+        Some(designs) => format!(
+            "{designs} designs simulated in {n_cases} load cases each ({} simulations)",
             r.simulations
-        )
-    } else {
-        format!("{} simulations", r.simulations)
+        ),
+        None => format!("{} simulations", r.simulations),
     };
     writeln!(
         out,
