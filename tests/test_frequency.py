@@ -188,7 +188,7 @@ def pairs_in(path):
 
 
 def test_a_study_file_sets_the_frequency_response_as_the_flags_do(optimiser, fmus, p, tmp_path):
-    floor, stop = "noise:f0=0.5,f1=20,rms=1,seed=3", 20.0
+    floor, stop = "noise:f0=0.5,f1=20,rms=1,seed=3", 10.0
     study = tmp_path / "fr.toml"
     study.write_text('frequency_response = ["a1/exc.a", "wk(a1)/exc.a"]\nresolution = 0.5\n')
     run(optimiser, fmus["foh"], p, tmp_path / "file", floor, "rms(a1)", stop,
@@ -206,17 +206,25 @@ def test_a_study_file_sets_the_frequency_response_as_the_flags_do(optimiser, fmu
         ["--window", "2..", "--study", str(study), "--frequency-response", "a_se/exc.a"])
     _, pairs = pairs_in(tmp_path / "both" / "noise-frequency-response.csv")
     assert pairs == ["a_se/exc.a"]
+    # A bad pair in the file is refused, naming the key.
+    study.write_text('frequency_response = "wq(a1)/exc.a"\n')
+    cmd = [optimiser, "--fmu", fmus["foh"], "--excitation", floor, "--objective", "rms(a1)",
+           "--stop-time", "2", "--out", str(tmp_path / "bad"), "--study", str(study),
+           "--evaluate", "k_se=20000,c_se=500"]
+    done = subprocess.run(cmd, capture_output=True, text=True)
+    assert done.returncode == 2, done.stderr
+    assert "study file: frequency_response" in done.stderr and "wq(a1)" in done.stderr, done.stderr
 
 
 def test_a_weighted_metric_s_pair_keeps_its_weighting(optimiser, fmus, p, tmp_path):
     # No --frequency-response: the pairs are the transfer metrics', weightings kept; the
     # residual's pair has no response to estimate and is named as left out.
     data = tmp_path / "meas.csv"
-    t = np.arange(0, 20.0005, 0.01)
+    t = np.arange(0, 10.0005, 0.01)
     data.write_text("time,a1 [m/s2]\n" + "".join(f"{float(x)!r},{float(np.sin(3 * x))!r}\n" for x in t))
     objective = "tf(wk(a1), exc.a, f=4) + tf(a1 - data.a1, exc.a, f=4)"
     done = run(optimiser, fmus["foh"], p, tmp_path, "noise:f0=0.5,f1=20,rms=1,seed=3", objective,
-               20.0, ["--window", "2..", "--data", str(data)])
+               10.0, ["--window", "2..", "--data", str(data)])
     assert "no frequency response of a1 - data.a1/exc.a" in done.stderr, done.stderr
     rows, pairs = pairs_in(tmp_path / "noise-frequency-response.csv")
     assert pairs == ["wk(a1)/exc.a"]

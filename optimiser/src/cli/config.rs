@@ -299,6 +299,8 @@ impl Config {
             }
         }
         let refine = args.refine || file.refine.unwrap_or(false);
+        // As the flag gives them, else the study file's (its messages say so).
+        let from_file = args.frequency_response.is_none() && file.frequency_response.is_some();
         let frequency_response = args.frequency_response.clone().or_else(|| {
             file.frequency_response
                 .take()
@@ -449,7 +451,13 @@ impl Config {
                 .as_deref()
                 .map(crate::response::Pair::parse_list)
                 .transpose()
-                .map_err(input)?,
+                .map_err(|e| {
+                    input(if from_file {
+                        format!("study file: frequency_response: {e}")
+                    } else {
+                        e
+                    })
+                })?,
             resolution,
             progress: !args.no_progress && std::io::stderr().is_terminal(),
             fmu_log: args.fmu_log,
