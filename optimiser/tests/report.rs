@@ -56,8 +56,11 @@ fn same(cell: &str, v: f64) -> bool {
 /// The report renders the results it was given: its numbers are the JSON's (the same run's,
 /// so this checks the rendering, not the numbers; tests/test_optimiser_reference.py checks the
 /// JSON and the report's tables against an independent exact solution).
+/// The paper's default run (as README's `scripts/run.sh`), once for both of its checks: its
+/// report's numbers are the JSON's, and docs/report/ is its report (the run is the test
+/// binary's slowest: two GAs and two 41 × 41 objective maps).
 #[test]
-fn report_numbers_are_the_json_results() {
+fn the_default_run_s_report_is_the_json_s_and_docs_report_is_up_to_date() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("results");
     run(&[
@@ -65,9 +68,12 @@ fn report_numbers_are_the_json_results() {
         common::seat_fmu().to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
-        "--report-grid",
-        "9",
     ]);
+    report_numbers_are_the_json_results(&out);
+    docs_report_is_up_to_date_not_a_check_that_its_numbers_are_right(&out);
+}
+
+fn report_numbers_are_the_json_results(out: &Path) {
     let md = std::fs::read_to_string(out.join("report/report.md")).unwrap();
     // No weighting in the objective: no comfort section, figure or JSON entry.
     assert!(!md.contains("Comfort") && !md.contains("comfort.png"));
@@ -78,7 +84,8 @@ fn report_numbers_are_the_json_results() {
     assert!(
         md.contains("{8c4f1a52-3d6e-4f0b-9a71-2e5b6c7d8e90}")
             && md.contains("seed 1")
-            && md.contains("--report-grid 9")
+            && md.contains("Made by `")
+            && md.contains(" --out ")
     );
     for (i, study) in ["sine", "step"].iter().enumerate() {
         let json: serde_json::Value = serde_json::from_str(
@@ -184,7 +191,10 @@ fn report_numbers_are_the_json_results() {
         );
         let svg =
             std::fs::read_to_string(out.join(format!("report/{study}-objective-map.svg"))).unwrap();
-        assert!(svg.matches("<rect").count() >= 81, "a 9x9 grid of cells");
+        assert!(
+            svg.matches("<rect").count() >= 41 * 41,
+            "a 41x41 grid of cells"
+        );
     }
 }
 
@@ -319,17 +329,9 @@ fn no_report_unless_asked_for_a_study_of_ones_own() {
 /// It compares the code with an earlier run of the same code, so it says whether docs/ is up
 /// to date, not whether the numbers are right: that is checked against independent
 /// computations (tests/test_optimiser_reference.py, tests/test_fmpy.py, the model's tests).
-#[test]
-fn docs_report_is_up_to_date_not_a_check_that_its_numbers_are_right() {
+/// Says whether docs/report/ is current, nothing more.
+fn docs_report_is_up_to_date_not_a_check_that_its_numbers_are_right(out: &Path) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("results");
-    run(&[
-        "--fmu",
-        common::seat_fmu().to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
     let keep = |md: &str| -> Vec<String> {
         md.lines()
             .filter(|l| {
