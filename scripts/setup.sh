@@ -6,7 +6,8 @@
 #   - for binaries/linux64 (glibc 2.17): cargo-zigbuild (crates.io) and Zig (the ziglang
 #     package, PyPI) in a venv at target/tools;
 #   - with --tests: OpenMPI (openmpi-bin, libopenmpi-dev: the optimiser's --engine mpi
-#     tests under mpirun), Wine (runs the win64 binary in the platform test), Chromium
+#     tests under mpirun), Slurm and munge (slurm-wlm, munge: the sbatch test on a
+#     single-node cluster, scripts/slurm-local.sh), Wine (runs the win64 binary in the platform test), Chromium
 #     (opens report.html in the browser test), xmllint (libxml2-utils: the SSP schema test)
 #     and a venv at target/venv with FMPy, numpy, scipy, pytest and websockets (the
 #     independent test harness), from tests/requirements.txt.
@@ -28,7 +29,7 @@ ldconfig -p 2>/dev/null | grep -q 'libclang[-.0-9]*\.so' || packages+=(libclang-
 # The win32-threads compiler: its libgcc needs no libwinpthread, so seat.dll needs none.
 command -v x86_64-w64-mingw32-gcc >/dev/null || packages+=(gcc-mingw-w64-x86-64-win32)
 if $tests; then
-  for p in wine wine64 chromium openmpi-bin libopenmpi-dev libxml2-utils; do installed $p || packages+=($p); done
+  for p in wine wine64 chromium openmpi-bin libopenmpi-dev slurm-wlm munge libxml2-utils; do installed $p || packages+=($p); done
 fi
 if [ ${#packages[@]} -gt 0 ]; then
   echo "setup: installing ${packages[*]}"
