@@ -3,7 +3,10 @@
 //! `scripts/slurm-study.sh` runs it on a cluster: `srun --mpi=pmix` starts two ranks of the
 //! optimiser (built with `--features mpi`) inside the allocation. Its JSON, generations CSV
 //! and Pareto CSV equal, bit for bit (timing aside), those of the same study run on threads
-//! without Slurm; resubmitting the same command resumes the finished run to the same files.
+//! without Slurm. A rank killed with SIGKILL ends the job with srun naming its task, and the
+//! same `sbatch` command again resumes the run to the files of one never interrupted. Two
+//! plain copies started by `srun` (no `--engine mpi`) are refused rather than left to write
+//! over each other's files.
 //! Needs Debian's slurm-wlm and munge (`scripts/setup.sh --tests`).
 #![cfg(feature = "mpi")]
 
@@ -204,6 +207,31 @@ fn a_study_submitted_with_sbatch_gives_the_bits_of_a_local_run() {
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("sine.json")).unwrap()).unwrap();
     assert_eq!(json["threads"], 2, "simulations at once: a worker per rank");
+
+    // srun starting two copies of a run that does not share its study out.
+    let twice = d.join("twice");
+    let log = d.join("twice.out");
+    let wrap = format!(
+        "srun --mpi=pmix {} {} --out {}; echo {ENDED} $?",
+        env!("CARGO_BIN_EXE_optimiser"),
+        shell_words::join(&study),
+        twice.display()
+    );
+    let o = Command::new("sbatch")
+        .env("SLURM_CONF", cluster.conf())
+        .args(["--ntasks=2", "--time=1"])
+        .arg(format!("--output={}", log.display()))
+        .arg(format!("--wrap={wrap}"))
+        .output()
+        .unwrap();
+    ok(&o);
+    let text = ended(&cluster, &log, "twice", Duration::from_secs(60));
+    assert!(
+        text.contains("started as one of 2 MPI tasks without --engine mpi")
+            && text.contains(&format!("{ENDED} 2")),
+        "{text}"
+    );
+    assert!(!twice.join("sine.json").exists());
 }
 
 #[test]

@@ -97,9 +97,10 @@ fn engine_of(args: &Args) -> Option<EngineKind> {
 }
 
 /// Ranks in the MPI job this process was started in by mpirun or srun (from the variables
-/// they set), when more than one.
+/// they set), when more than one. `srun --mpi=pmix` (or no MPI plugin) sets neither MPI
+/// variable, only its step's task count, which a batch script's own shell does not have.
 fn launched_as_ranks() -> Option<usize> {
-    ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE"]
+    ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "SLURM_STEP_NUM_TASKS"]
         .iter()
         .find_map(|v| std::env::var(v).ok()?.parse::<usize>().ok())
         .filter(|&n| n > 1)
