@@ -3,11 +3,15 @@
 //! distinct evaluations of the paper's sine case on 2 local worker processes, and on 2 MPI
 //! ranks of 1 worker process each (rank 0 and rank 1 under `mpirun -n 2`, which the bench
 //! starts itself under); the same simulations at once, so the ratio is what MPI adds.
+//! Then rank 0's part of handing out one chunk of 2 candidates, without simulating: its
+//! frame encoded and the answer's 2 outcomes decoded, and an empty chunk's round trip to
+//! rank 1 and back (MPI's latency with rank 1's polling); and it prints the messages' sizes.
 
 use criterion::Criterion;
 use optimiser::cli::{Args, Config};
 use optimiser::resolved::{FmuIdentity, ResolvedStudy};
-use optimiser::worker::mpi::{serve, stop, Ranks};
+use optimiser::worker::mpi::{serve, stop, Ranks, BATCH, DONE};
+use optimiser::worker::protocol::{read_frame, write_frame, Batch, Reply, Request};
 use optimiser::worker::{process::Processes, Launch};
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -72,6 +76,48 @@ fn main() {
     });
     group.finish();
     drop(ranks);
+
+    // What rank 0 does per chunk besides waiting: the chunk's frame, the answer's outcomes.
+    let chunk = Request::Batch(Batch {
+        candidates: (0..2).map(|i| (i as u64, batch[i].clone())).collect(),
+    });
+    let mut answer = vec![];
+    for (i, o) in want[..2].iter().enumerate() {
+        let r = Reply::Done {
+            id: i as u64,
+            outcome: o.clone(),
+        };
+        write_frame(&mut answer, &r.encode()).unwrap();
+    }
+    eprintln!(
+        "messages: the resolved study {} bytes (and the FMU's {} bytes with --mpi-send-fmu), \
+         a chunk of 2 candidates {} bytes, its answer {} bytes",
+        resolved.to_json().len(),
+        std::fs::metadata(&config.fmu).map(|m| m.len()).unwrap_or(0),
+        chunk.encode().len(),
+        answer.len()
+    );
+    let mut group = c.benchmark_group("rank 0 per chunk of 2 candidates");
+    group.bench_function("chunk encoded, answer decoded", |b| {
+        b.iter(|| {
+            let frame = black_box(&chunk).encode();
+            let mut at = black_box(&answer[..]);
+            let mut n = 0;
+            while let Some(f) = read_frame(&mut at).unwrap() {
+                n += matches!(Reply::decode(&f).unwrap(), Reply::Done { .. }) as usize;
+            }
+            (frame.len(), n)
+        })
+    });
+    let empty = Request::Batch(Batch { candidates: vec![] }).encode();
+    let one = world.process_at_rank(1);
+    group.bench_function("empty chunk to rank 1 and back", |b| {
+        b.iter(|| {
+            one.send_with_tag(&empty[..], BATCH);
+            one.matched_probe_with_tag(DONE).0.matched_receive_vec::<u8>().0
+        })
+    });
+    group.finish();
     c.final_summary();
     stop(&world);
 }
