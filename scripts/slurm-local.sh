@@ -54,10 +54,14 @@ start() {
   done
   mkdir -p "$dir"
   dir=$(cd "$dir" && pwd)
-  [ ! -e "$dir/slurm.conf" ] || {
-    echo "slurm-local: $dir already holds a cluster (stop it, or take an empty folder)" >&2
+  local pid
+  pid=$(cat "$dir/slurmctld.pid" 2>/dev/null || true)
+  if [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null; then
+    echo "slurm-local: $dir holds a running cluster (slurmctld pid $pid): stop it first" >&2
     exit 2
-  }
+  fi
+  # A stopped cluster's files: a new cluster starts clean.
+  rm -rf "$dir"/{munge,state,spool,log,pmix} "$dir"/{slurm.conf,mpi.conf,slurmctld.pid,slurmd.pid}
   mkdir -p "$dir"/{munge,state,spool,log}
   # munged refuses a key others can read and a socket folder others cannot enter.
   chmod 755 "$dir" "$dir/munge"

@@ -39,9 +39,9 @@ fi
 echo "slurm-study: job ${SLURM_JOB_ID:-?} (restart ${SLURM_RESTART_COUNT:-0}) on" \
   "${SLURM_JOB_NODELIST:-?}: ${SLURM_NTASKS:-?} ranks, $threads worker(s) each"
 rc=0
-# Or: mpirun "$optimiser" "${args[@]}" (OpenMPI reads the allocation). Nodes without a shared
-# file system: add --bcast=/tmp/optimiser-$SLURM_JOB_ID to srun (Slurm copies the executable
-# to every node first) and give the optimiser --mpi-send-fmu (rank 0 sends the FMU).
+# Or: mpirun "$optimiser" "${args[@]}" (OpenMPI reads the allocation). Nodes without a
+# shared file system: add --bcast=/var/tmp/optimiser-$SLURM_JOB_ID to srun (Slurm copies the
+# executable to every node first) and give the optimiser --mpi-send-fmu (rank 0 sends the FMU).
 srun --mpi="${SRUN_MPI:-pmix}" --kill-on-bad-exit=1 "$optimiser" "${args[@]}" || rc=$?
 echo "slurm-study: the optimiser ended with exit code $rc"
 exit $rc
