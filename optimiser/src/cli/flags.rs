@@ -364,6 +364,10 @@ pub struct StudyFile {
     /// `[floor]`: the settings a floor named without them takes, by kind, e.g.
     /// `sine = "a=0.025,d=0.8,v=6.38"`, `csv = "x=z,v=dz"` (a CSV floor's columns).
     pub floor: Option<std::collections::BTreeMap<String, String>>,
+    /// `frequency_response = "a1/exc.a,F_b/exc.a"` or a list of pairs, as the flag.
+    pub frequency_response: Option<OneOrMany>,
+    /// Its resolution (Hz), as `--resolution`.
+    pub resolution: Option<f64>,
 }
 
 #[derive(Deserialize, Debug, Clone)]

@@ -153,6 +153,8 @@ pub fn beneath(file: StudyFile, preset: StudyFile) -> (StudyFile, Vec<String>) {
             }
             (f, p) => f.or(p),
         },
+        frequency_response: file.frequency_response.or(preset.frequency_response),
+        resolution: file.resolution.or(preset.resolution),
     };
     (merged, defaults)
 }
