@@ -71,6 +71,10 @@ mod tests {
             ["1.5*peak(a1)", "1*peak(ssws)", "1.1*peak(a_se)"]
         );
         assert_eq!(o.metric_labels(), ["peak(a1)", "peak(ssws)", "peak(a_se)"]);
+        // The variables read, each once, in first-use order (what the analysis traces).
+        assert_eq!(o.outputs(), ["a1", "ssws", "a_se"]);
+        let twice = Objective::parse("rms(wk(y2)) + 3*peak(y1) + vdv(y2)").unwrap();
+        assert_eq!(twice.outputs(), ["y2", "y1"]);
         // Spacing does not make another objective.
         assert_eq!(
             o,
