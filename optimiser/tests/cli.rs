@@ -358,7 +358,7 @@ fn csv_and_road_studies_are_named_after_their_floor_and_csv_windows_are_the_file
         assert!(j["study"]["excitation"]
             .as_str()
             .unwrap()
-            .contains("bump.csv (v_b derived"));
+            .contains("bump.csv (v derived"));
     }
     // The smaller bump shakes the seat less.
     assert!(
