@@ -401,7 +401,7 @@ fn a_held_parameter_acts_as_the_same_value_optimised() {
         name: "m1".into(),
         value: m1,
     }];
-    assert!(held.published.is_none());
+    // (A held parameter leaves the published comparison out: tests/presets.rs.)
     let eval = |s: &Study, x: Vec<f64>| {
         let p = optimiser::run::problem(&fmu, s, false).unwrap();
         Pool::new(Arc::new(p), 1).evaluate(&[x]).remove(0).unwrap()
