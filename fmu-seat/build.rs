@@ -20,11 +20,13 @@ fn main() {
     let mut kinds = String::new();
     let mut params = String::new();
     let mut named = String::new();
-    let mut inputs = vec![None, None];
+    let mut inputs = vec![None, None, None];
     let mut n_outputs = 0;
     for v in &md.variables {
         let name = &v.name;
         let kind = match v.causality.as_str() {
+            // What drives the seat: the model's mode, not a physical parameter.
+            "parameter" if name == "input_mode" => "Kind::Mode".to_string(),
             "parameter" => {
                 let start = v
                     .start
@@ -38,11 +40,18 @@ fn main() {
                 let j = match name.as_str() {
                     "x_b" => 0,
                     "v_b" => 1,
-                    _ => panic!("input {name} is not one of the model's inputs x_b, v_b"),
+                    "a_b" => 2,
+                    _ => panic!("input {name} is not one of the model's inputs x_b, v_b, a_b"),
                 };
                 inputs[j] = v.start;
                 format!("Kind::Input({j})")
             }
+            "local" => match name.as_str() {
+                "x_floor" => "Kind::Floor(0)".to_string(),
+                "v_floor" => "Kind::Floor(1)".to_string(),
+                "a_floor" => "Kind::Floor(2)".to_string(),
+                _ => panic!("local {name} is not one of the floor's x_floor, v_floor, a_floor"),
+            },
             "output" => {
                 n_outputs += 1;
                 format!("Kind::Output({})", output_expr(name))
@@ -72,10 +81,10 @@ fn main() {
     .unwrap();
     let inputs: Vec<f64> = inputs
         .into_iter()
-        .map(|s| s.expect("the model description must declare inputs x_b and v_b"))
+        .map(|s| s.expect("the model description must declare inputs x_b, v_b and a_b"))
         .collect();
-    writeln!(out, "/// Input start values `[x_b, v_b]`.").unwrap();
-    writeln!(out, "pub const START_INPUTS: [f64; 2] = {inputs:?};").unwrap();
+    writeln!(out, "/// Input start values `[x_b, v_b, a_b]`.").unwrap();
+    writeln!(out, "pub const START_INPUTS: [f64; 3] = {inputs:?};").unwrap();
     writeln!(
         out,
         "const _: () = assert!({n_outputs} == Output::COUNT, \"modelDescription.xml must declare every output of the model\");"

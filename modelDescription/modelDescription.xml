@@ -141,11 +141,11 @@
       <Real unit="N.s/m" start="378" min="0" max="1e5"/>
     </ScalarVariable>
     <!-- index 27 -->
-    <ScalarVariable name="x_b" valueReference="26" causality="input" variability="continuous" description="vertical displacement of the floor (seat base), positive up">
+    <ScalarVariable name="x_b" valueReference="26" causality="input" variability="continuous" description="vertical displacement of the floor (seat base), positive up; drives the seat when input_mode = 1, the floor's start when input_mode = 2">
       <Real unit="m" start="0" nominal="0.01"/>
     </ScalarVariable>
     <!-- index 28 -->
-    <ScalarVariable name="v_b" valueReference="27" causality="input" variability="continuous" description="vertical velocity of the floor (seat base), positive up">
+    <ScalarVariable name="v_b" valueReference="27" causality="input" variability="continuous" description="vertical velocity of the floor (seat base), positive up; drives the seat when input_mode = 1, the floor's start when input_mode = 2">
       <Real unit="m/s" start="0" nominal="0.1"/>
     </ScalarVariable>
     <!-- index 29 -->
@@ -264,10 +264,35 @@
     <ScalarVariable name="sag" valueReference="56" causality="calculatedParameter" variability="tunable" initial="calculated" description="static deflection of the seat suspension under gravity: m_susp g / k_se (g = 9.80665 m/s2)">
       <Real unit="m"/>
     </ScalarVariable>
+    <!-- index 58. What drives the seat (see documentation/index.html): a fixed parameter, so
+         one archive serves both a master that gives the floor's motion and one that gives
+         an accelerometer's signal. -->
+    <ScalarVariable name="input_mode" valueReference="57" causality="parameter" variability="fixed" initial="exact" description="what drives the seat: 1 = the floor's displacement x_b and velocity v_b; 2 = the floor's acceleration a_b (the FMU integrates the floor's x_b, v_b from it, starting from the inputs x_b, v_b)">
+      <Real start="1" min="1" max="2"/>
+    </ScalarVariable>
+    <!-- index 59 -->
+    <ScalarVariable name="a_b" valueReference="58" causality="input" variability="continuous" description="vertical acceleration of the floor (seat base), positive up; drives the seat when input_mode = 2, not read when input_mode = 1">
+      <Real unit="m/s2" start="0" nominal="1"/>
+    </ScalarVariable>
+    <!-- index 60. The floor's own states (acceleration mode); continuous states in Model
+         Exchange, where they stay 0 in displacement mode. -->
+    <ScalarVariable name="x_floor" valueReference="59" causality="local" variability="continuous" initial="calculated" description="vertical displacement of the floor as the FMU integrates it from a_b (input_mode = 2; 0 when input_mode = 1)">
+      <Real unit="m" nominal="0.01"/>
+    </ScalarVariable>
+    <!-- index 61 -->
+    <ScalarVariable name="v_floor" valueReference="60" causality="local" variability="continuous" initial="calculated" description="vertical velocity of the floor as the FMU integrates it from a_b (input_mode = 2; 0 when input_mode = 1)">
+      <Real unit="m/s" nominal="0.1" derivative="60"/>
+    </ScalarVariable>
+    <!-- index 62 -->
+    <ScalarVariable name="a_floor" valueReference="61" causality="local" variability="continuous" initial="calculated" description="vertical acceleration of the floor that drives x_floor, v_floor: a_b when input_mode = 2, 0 when input_mode = 1">
+      <Real unit="m/s2" nominal="1" derivative="61"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <!-- The knowns are the inputs and the continuous states (x, v: each a state, its
-         derivative the next: v_se = der(x_se), a_se = der(v_se)). -->
+         derivative the next: v_se = der(x_se), a_se = der(v_se); the floor's x_floor,
+         v_floor likewise, read when input_mode = 2). The dependencies are those of both
+         modes. -->
     <Outputs>
       <Unknown index="29" dependencies=""/>
       <Unknown index="30" dependencies=""/>
@@ -285,7 +310,7 @@
       <Unknown index="42" dependencies=""/>
       <Unknown index="43" dependencies=""/>
       <Unknown index="44" dependencies=""/>
-      <Unknown index="45" dependencies="27 28 29 36 37 44" dependenciesKind="tunable tunable tunable fixed tunable fixed"/>
+      <Unknown index="45" dependencies="27 28 29 36 37 44 60 61" dependenciesKind="tunable tunable tunable fixed tunable fixed tunable tunable"/>
       <Unknown index="46" dependencies="30 31 38 39" dependenciesKind="fixed fixed fixed fixed"/>
       <Unknown index="47" dependencies="30 31 32 36 38 39 40 44" dependenciesKind="fixed fixed fixed fixed fixed fixed fixed fixed"/>
       <Unknown index="48" dependencies="31 32 33 39 40 41" dependenciesKind="fixed fixed fixed fixed fixed fixed"/>
@@ -293,9 +318,9 @@
       <Unknown index="50" dependencies="33 34 35 41 42 43" dependenciesKind="fixed fixed fixed fixed fixed fixed"/>
       <Unknown index="51" dependencies="34 35 36 42 43 44" dependenciesKind="fixed fixed fixed fixed fixed fixed"/>
       <Unknown index="52" dependencies="29 31 35 36 37 39 43 44" dependenciesKind="fixed fixed fixed fixed fixed fixed fixed fixed"/>
-      <Unknown index="53" dependencies="27 29" dependenciesKind="constant constant"/>
-      <Unknown index="54" dependencies="27 28 29 37" dependenciesKind="tunable tunable tunable tunable"/>
-      <Unknown index="55" dependencies="27 28 29 37" dependenciesKind="tunable tunable tunable tunable"/>
+      <Unknown index="53" dependencies="27 29 60" dependenciesKind="constant constant constant"/>
+      <Unknown index="54" dependencies="27 28 29 37 60 61" dependenciesKind="tunable tunable tunable tunable tunable tunable"/>
+      <Unknown index="55" dependencies="27 28 29 37 60 61" dependenciesKind="tunable tunable tunable tunable tunable tunable"/>
     </Outputs>
     <Derivatives>
       <Unknown index="37" dependencies="37" dependenciesKind="constant"/>
@@ -306,7 +331,7 @@
       <Unknown index="42" dependencies="42" dependenciesKind="constant"/>
       <Unknown index="43" dependencies="43" dependenciesKind="constant"/>
       <Unknown index="44" dependencies="44" dependenciesKind="constant"/>
-      <Unknown index="45" dependencies="27 28 29 36 37 44" dependenciesKind="tunable tunable tunable fixed tunable fixed"/>
+      <Unknown index="45" dependencies="27 28 29 36 37 44 60 61" dependenciesKind="tunable tunable tunable fixed tunable fixed tunable tunable"/>
       <Unknown index="46" dependencies="30 31 38 39" dependenciesKind="fixed fixed fixed fixed"/>
       <Unknown index="47" dependencies="30 31 32 36 38 39 40 44" dependenciesKind="fixed fixed fixed fixed fixed fixed fixed fixed"/>
       <Unknown index="48" dependencies="31 32 33 39 40 41" dependenciesKind="fixed fixed fixed fixed fixed fixed"/>
@@ -314,6 +339,8 @@
       <Unknown index="50" dependencies="33 34 35 41 42 43" dependenciesKind="fixed fixed fixed fixed fixed fixed"/>
       <Unknown index="51" dependencies="34 35 36 42 43 44" dependenciesKind="fixed fixed fixed fixed fixed fixed"/>
       <Unknown index="52" dependencies="29 31 35 36 37 39 43 44" dependenciesKind="fixed fixed fixed fixed fixed fixed fixed fixed"/>
+      <Unknown index="61" dependencies="61" dependenciesKind="constant"/>
+      <Unknown index="62" dependencies="59" dependenciesKind="fixed"/>
     </Derivatives>
     <InitialUnknowns>
       <Unknown index="29"/>
@@ -345,6 +372,9 @@
       <Unknown index="55"/>
       <Unknown index="56" dependencies="3 4 5 6 7 8 9 10"/>
       <Unknown index="57" dependencies="1 3 4 5 6 7 8 9 10"/>
+      <Unknown index="60"/>
+      <Unknown index="61"/>
+      <Unknown index="62"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -15,9 +15,14 @@ pub enum Kind {
     },
     /// A calculated parameter, a function of the parameters (`m_susp`, `sag`).
     Calculated(fn(&Params) -> f64),
-    /// Input index: 0 `x_b`, 1 `v_b`.
+    /// `input_mode`: what drives the seat (`crate::model::InputMode`).
+    Mode,
+    /// Input index: 0 `x_b`, 1 `v_b`, 2 `a_b`.
     Input(usize),
     Output(Output),
+    /// The floor's own quantity in acceleration mode: 0 `x_floor`, 1 `v_floor` (continuous
+    /// states in Model Exchange), 2 `a_floor` (`v_floor`'s derivative).
+    Floor(usize),
 }
 
 include!(concat!(env!("OUT_DIR"), "/description.rs"));

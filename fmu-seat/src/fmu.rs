@@ -5,7 +5,9 @@
 #![forbid(unsafe_code)]
 
 use crate::description::{self, start_params, Kind, START_INPUTS};
-use crate::model::{Output, Seat, StepError, NDOF, NINPUT, NSTATE};
+use crate::model::{
+    InputMode, Output, Seat, StepError, NDOF, NFLOOR, NFMU_INPUT, NINPUT, NSTATE,
+};
 use fmi_export::{Model, Outcome, Stage};
 
 /// The largest communication step (s) the FMU takes, 100 times the usual 1 ms. With the
@@ -41,6 +43,26 @@ fn output(vr: u32, what: &str) -> Outcome<Output> {
     }
 }
 
+/// An unknown of a directional derivative: an output, or one of the floor's quantities
+/// (`v_floor`, `a_floor` are state derivatives in Model Exchange).
+#[derive(Clone, Copy)]
+enum Unknown {
+    Output(Output),
+    Floor(usize),
+}
+
+fn unknown_of(vr: u32) -> Outcome<Unknown> {
+    match kind(vr)? {
+        Kind::Output(o) => Ok(Unknown::Output(o)),
+        Kind::Floor(k) => Ok(Unknown::Floor(k)),
+        _ => Err(not(
+            vr,
+            "an output or a state derivative",
+            "directional derivatives are of outputs and state derivatives",
+        )),
+    }
+}
+
 fn input(vr: u32, what: &str) -> Outcome<usize> {
     match kind(vr)? {
         Kind::Input(j) => Ok(j),
@@ -54,18 +76,19 @@ fn not(vr: u32, kind: &str, what: &str) -> String {
     format!("{name} (vr {vr}) is not {kind}: {what}")
 }
 
-/// The input `vr` is (0 `x_b`, 1 `v_b`), as [`Kind::Input`] says, by two compares for the
-/// hot path rather than a table look-up.
+/// The input `vr` is (0 `x_b`, 1 `v_b`, 2 `a_b`), as [`Kind::Input`] says, by compares for
+/// the hot path rather than a table look-up.
 #[inline(always)]
 fn input_index(vr: u32) -> Option<usize> {
     match vr {
         description::vr::X_B => Some(0),
         description::vr::V_B => Some(1),
+        description::vr::A_B => Some(2),
         _ => None,
     }
 }
 
-/// A known of a directional derivative: input `j`, or state `s` of `z = [x; v]`.
+/// A known of a directional derivative: input `j`, or state `s` of `[x; v; x_floor; v_floor]`.
 #[derive(Clone, Copy)]
 enum Known {
     Input(usize),
@@ -77,6 +100,7 @@ fn known(vr: u32) -> Outcome<Known> {
         Kind::Input(j) => Ok(Known::Input(j)),
         Kind::Output(Output::X(i)) if i < NDOF => Ok(Known::State(i)),
         Kind::Output(Output::V(i)) if i < NDOF => Ok(Known::State(NDOF + i)),
+        Kind::Floor(k) if k < NFLOOR => Ok(Known::State(NSTATE + k)),
         _ => Err(not(
             vr,
             "an input or a state",
@@ -85,8 +109,9 @@ fn known(vr: u32) -> Outcome<Known> {
     }
 }
 
-/// State layout for FMU states: `z` (16), `u = [x_b, v_b]`, `du = [ẋ_b, v̇_b]`.
-const STATE_LEN: usize = NSTATE + 2 * NINPUT;
+/// State layout for FMU states: `z` (16), `u = [x_b, v_b]`, `du = [ẋ_b, v̇_b]`,
+/// `[a_b, ȧ_b]`, the floor's `[x_b, v_b]` (acceleration mode).
+const STATE_LEN: usize = NSTATE + 2 * NINPUT + 2 + NFLOOR;
 
 impl SeatModel {
     /// Input derivatives, all or none, each refusal named.
@@ -97,7 +122,7 @@ impl SeatModel {
         orders: &[i32],
         values: &[f64],
     ) -> Outcome {
-        let mut staged = [None; NINPUT];
+        let mut staged = [None; NFMU_INPUT];
         for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {
             let j = input(vr, "only inputs have input derivatives")?;
             if order != 1 {
@@ -120,17 +145,22 @@ impl SeatModel {
     /// Inputs and parameters, all or none.
     #[inline(never)]
     fn set_staged(&mut self, vrs: &[u32], values: &[f64]) -> Outcome {
-        let mut inputs = [None; NINPUT];
+        let mut inputs = [None; NFMU_INPUT];
         let mut params = None;
+        let mut mode = None;
         for (&vr, &value) in vrs.iter().zip(values) {
             match kind(vr)? {
                 Kind::Input(j) => inputs[j] = Some(value),
                 Kind::Param { set, .. } => set(params.get_or_insert(*self.seat.params()), value),
+                Kind::Mode => mode = Some(InputMode::from_value(value)?),
                 _ => return Err(not(vr, "settable", "only inputs and parameters are")),
             }
         }
         if let Some(params) = params {
             self.seat.set_params(params).map_err(|e| e.to_string())?;
+        }
+        if let Some(mode) = mode {
+            self.seat.set_input_mode(mode);
         }
         for (j, v) in inputs.into_iter().enumerate() {
             if let Some(v) = v {
@@ -150,8 +180,11 @@ impl SeatModel {
             // The outputs a master reads at every step first, without a jump table.
             Kind::Output(Output::A(i)) if i < NDOF => self.seat.acceleration(i),
             Kind::Output(o) => self.seat.output(o),
-            Kind::Input(j) => self.seat.inputs()[j],
+            Kind::Input(j) => self.seat.input(j),
             Kind::Param { get, .. } => get(self.seat.params()),
+            Kind::Mode => self.seat.input_mode().value(),
+            Kind::Floor(k) if k < NFLOOR => self.seat.floor()[k],
+            Kind::Floor(_) => self.seat.floor_acceleration(),
             Kind::Calculated(f) => f(self.seat.params()),
         }
     }
@@ -165,6 +198,11 @@ impl Model for SeatModel {
     fn new() -> Outcome<Self> {
         let mut seat = Seat::new(start_params())
             .map_err(|e| format!("the model description's start values: {e}"))?;
+        let mode = description::by_name("input_mode").and_then(|v| v.start);
+        seat.set_input_mode(
+            InputMode::from_value(mode.unwrap_or(1.0))
+                .map_err(|e| format!("the model description's start values: {e}"))?,
+        );
         for (j, v) in START_INPUTS.into_iter().enumerate() {
             seat.set_input(j, v);
         }
@@ -178,7 +216,7 @@ impl Model for SeatModel {
     #[inline(always)]
     fn set_real(&mut self, vrs: &[u32], values: &[f64], stage: Stage) -> Outcome {
         // One pass, undone if a value reference is not an input.
-        let (u, du) = (*self.seat.inputs(), *self.seat.input_derivatives());
+        let held = self.seat.held();
         let mut only_inputs = true;
         for (&vr, &value) in vrs.iter().zip(values) {
             match input_index(vr) {
@@ -187,7 +225,7 @@ impl Model for SeatModel {
             }
         }
         if !only_inputs {
-            self.seat.restore_inputs(u, du);
+            self.seat.restore(held);
             self.set_staged(vrs, values)?;
         }
         // Before the simulation runs, the body rests at equilibrium with the floor.
@@ -222,9 +260,9 @@ impl Model for SeatModel {
 
     #[inline(always)]
     fn set_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> Outcome {
-        // A master's every step: first-order derivatives of x_b and v_b, set in one pass,
+        // A master's every step: first-order derivatives of the inputs, set in one pass,
         // undone if anything else is asked for (then staged, all or none, with its message).
-        let du = *self.seat.input_derivatives();
+        let held = self.seat.held();
         let mut fine = true;
         for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {
             match input_index(vr) {
@@ -235,7 +273,7 @@ impl Model for SeatModel {
         if fine {
             return Ok(());
         }
-        self.seat.restore_inputs(*self.seat.inputs(), du);
+        self.seat.restore(held);
         self.set_input_derivatives_staged(vrs, orders, values)
     }
 
@@ -266,12 +304,14 @@ impl Model for SeatModel {
             *k = known(vr)?;
         }
         for (&vr, out) in unknowns.iter().zip(dv_unknown) {
-            let o = output(vr, "directional derivatives are of outputs")?;
+            let u = unknown_of(vr)?;
             let mut sum = 0.0;
             for (k, dv) in kinds.iter().zip(dv_known) {
-                let gain = match *k {
-                    Known::Input(j) => self.seat.output_gain(o, j, settled),
-                    Known::State(s) => self.seat.output_state_gain(o, s),
+                let gain = match (u, *k) {
+                    (Unknown::Output(o), Known::Input(j)) => self.seat.output_gain(o, j, settled),
+                    (Unknown::Output(o), Known::State(s)) => self.seat.output_state_gain(o, s),
+                    (Unknown::Floor(f), Known::Input(j)) => self.seat.floor_gain(f, j, settled),
+                    (Unknown::Floor(f), Known::State(s)) => self.seat.floor_state_gain(f, s),
                 };
                 sum += gain * dv;
             }
@@ -281,21 +321,28 @@ impl Model for SeatModel {
     }
 
     fn set_continuous_states(&mut self, x: &[f64]) -> Outcome {
-        if x.len() != NSTATE {
-            return Err(format!("{} states: expected {NSTATE}", x.len()));
+        let n = NSTATE + NFLOOR;
+        if x.len() != n {
+            return Err(format!("{} states: expected {n}", x.len()));
         }
-        self.seat
-            .set_state(crate::model::StateVec::from_column_slice(x));
+        let (body, floor) = x.split_at(NSTATE);
+        self.seat.set_absolute_state(
+            &crate::model::StateVec::from_column_slice(body),
+            [floor[0], floor[1]],
+        );
         Ok(())
     }
 
     fn save_state(&self, out: &mut [f64]) {
+        let (held, floor) = (self.seat.held(), self.seat.floor());
         let values = self
             .seat
             .state()
             .iter()
             .chain(self.seat.inputs().iter())
-            .chain(self.seat.input_derivatives().iter());
+            .chain(self.seat.input_derivatives().iter())
+            .chain(held.a_b.iter())
+            .chain(floor.iter());
         for (o, v) in out.iter_mut().zip(values) {
             *o = *v;
         }
@@ -309,13 +356,18 @@ impl Model for SeatModel {
             ));
         }
         let (z, rest) = state.split_at(NSTATE);
-        let (u, du) = rest.split_at(NINPUT);
+        let (u, rest) = rest.split_at(NINPUT);
+        let (du, rest) = rest.split_at(NINPUT);
+        let (a_b, floor) = rest.split_at(2);
         self.seat
             .set_state(crate::model::StateVec::from_column_slice(z));
         for j in 0..NINPUT {
             self.seat.set_input(j, u[j]);
             self.seat.set_input_derivative(j, du[j]);
         }
+        self.seat.set_input(2, a_b[0]);
+        self.seat.set_input_derivative(2, a_b[1]);
+        self.seat.set_floor([floor[0], floor[1]]);
         Ok(())
     }
 }
@@ -324,6 +376,10 @@ impl Model for SeatModel {
 fn step_error(seat: &Seat, e: StepError) -> String {
     let u = seat.inputs();
     match e {
+        StepError::NonFinite if seat.input_mode() == InputMode::Acceleration => format!(
+            "the state would become non-finite with a_b = {} m/s2 (input_mode = 2)",
+            seat.input(2)
+        ),
         StepError::NonFinite => format!(
             "the state would become non-finite with x_b = {} m, v_b = {} m/s",
             u[0], u[1]
@@ -343,8 +399,12 @@ mod tests {
     #[test]
     fn the_described_states_are_the_models_state_vector() {
         let d = description::DESCRIPTION;
-        assert_eq!(d.states.len(), NSTATE);
-        for (s, (&state, &der)) in d.states.iter().zip(d.derivatives).enumerate() {
+        assert_eq!(d.states.len(), NSTATE + NFLOOR);
+        for (k, (&state, &der)) in d.states[NSTATE..].iter().zip(&d.derivatives[NSTATE..]).enumerate() {
+            assert!(matches!(kind(state), Ok(Kind::Floor(f)) if f == k), "floor state {k}");
+            assert!(matches!(kind(der), Ok(Kind::Floor(f)) if f == k + 1), "floor derivative {k}");
+        }
+        for (s, (&state, &der)) in d.states.iter().zip(d.derivatives).take(NSTATE).enumerate() {
             let (want_state, want_der) = if s < NDOF {
                 (Output::X(s), Output::V(s))
             } else {

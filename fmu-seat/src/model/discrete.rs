@@ -3,7 +3,7 @@
 //! [`lti::foh`] (Van Loan's block exponential), laid out as columns for the FMU's hot path,
 //! a fixed-order matrix–vector product that gives the same bits on every target.
 
-use super::{InputVec, StateVec, System, NINPUT, NSTATE};
+use super::{InputMode, InputVec, StateVec, System, NFLOOR, NINPUT, NSTATE};
 use lti::DiscretisationError;
 
 /// Columns of `[Φ Γ₀ Γ₁]`.
@@ -28,6 +28,42 @@ struct Columns([[f64; NSTATE]; NAUG]);
 pub struct Discrete {
     pub h: f64,
     cols: Columns,
+    /// Acceleration mode: the floor's own map, `[x_b, v_b]` driven by `a_b`.
+    floor: Option<Floor>,
+}
+
+/// The floor's exact step `f' = Φ f + Γ₀ a_b + Γ₁ ȧ_b`, `f = [x_b, v_b]`, of the double
+/// integrator `ẋ_b = v_b`, `v̇_b = a_b`, by the same block exponential as the seat's map
+/// (for this nilpotent `A` its series ends: `Φ = [1 h; 0 1]`, `Γ₀ = [h²/2; h]`,
+/// `Γ₁ = [h³/6; h²/2]`, to rounding).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Floor {
+    pub phi: [[f64; NFLOOR]; NFLOOR],
+    pub gamma0: [f64; NFLOOR],
+    pub gamma1: [f64; NFLOOR],
+}
+
+impl Floor {
+    fn new(h: f64) -> Result<Self, DiscretisationError> {
+        let a = nalgebra::SMatrix::<f64, NFLOOR, NFLOOR>::new(0.0, 1.0, 0.0, 0.0);
+        let b = nalgebra::SMatrix::<f64, NFLOOR, 1>::new(0.0, 1.0);
+        let m = lti::foh::<NFLOOR, 1, { NFLOOR + 2 }>(&a, &b, None, h)?;
+        Ok(Floor {
+            phi: std::array::from_fn(|r| std::array::from_fn(|c| m.phi[(r, c)])),
+            gamma0: std::array::from_fn(|r| m.gamma0[r]),
+            gamma1: std::array::from_fn(|r| m.gamma1[r]),
+        })
+    }
+
+    /// The floor after the step, `a_b` at the step's start changing at rate `da_b`; in a
+    /// fixed scalar order, so every target gives the same bits.
+    #[inline]
+    pub fn step(&self, f: &[f64; NFLOOR], a_b: f64, da_b: f64) -> [f64; NFLOOR] {
+        std::array::from_fn(|r| {
+            self.phi[r][0] * f[0] + self.phi[r][1] * f[1] + self.gamma0[r] * a_b
+                + self.gamma1[r] * da_b
+        })
+    }
 }
 
 impl Discrete {
@@ -47,7 +83,16 @@ impl Discrete {
                 col.copy_from_slice(src);
             }
         }
-        Ok(Discrete { h, cols })
+        let floor = match sys.mode {
+            InputMode::Displacement => None,
+            InputMode::Acceleration => Some(Floor::new(h)?),
+        };
+        Ok(Discrete { h, cols, floor })
+    }
+
+    /// The floor's map (acceleration mode only).
+    pub fn floor(&self) -> Option<&Floor> {
+        self.floor.as_ref()
     }
 
     fn block<const R: usize, const C: usize>(&self, j0: usize) -> nalgebra::SMatrix<f64, R, C> {

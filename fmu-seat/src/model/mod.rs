@@ -5,12 +5,14 @@
 
 mod discrete;
 mod matrices;
+mod mode;
 mod params;
 mod seat;
 mod system;
 
-pub use discrete::Discrete;
+pub use discrete::{Discrete, Floor};
 pub use lti::{expm, DiscretisationError, ExpmError};
+pub use mode::InputMode;
 pub use matrices::{damping_matrix, input_matrix, mass_matrix, stiffness_matrix, Link, LINKS};
 pub use params::{check_value, ParamError, Params};
 pub use seat::{Seat, StepError};
@@ -24,8 +26,13 @@ pub const G: f64 = 9.80665;
 pub const NDOF: usize = 8;
 /// First-order states: displacements then velocities of the [`NDOF`] masses.
 pub const NSTATE: usize = 2 * NDOF;
-/// Inputs: floor displacement `x_b` (m) and velocity `v_b` (m/s).
+/// Inputs of the exact step map: floor displacement `x_b` (m) and velocity `v_b` (m/s) in
+/// displacement mode; in acceleration mode `[a_b, 0]` (m/s², the second unused).
 pub const NINPUT: usize = 2;
+/// The FMU's inputs: `x_b` (m), `v_b` (m/s), `a_b` (m/s²), in this order.
+pub const NFMU_INPUT: usize = 3;
+/// The floor's own states in acceleration mode: `[x_b, v_b]` (m, m/s), integrated from `a_b`.
+pub const NFLOOR: usize = 2;
 
 /// Name of each degree of freedom's suffix, in index order (`x_se`, `x1`, ..., `x7`).
 pub const DOF_SUFFIX: [&str; NDOF] = ["_se", "1", "2", "3", "4", "5", "6", "7"];

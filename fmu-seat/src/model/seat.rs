@@ -2,7 +2,8 @@
 //! exact step maps. The FMU instance wraps one of these.
 
 use super::{
-    Discrete, InputVec, Output, ParamError, Params, StateVec, System, NDOF, NINPUT, NSTATE,
+    Discrete, InputMode, InputVec, Output, ParamError, Params, StateVec, System, NDOF, NFLOOR,
+    NFMU_INPUT, NINPUT, NSTATE,
 };
 use std::fmt;
 
@@ -77,22 +78,42 @@ impl fmt::Display for StepError {
 
 impl std::error::Error for StepError {}
 
+/// The inputs as set, with their rates: what [`Seat::held`] saves and [`Seat::restore`]
+/// puts back.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Held {
+    pub u: InputVec,
+    pub du: InputVec,
+    /// `[a_b, ȧ_b]` (m/s², m/s³).
+    pub a_b: [f64; 2],
+}
+
 #[derive(Clone, Debug)]
 pub struct Seat {
     params: Params,
+    mode: InputMode,
     system: System,
     acc: AccRows,
     cache: Vec<Discrete>,
-    /// `[x_se, x1..x7, v_se, v1..v7]` (m, m/s), from static equilibrium.
+    /// `[x_se, x1..x7, v_se, v1..v7]` (m, m/s), from static equilibrium; in acceleration
+    /// mode relative to the floor (`x − 1·x_b`, `ẋ − 1·v_b`).
     z: StateVec,
-    /// `[x_b, v_b]` (m, m/s) at the current time.
+    /// `[x_b, v_b]` (m, m/s) at the current time, as set (read in displacement mode; in
+    /// acceleration mode the floor's start).
     u: InputVec,
     /// `[ẋ_b, v̇_b]` over the next step (first-order hold); zero means zero-order hold.
     du: InputVec,
+    /// `a_b` (m/s²) as set, and its rate `ȧ_b` (m/s³) over the next step (read in
+    /// acceleration mode).
+    a_b: f64,
+    da_b: f64,
+    /// The floor's own `[x_b, v_b]` (m, m/s) in acceleration mode, integrated from `a_b`
+    /// (zero in displacement mode, where the inputs give them).
+    floor: [f64; NFLOOR],
 }
 
 impl Seat {
-    /// At rest at static equilibrium, floor at 0.
+    /// At rest at static equilibrium, floor at 0, in displacement mode.
     pub fn new(params: Params) -> Result<Self, ParamError> {
         params.validate()?;
         let system = System::new(&params);
@@ -100,10 +121,14 @@ impl Seat {
             acc: AccRows::new(&system),
             system,
             params,
+            mode: InputMode::Displacement,
             cache: Vec::with_capacity(CACHE),
             z: StateVec::zeros(),
             u: InputVec::zeros(),
             du: InputVec::zeros(),
+            a_b: 0.0,
+            da_b: 0.0,
+            floor: [0.0; NFLOOR],
         })
     }
 
@@ -116,11 +141,29 @@ impl Seat {
         params.validate()?;
         if params != self.params {
             self.params = params;
-            self.system = System::new(&params);
-            self.acc = AccRows::new(&self.system);
-            self.cache.clear();
+            self.rebuild();
         }
         Ok(())
+    }
+
+    pub fn input_mode(&self) -> InputMode {
+        self.mode
+    }
+
+    /// Chooses what drives the seat; the state is put at rest with the floor
+    /// ([`Seat::settle`]), as the mode is a fixed parameter, set before the simulation.
+    pub fn set_input_mode(&mut self, mode: InputMode) {
+        if mode != self.mode {
+            self.mode = mode;
+            self.rebuild();
+            self.settle();
+        }
+    }
+
+    fn rebuild(&mut self) {
+        self.system = System::with_mode(&self.params, self.mode);
+        self.acc = AccRows::new(&self.system);
+        self.cache.clear();
     }
 
     pub fn state(&self) -> &StateVec {
@@ -131,6 +174,7 @@ impl Seat {
         self.z = z;
     }
 
+    /// `[x_b, v_b]` as set.
     pub fn inputs(&self) -> &InputVec {
         &self.u
     }
@@ -139,32 +183,106 @@ impl Seat {
         &self.du
     }
 
-    /// Sets input `j` (0 `x_b` in m, 1 `v_b` in m/s); its derivative goes back to zero
-    /// until the master sets one again.
+    /// FMU input `j` as set (0 `x_b` in m, 1 `v_b` in m/s, 2 `a_b` in m/s²).
+    #[inline]
+    pub fn input(&self, j: usize) -> f64 {
+        match j {
+            0 | 1 => self.u[j],
+            _ => self.a_b,
+        }
+    }
+
+    /// Sets FMU input `j` (0 `x_b` in m, 1 `v_b` in m/s, 2 `a_b` in m/s²); its derivative
+    /// goes back to zero until the master sets one again.
+    #[inline(always)]
     pub fn set_input(&mut self, j: usize, value: f64) {
-        self.u[j] = value;
-        self.du[j] = 0.0;
+        if j < NINPUT {
+            self.u[j] = value;
+            self.du[j] = 0.0;
+        } else {
+            self.a_b = value;
+            self.da_b = 0.0;
+        }
     }
 
-    /// Puts back inputs and their derivatives as [`Seat::inputs`] and
-    /// [`Seat::input_derivatives`] gave them.
-    pub fn restore_inputs(&mut self, u: InputVec, du: InputVec) {
-        self.u = u;
-        self.du = du;
+    /// The inputs and their rates, for [`Seat::restore`].
+    #[inline(always)]
+    pub fn held(&self) -> Held {
+        Held {
+            u: self.u,
+            du: self.du,
+            a_b: [self.a_b, self.da_b],
+        }
     }
 
-    /// Sets the rate of change of input `j` over the coming steps (m/s or m/s²).
+    /// Puts back the inputs and their rates as [`Seat::held`] gave them.
+    pub fn restore(&mut self, held: Held) {
+        self.u = held.u;
+        self.du = held.du;
+        [self.a_b, self.da_b] = held.a_b;
+    }
+
+    /// Sets the rate of change of FMU input `j` over the coming steps (m/s, m/s², m/s³).
+    #[inline(always)]
     pub fn set_input_derivative(&mut self, j: usize, value: f64) {
-        self.du[j] = value;
+        if j < NINPUT {
+            self.du[j] = value;
+        } else {
+            self.da_b = value;
+        }
+    }
+
+    /// The floor's `[x_b, v_b]` (m, m/s) as the FMU integrates them in acceleration mode.
+    pub fn floor(&self) -> [f64; NFLOOR] {
+        self.floor
+    }
+
+    /// The floor's acceleration that drives the floor's states: `a_b` in acceleration mode,
+    /// 0 in displacement mode (where they are not used).
+    pub fn floor_acceleration(&self) -> f64 {
+        match self.mode {
+            InputMode::Displacement => 0.0,
+            InputMode::Acceleration => self.a_b,
+        }
     }
 
     /// Puts every mass at rest at the static equilibrium for the current floor position:
-    /// `x_i = x_b`, `ẋ_i = 0`.
+    /// `x_i = x_b`, `ẋ_i = 0`. In acceleration mode the floor's states start from the inputs
+    /// `x_b`, `v_b` (so `z = 0`, `ż = −1·v_b`: the masses at rest while the floor moves).
     pub fn settle(&mut self) {
         self.z = StateVec::zeros();
-        for i in 0..NDOF {
-            self.z[i] = self.u[0];
+        match self.mode {
+            InputMode::Displacement => {
+                for i in 0..NDOF {
+                    self.z[i] = self.u[0];
+                }
+                self.floor = [0.0; NFLOOR];
+            }
+            InputMode::Acceleration => {
+                for i in 0..NDOF {
+                    self.z[NDOF + i] = -self.u[1];
+                }
+                self.floor = [self.u[0], self.u[1]];
+            }
         }
+    }
+
+    /// Model Exchange: takes up the absolute states `[x; ẋ]` and the floor's `[x_b, v_b]`
+    /// (the FMU's continuous states).
+    pub fn set_absolute_state(&mut self, x: &StateVec, floor: [f64; NFLOOR]) {
+        self.floor = floor;
+        self.z = *x;
+        if self.mode == InputMode::Acceleration {
+            for i in 0..NDOF {
+                self.z[i] -= floor[0];
+                self.z[NDOF + i] -= floor[1];
+            }
+        }
+    }
+
+    /// Puts back a floor state [`Seat::floor`] gave.
+    pub fn set_floor(&mut self, floor: [f64; NFLOOR]) {
+        self.floor = floor;
     }
 
     /// Advances by `h` (s, > 0) exactly; the inputs follow their derivatives over the step.
@@ -172,6 +290,9 @@ impl Seat {
     /// size), is not taken.
     #[inline]
     pub fn step(&mut self, h: f64) -> Result<(), StepError> {
+        if self.mode == InputMode::Acceleration {
+            return self.step_relative(h);
+        }
         // The map found by reference (no index to check again); a ramp if either derivative
         // is non-zero, tested on the bits (shifted past the sign, so -0 is zero too).
         let d = match self.cache.iter().find(|d| d.h.to_bits() == h.to_bits()) {
@@ -189,6 +310,52 @@ impl Seat {
             self.u += self.du * h;
         }
         Ok(())
+    }
+
+    /// [`Seat::step`] in acceleration mode: the relative state driven by `a_b`, and the
+    /// floor's own states, both exact, both or neither.
+    #[inline(never)]
+    fn step_relative(&mut self, h: f64) -> Result<(), StepError> {
+        let d = match self.cache.iter().find(|d| d.h.to_bits() == h.to_bits()) {
+            Some(d) => d,
+            None => {
+                let pos = self.add_discrete(h)?;
+                &self.cache[pos]
+            }
+        };
+        let Some(floor_map) = d.floor() else {
+            return Err(StepError::Discretisation(
+                "no floor map in acceleration mode".into(),
+            ));
+        };
+        let floor = floor_map.step(&self.floor, self.a_b, self.da_b);
+        if !floor.iter().all(|v| v.is_finite()) {
+            return Err(StepError::NonFinite);
+        }
+        let foh = self.da_b.to_bits() << 1 != 0;
+        let (u, du) = (
+            InputVec::new(self.a_b, 0.0),
+            InputVec::new(self.da_b, 0.0),
+        );
+        if !d.advance(&mut self.z, &u, foh.then_some(&du)) {
+            return Err(StepError::NonFinite);
+        }
+        self.floor = floor;
+        if foh {
+            self.a_b += self.da_b * h;
+        }
+        Ok(())
+    }
+
+    /// The step map's input in this mode: `[x_b, v_b]`, or `[a_b, 0]`, with its rate.
+    fn drive(&self) -> (InputVec, InputVec) {
+        match self.mode {
+            InputMode::Displacement => (self.u, self.du),
+            InputMode::Acceleration => (
+                InputVec::new(self.a_b, 0.0),
+                InputVec::new(self.da_b, 0.0),
+            ),
+        }
     }
 
     /// Off the hot path: a new step size or new parameters. A failure caches nothing.
@@ -212,6 +379,9 @@ impl Seat {
     /// The output's value: accelerations from their stored rows, the others inline.
     #[inline(always)]
     pub fn output(&self, o: Output) -> f64 {
+        if self.mode == InputMode::Acceleration {
+            return self.output_relative(o);
+        }
         let (z, u) = (&self.z, &self.u);
         match o {
             Output::A(i) => match self.acc.acceleration(i, z, u) {
@@ -225,27 +395,98 @@ impl Seat {
         }
     }
 
+    /// [`Seat::output`] in acceleration mode: the relative state's outputs, the floor's
+    /// motion added to the displacements and velocities.
+    #[inline(never)]
+    fn output_relative(&self, o: Output) -> f64 {
+        let (z, f) = (&self.z, &self.floor);
+        match o {
+            Output::A(i) => match self.acc.acceleration(i, z, &InputVec::zeros()) {
+                Some(a) => a,
+                None => self.system.output(o, z, &InputVec::zeros()),
+            },
+            Output::X(i) if i < NDOF => z[i] + f[0],
+            Output::V(i) if i < NDOF => z[NDOF + i] + f[1],
+            _ => self.system.output(o, z, &InputVec::zeros()),
+        }
+    }
+
     /// `order`-th time derivative of an output at the current time.
     pub fn output_derivative(&self, o: Output, order: u32) -> f64 {
-        self.system
-            .output_derivative(o, order, &self.z, &self.u, &self.du)
+        let (u, du) = self.drive();
+        let y = self.system.output_derivative(o, order, &self.z, &u, &du);
+        if self.mode == InputMode::Displacement {
+            return y;
+        }
+        // The floor's own motion: `x_b, v_b, a_b, ȧ_b, 0, ...` at order 0, 1, 2, ...
+        let series = [self.floor[0], self.floor[1], self.a_b, self.da_b];
+        let of = |k: u32| series.get(k as usize).copied().unwrap_or(0.0);
+        match o {
+            Output::X(_) => y + of(order),
+            Output::V(_) => y + of(order + 1),
+            _ => y,
+        }
     }
 
-    /// `∂y/∂z_s`: the output's dependence on state `s` (`c[s]` of `y = c·z + d·u`).
+    /// `∂y/∂w_s`: the output's dependence on the FMU's continuous state `s`,
+    /// `w = [x; ẋ; x_b; v_b]` (absolute; the floor's states are read in acceleration mode).
     pub fn output_state_gain(&self, o: Output, s: usize) -> f64 {
-        self.system.output_row(o).0[s]
+        let (c, _) = self.system.output_row(o);
+        if s < NSTATE {
+            return c[s];
+        }
+        if self.mode == InputMode::Displacement || s >= NSTATE + NFLOOR {
+            return 0.0;
+        }
+        // `y = c·(w − 1·x_b, w − 1·v_b) + x_b (for x) + v_b (for v)`: as `K·1 = k_se e_se`
+        // and `C·1 = c_se e_se`, the floor's states act through the seat suspension alone,
+        // as the inputs do in displacement mode (written so, the body's gains are exactly 0).
+        let p = &self.params;
+        let k = s - NSTATE;
+        let (spring, damper) = (p.k_se, p.c_se);
+        let by = |x: f64, v: f64| if k == 0 { x } else { v };
+        match o {
+            Output::A(0) => by(1.0 / p.m_se * spring, 1.0 / p.m_se * damper),
+            Output::Ssws => by(-1.0, 0.0),
+            Output::Fb | Output::Ftotal => by(-spring, -damper),
+            _ => 0.0,
+        }
     }
 
-    /// `∂y/∂u_j`: the output's direct dependence on input `j`. While `settled` (before the
-    /// simulation starts, the state follows the floor as [`Seat::settle`] puts it), moving
-    /// `x_b` moves every mass with it.
+    /// `∂y/∂u_j`: the output's direct dependence on FMU input `j` (0 `x_b`, 1 `v_b`, 2
+    /// `a_b`). While `settled` (before the simulation starts, the state follows the floor as
+    /// [`Seat::settle`] puts it), moving `x_b` moves every mass with it (and, in acceleration
+    /// mode, `x_b`, `v_b` are the floor's start).
     pub fn output_gain(&self, o: Output, j: usize, settled: bool) -> f64 {
         let (c, d) = self.system.output_row(o);
-        if settled && j == 0 {
-            c.rows(0, NDOF).sum() + d[0]
-        } else {
-            d[j]
+        match (self.mode, j) {
+            (_, j) if j >= NFMU_INPUT => 0.0,
+            (InputMode::Displacement, 2) => 0.0,
+            (InputMode::Displacement, 0) if settled => c.rows(0, NDOF).sum() + d[0],
+            (InputMode::Displacement, j) => d[j],
+            (InputMode::Acceleration, 2) => d[0],
+            (InputMode::Acceleration, j) if settled => {
+                // The masses at rest at `x_b` and the floor's states `[x_b, v_b]`.
+                let rest: f64 = if j == 0 { c.rows(0, NDOF).sum() } else { 0.0 };
+                rest + self.output_state_gain(o, NSTATE + j)
+            }
+            (InputMode::Acceleration, _) => 0.0,
         }
+    }
+
+    /// `∂q/∂w_s` of the floor's quantity `k` (0 `x_b`, 1 `v_b`, 2 `a_b` as the floor's
+    /// states see it) on the FMU's continuous state `s`.
+    pub fn floor_state_gain(&self, k: usize, s: usize) -> f64 {
+        f64::from(k < NFLOOR && s == NSTATE + k)
+    }
+
+    /// `∂q/∂u_j` of the floor's quantity `k` on FMU input `j` (see [`Seat::output_gain`]).
+    pub fn floor_gain(&self, k: usize, j: usize, settled: bool) -> f64 {
+        let driven = match self.mode {
+            InputMode::Displacement => false,
+            InputMode::Acceleration => (k == 2 && j == 2) || (settled && k < NFLOOR && k == j),
+        };
+        f64::from(driven)
     }
 }
 

@@ -1,9 +1,10 @@
 //! The first-order state-space form `ż = A z + B u`, `z = [x; ẋ]`, `u = [x_b; ẋ_b]`, and the
-//! outputs `y = c·z + d·u` that the FMU publishes.
+//! outputs `y = c·z + d·u` that the FMU publishes; in acceleration mode the same `A` with
+//! `z` relative to the floor and `u = [a_b; 0]` (see [`InputMode`]).
 
 use super::{
-    damping_matrix, input_matrix, mass_matrix, stiffness_matrix, InputVec, Params, StateVec, NDOF,
-    NINPUT, NSTATE,
+    damping_matrix, input_matrix, mass_matrix, stiffness_matrix, InputMode, InputVec, Params,
+    StateVec, NDOF, NINPUT, NSTATE,
 };
 use nalgebra::SMatrix;
 
@@ -43,9 +44,14 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     (lanes[0] + lanes[1]) + (lanes[2] + lanes[3])
 }
 
-/// The continuous-time system matrices for one set of parameters.
+/// The continuous-time system matrices for one set of parameters and one input mode.
+///
+/// In acceleration mode, `z` is relative to the floor (`z = x − 1·x_b`), `u = [a_b; 0]`, and
+/// the displacements and velocities this gives are relative too: [`super::Seat`] adds the
+/// floor's own motion. The accelerations are absolute (`z̈ + 1·a_b`, in which `a_b` cancels).
 #[derive(Clone, Debug)]
 pub struct System {
+    pub mode: InputMode,
     pub a: SMatrix<f64, NSTATE, NSTATE>,
     pub b: SMatrix<f64, NSTATE, NINPUT>,
     /// Column `i`: the row of `[A B]` giving acceleration `i`, stored contiguously because
@@ -58,8 +64,15 @@ pub struct System {
 }
 
 impl System {
-    /// `A = [0 I; -M⁻¹K -M⁻¹C]`, `B = [0; M⁻¹F]`. Parameters must be valid (masses > 0).
+    /// Displacement mode: `A = [0 I; -M⁻¹K -M⁻¹C]`, `B = [0; M⁻¹F]`. Parameters must be
+    /// valid (masses > 0).
     pub fn new(p: &Params) -> Self {
+        Self::with_mode(p, InputMode::Displacement)
+    }
+
+    /// The system for `mode`: in acceleration mode the same `A` and `B = [0 0; −1 0]`
+    /// (`z̈ = −M⁻¹K z − M⁻¹C ż − 1·a_b`).
+    pub fn with_mode(p: &Params, mode: InputMode) -> Self {
         let m_inv = mass_matrix(p).map_diagonal(|m| 1.0 / m);
         let m_inv = SMatrix::<f64, NDOF, NDOF>::from_diagonal(&m_inv);
         let mut a = SMatrix::<f64, NSTATE, NSTATE>::zeros();
@@ -70,16 +83,28 @@ impl System {
         a.fixed_view_mut::<NDOF, NDOF>(NDOF, NDOF)
             .copy_from(&(-m_inv * damping_matrix(p)));
         let mut b = SMatrix::<f64, NSTATE, NINPUT>::zeros();
-        b.fixed_view_mut::<NDOF, NINPUT>(NDOF, 0)
-            .copy_from(&(m_inv * input_matrix(p)));
+        match mode {
+            InputMode::Displacement => b
+                .fixed_view_mut::<NDOF, NINPUT>(NDOF, 0)
+                .copy_from(&(m_inv * input_matrix(p))),
+            InputMode::Acceleration => {
+                for i in 0..NDOF {
+                    b[(NDOF + i, 0)] = -1.0;
+                }
+            }
+        }
         let mut acc = SMatrix::<f64, { NSTATE + NINPUT }, NDOF>::zeros();
         for i in 0..NDOF {
             acc.fixed_view_mut::<NSTATE, 1>(0, i)
                 .copy_from(&a.row(NDOF + i).transpose());
-            acc.fixed_view_mut::<NINPUT, 1>(NSTATE, i)
-                .copy_from(&b.row(NDOF + i).transpose());
+            // Absolute accelerations: `z̈ + a_b` has no direct feed of `a_b`.
+            if mode == InputMode::Displacement {
+                acc.fixed_view_mut::<NINPUT, 1>(NSTATE, i)
+                    .copy_from(&b.row(NDOF + i).transpose());
+            }
         }
         System {
+            mode,
             a,
             b,
             acc,
@@ -116,6 +141,10 @@ impl System {
                 d = InputVec::new(-self.k_se, -self.c_se);
             }
         }
+        if self.mode == InputMode::Acceleration && !matches!(o, Output::A(_)) {
+            // Relative to the floor already: `ssws = z_se`, `F_b = k_se z_se + c_se ż_se`.
+            d = InputVec::zeros();
+        }
         (c, d)
     }
 
@@ -129,6 +158,10 @@ impl System {
                 let row = self.acc.column(i);
                 let (c, d) = row.as_slice().split_at(NSTATE);
                 dot(c, z.as_slice()) + d[0] * u[0] + d[1] * u[1]
+            }
+            Output::Ssws if self.mode == InputMode::Acceleration => z[0],
+            Output::Fb if self.mode == InputMode::Acceleration => {
+                self.k_se * z[0] + self.c_se * z[NDOF]
             }
             Output::Ssws => z[0] - u[0],
             Output::Fb => self.k_se * (z[0] - u[0]) + self.c_se * (z[NDOF] - u[1]),
