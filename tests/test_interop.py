@@ -60,7 +60,8 @@ def test_every_archive_offers_both_interfaces():
         assert md.fmiVersion == version
         assert md.modelExchange is not None and md.coSimulation is not None, fmu
         assert md.numberOfEventIndicators == 0
-        assert md.numberOfContinuousStates == (16 if "seat" in fmu.name else 4)
+        # The seat's 16 body states and the floor's x_floor, v_floor (read in acceleration mode).
+        assert md.numberOfContinuousStates == (18 if "seat" in fmu.name else 4)
         if version == "3.0":
             cs = md.coSimulation
             assert not cs.providesIntermediateUpdate and not cs.mightReturnEarlyFromDoStep
@@ -149,12 +150,12 @@ def test_vehicle_model_exchange_is_within_its_tolerance(continuous_inputs):
             assert err <= ME_TOL, f"{fmu}: {name} off by {err:.2e} of its peak"
 
 
-def jacobians(fmu_path, version, p):
+def jacobians(fmu_path, version, p, states=None, inputs=("x_b", "v_b"), derivatives=None):
     """∂(derivatives, outputs)/∂(states, inputs) through FMPy's ME interface, column by column."""
     md = read_model_description(str(fmu_path))
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    states = [f"{q}{'_se' if d == 'se' else d}" for q in "xv" for d in DOFS]
-    ders = [f"{q}{'_se' if d == 'se' else d}" for q in "va" for d in DOFS]
+    states = states or [f"{q}{'_se' if d == 'se' else d}" for q in "xv" for d in DOFS]
+    ders = derivatives or [f"{q}{'_se' if d == 'se' else d}" for q in "va" for d in DOFS]
     unzipped = extract(str(fmu_path))
     if version == 2:
         from fmpy.fmi2 import FMU2Model as Model
@@ -175,7 +176,7 @@ def jacobians(fmu_path, version, p):
     else:
         fmu.updateDiscreteStates()
     fmu.enterContinuousTimeMode()
-    knowns = [vr[n] for n in states] + [vr["x_b"], vr["v_b"]]
+    knowns = [vr[n] for n in states] + [vr[n] for n in inputs]
     unknowns = [vr[n] for n in ders + NAMES]
     cols = []
     for k in knowns:
@@ -200,3 +201,123 @@ def test_directional_derivatives_are_the_papers_a_b_c_d(version, fmu):
     CD = np.column_stack([
         [outputs(p, e[:16], e[16:], rhs)[n] - zero[n] for n in NAMES] for e in np.eye(18)])
     assert np.allclose(J[16:], CD, rtol=1e-13, atol=1e-13 * np.abs(CD).max()), "C, D"
+
+
+# ---- The floor-acceleration input (input_mode = 2) -------------------------------------------
+
+FLOOR_STATES = [f"{q}{'_se' if d == 'se' else d}" for q in "xv" for d in DOFS] + ["x_floor", "v_floor"]
+
+
+def relative_rhs(p):
+    """The model relative to the floor, z = x - 1 x_b, driven by a_b alone:
+    M z'' + C z' + K z = -M 1 a_b. The paper's equations with the floor at rest give
+    -M^-1 (K z + C z'), so z'' = that - a_b and the absolute accelerations are that. As a
+    function of the absolute states w = [x; v; x_b; v_b] and the input a_b, w' = rhs(w, a_b)."""
+    def rhs(w, a_b):
+        x, v, xb, vb = w[:8], w[8:16], w[16], w[17]
+        a = accelerations(p, x - xb, v - vb, 0.0, 0.0)
+        return np.concatenate([v, a, [vb, a_b]])
+    return rhs
+
+
+def acceleration_reference(p, t, a_b, h, x_b0, v_b0, hold):
+    """Every output, for a floor driven by a_b from x_b0, v_b0 (masses at rest at x_b0),
+    a_b held (FMPy's Co-Simulation) or linear between the points of t (exact by the augmented
+    exponential of the relative model above)."""
+    from scipy.linalg import expm
+    rhs = relative_rhs(p)
+    A = np.column_stack([rhs(e, 0.0) for e in np.eye(18)])
+    B = rhs(np.zeros(18), 1.0)
+    E = np.zeros((20, 20))
+    E[:18, :18], E[:18, 18], E[18, 19] = A * h, B * h, h
+    F = expm(E)
+    Phi, G0, G1 = F[:18, :18], F[:18, 18], F[:18, 19]
+    w = np.zeros(18)
+    w[:8], w[16], w[17] = x_b0, x_b0, v_b0
+    ws = [w]
+    for k in range(len(t) - 1):
+        rate = (a_b[k + 1] - a_b[k]) / h if hold == "foh" else 0.0
+        w = Phi @ w + G0 * a_b[k] + G1 * rate
+        ws.append(w)
+    ws = np.array(ws)
+    y = {}
+    acc = np.array([rhs(w, 0.0)[8:16] for w in ws])
+    for i, d in enumerate(DOFS):
+        s = "_se" if d == "se" else d
+        y["x" + s], y["v" + s], y["a" + s] = ws[:, i], ws[:, 8 + i], acc[:, i]
+    y["ssws"] = ws[:, 0] - ws[:, 16]
+    y["F_b"] = p["k_se"] * y["ssws"] + p["c_se"] * (ws[:, 8] - ws[:, 17])
+    y["F_total"] = y["F_b"] - 9.80665 * sum(p[m] for m in ["m_se"] + [f"m{i}" for i in range(1, 8)])
+    y["x_floor"], y["v_floor"] = ws[:, 16], ws[:, 17]
+    return y
+
+
+def sine_acceleration(t):
+    A, D, V = 0.025, 0.8, 6.38
+    w = np.pi * V / D
+    return -A * w * w * np.sin(w * t), A * w
+
+
+@pytest.mark.parametrize("fmu", [SEAT2, SEAT3], ids=["fmi2", "fmi3"])
+def test_acceleration_mode_in_co_simulation_is_exact(fmu):
+    """FMPy feeds a_b = -A w^2 sin(wt) (held over each step) to input_mode = 2; every output,
+    and the floor the FMU integrates, equal the relative model's exact solution to 1e-10 of
+    the peak."""
+    p = random_parameters(23)
+    t = np.arange(0.0, 1.0 + 5e-4, 1e-3)
+    a_b, v_b0 = sine_acceleration(t)
+    signals = np.array(list(zip(t, a_b)), dtype=[("time", float), ("a_b", float)])
+    ref = acceleration_reference(p, t, a_b, 1e-3, 0.0, v_b0, "zoh")
+    r = simulate_fmu(str(fmu), fmi_type="CoSimulation", stop_time=1.0, output_interval=1e-3,
+                     start_values={**p, "input_mode": 2.0, "v_b": v_b0}, input=signals,
+                     output=NAMES + ["x_floor", "v_floor"])
+    for name in NAMES + ["x_floor", "v_floor"]:
+        peak = np.max(np.abs(ref[name]))
+        err = np.max(np.abs(r[name] - ref[name])) / peak
+        assert err <= CS_TOL, f"{fmu}: {name} off by {err:.2e} of its peak {peak:.4g}"
+
+
+@pytest.mark.parametrize("fmu", [SEAT2, SEAT3], ids=["fmi2", "fmi3"])
+def test_acceleration_mode_in_model_exchange_is_within_its_tolerance(fmu, continuous_inputs):
+    """input_mode = 2 in Model Exchange (18 states, the floor's two among them) with CVODE at
+    rtol 1e-10, a_b linear between 1 ms points, against the exact solution for that a_b."""
+    p = random_parameters(37)
+    t = np.arange(0.0, 0.5 + 5e-4, 1e-3)
+    a_b, v_b0 = sine_acceleration(t)
+    signals = np.array(list(zip(t, a_b)), dtype=[("time", float), ("a_b", float)])
+    ref = acceleration_reference(p, t, a_b, 1e-3, 0.0, v_b0, "foh")
+    r = simulate_fmu(str(fmu), fmi_type="ModelExchange", solver="CVode", relative_tolerance=RTOL,
+                     stop_time=0.5, output_interval=1e-3,
+                     start_values={**p, "input_mode": 2.0, "v_b": v_b0}, input=signals,
+                     output=NAMES + ["x_floor", "v_floor"])
+    for name in NAMES + ["x_floor", "v_floor"]:
+        peak = np.max(np.abs(ref[name]))
+        err = np.max(np.abs(r[name] - ref[name])) / peak
+        assert err <= ME_TOL, f"{fmu}: {name} off by {err:.2e} of its peak {peak:.4g}"
+
+
+@pytest.mark.parametrize("version,fmu", [(2, SEAT2), (3, SEAT3)], ids=["fmi2", "fmi3"])
+def test_directional_derivatives_in_acceleration_mode(version, fmu):
+    """In input_mode = 2 the Model Exchange Jacobian over the 18 states and the input a_b is
+    the relative model's A, B (built above from the floor-relative equations), and C, D of every
+    output."""
+    p = random_parameters(13)
+    rhs = relative_rhs(p)
+    J = jacobians(fmu, version, {**p, "input_mode": 2.0}, states=FLOOR_STATES, inputs=["a_b"],
+                  derivatives=[f"{q}{'_se' if d == 'se' else d}" for q in "va" for d in DOFS]
+                  + ["v_floor", "a_floor"])
+    AB = np.column_stack([rhs(e[:18], e[18]) for e in np.eye(19)])
+    assert np.allclose(J[:18], AB, rtol=1e-13, atol=1e-13 * np.abs(AB).max()), "A, B"
+
+    def out(e):
+        w, a_b = e[:18], e[18]
+        acc = rhs(w, a_b)[8:16]
+        y = {}
+        for i, d in enumerate(DOFS):
+            s = "_se" if d == "se" else d
+            y["x" + s], y["v" + s], y["a" + s] = w[i], w[8 + i], acc[i]
+        y["ssws"] = w[0] - w[16]
+        y["F_b"] = y["F_total"] = p["k_se"] * (w[0] - w[16]) + p["c_se"] * (w[8] - w[17])
+        return [y[n] for n in NAMES]
+    CD = np.column_stack([out(e) for e in np.eye(19)])
+    assert np.allclose(J[18:], CD, rtol=1e-13, atol=1e-13 * np.abs(CD).max()), "C, D"

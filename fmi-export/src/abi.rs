@@ -62,12 +62,48 @@ fn refuse_sequence<M: Model>(inst: &Instance<M>, func: &str, mask: Mask) -> fmi2
 #[inline(never)]
 fn report<M: Model>(inst: &mut Instance<M>, func: &str, f: Failure) -> fmi2Status {
     let status = f.status();
+    let message = if inst.fmi3 {
+        fmi3_terms(f.message())
+    } else {
+        f.message().to_string()
+    };
     inst.log.log(
         status,
         Category::for_status(status),
-        &format!("{func}: {}", f.message()),
+        &format!("{func}: {message}"),
     );
     status
+}
+
+/// FMI 2.0 functions and statuses a message may name, with their FMI 3.0 names, longest
+/// first where one name begins another.
+const FMI3_NAMES: [(&str, &str); 14] = [
+    ("fmi2SerializedFMUstateSize", "fmi3SerializedFMUStateSize"),
+    ("fmi2SerializeFMUstate", "fmi3SerializeFMUState"),
+    ("fmi2DeSerializeFMUstate", "fmi3DeserializeFMUState"),
+    ("fmi2GetFMUstate", "fmi3GetFMUState"),
+    ("fmi2SetFMUstate", "fmi3SetFMUState"),
+    ("fmi2FreeFMUstate", "fmi3FreeFMUState"),
+    ("fmi2ExitInitializationMode", "fmi3ExitInitializationMode"),
+    ("fmi2EnterInitializationMode", "fmi3EnterInitializationMode"),
+    ("fmi2EnterEventMode", "fmi3EnterEventMode"),
+    ("fmi2Reset", "fmi3Reset"),
+    ("fmi2SetReal", "fmi3SetFloat64"),
+    ("fmi2GetReal", "fmi3GetFloat64"),
+    ("fmi2DoStep", "fmi3DoStep"),
+    ("fmi2Error", "fmi3Error"),
+];
+
+/// A message of the shared layer in the terms of the FMI 3.0 API the master called: the
+/// layer's checks are written once, naming FMI 2.0's functions.
+pub(crate) fn fmi3_terms(message: &str) -> String {
+    let mut out = message.to_string();
+    for (two, three) in FMI3_NAMES {
+        if out.contains(two) {
+            out = out.replace(two, three);
+        }
+    }
+    out
 }
 
 #[cold]
@@ -881,4 +917,22 @@ pub unsafe fn get_nominals_of_continuous_states<M: Model>(
 pub unsafe fn states_held<M: Model>(c: fmi2Component) -> Option<usize> {
     // SAFETY: invariant 1: NULL or a live instance.
     unsafe { (c as *const Instance<M>).as_ref() }.map(|i| i.states_held())
+}
+
+#[cfg(test)]
+mod fmi3_terms_tests {
+    use super::fmi3_terms;
+
+    #[test]
+    fn messages_name_the_fmi3_functions() {
+        assert_eq!(
+            fmi3_terms("set only before fmi2ExitInitializationMode; fmi2Reset or fmi2SetFMUstate"),
+            "set only before fmi3ExitInitializationMode; fmi3Reset or fmi3SetFMUState"
+        );
+        assert_eq!(
+            fmi3_terms("expected 12 (fmi2SerializedFMUstateSize), from fmi2SerializeFMUstate"),
+            "expected 12 (fmi3SerializedFMUStateSize), from fmi3SerializeFMUState"
+        );
+        assert_eq!(fmi3_terms("no FMI name here"), "no FMI name here");
+    }
 }

@@ -82,8 +82,12 @@ impl Mask {
     /// [`Mask::names`] in FMI 3.0's terms when `fmi3`.
     pub fn names_in(self, fmi3: bool) -> String {
         if self.0 == 0 {
-            return "no state: this FMU never returns fmi2Pending, so no step is in progress"
-                .into();
+            return if fmi3 {
+                "no state: this FMU never returns early from fmi3DoStep, so no step is in progress"
+            } else {
+                "no state: this FMU never returns fmi2Pending, so no step is in progress"
+            }
+            .into();
         }
         let names: Vec<&str> = ALL
             .iter()

@@ -232,13 +232,53 @@ fn fmi3_co_simulation_equals_fmi2_bit_for_bit() {
             }
         }
         // `time` is the independent variable, one past the variables: read, never written.
-        let time_vr = 57;
+        let time_vr = {
+            use fmi::traits::FmiImport;
+            fmu.import.model_description().model_variables.variables.len() as u32
+        };
         let (s, tv) = three.get(&[time_vr, fmu.vr("a1")]);
         assert_eq!(s, OK3);
         assert_eq!(tv[0], t);
         assert_eq!(three.set(&[time_vr], &[1.0]), ERROR3);
         logged(&["time is the independent variable"]);
     }
+}
+
+/// A bad `input_mode` through FMI 3.0: fmi3Error, the message naming fmi3SetFloat64 and the
+/// modes; a good one drives the seat by `a_b` as FMI 2.0 does, bit for bit.
+#[test]
+fn fmi3_input_mode_refusals_and_acceleration_mode() {
+    let fmu = Fmu::load();
+    let inst = cs3("fmi3-input-mode");
+    let mode = [fmu.vr("input_mode")];
+    assert_ne!(inst.set(&mode, &[1.5]), OK3);
+    logged(&["fmi3SetFloat64", "input_mode = 1.5", "expected 1"]);
+    assert_ne!(inst.set(&mode, &[7.0]), OK3);
+    logged(&["fmi3SetFloat64", "input_mode = 7", "[1, 2]"]);
+    assert_eq!(inst.set(&mode, &[2.0]), OK3);
+    inst.init();
+    // The layer's messages name the FMI 3.0 functions to an FMI 3.0 master.
+    assert_ne!(inst.set(&mode, &[1.0]), OK3);
+    logged(&["fmi3SetFloat64", "only before fmi3ExitInitializationMode"]);
+    let two = Inst::new(&fmu, "fmi2-input-mode");
+    assert_eq!(two.set(&["input_mode"], &[2.0]), OK);
+    two.init();
+    let (a_b, a1, x1) = (fmu.vr("a_b"), fmu.vr("a1"), fmu.vr("x1"));
+    for k in 0..200 {
+        let t = k as f64 * 1e-3;
+        let a = 3.0 * (17.0 * t).sin();
+        assert_eq!(inst.set(&[a_b], &[a]), OK3);
+        assert_eq!(two.set(&["a_b"], &[a]), OK);
+        assert_eq!(inst.step(t, 1e-3).0, OK3);
+        assert_eq!(two.step(t, 1e-3), OK);
+        let (s, v) = inst.get(&[a1, x1]);
+        assert_eq!(s, OK3);
+        let (s2, v2) = two.get(&["a1", "x1"]);
+        assert_eq!(s2, OK);
+        assert_eq!(v[0].to_bits(), v2[0].to_bits(), "a1 at step {k}");
+        assert_eq!(v[1].to_bits(), v2[1].to_bits(), "x1 at step {k}");
+    }
+    assert!(inst.get(&[x1]).1[0].abs() > 0.0);
 }
 
 #[test]
@@ -433,32 +473,33 @@ fn fmi3_model_exchange_equals_fmi2() {
         assert_eq!(lib().fmi3EnterContinuousTimeMode(three.c), OK3);
         let mut n = 0;
         assert_eq!(lib().fmi3GetNumberOfContinuousStates(three.c, &mut n), OK3);
-        assert_eq!(n, 16);
+        // The body's 16 and the floor's two (acceleration mode's; unread here).
+        assert_eq!(n, 18);
         let mut rng = Rng::new(9);
         for _ in 0..5 {
-            let z: Vec<f64> = (0..16).map(|_| rng.uniform() - 0.5).collect();
+            let z: Vec<f64> = (0..18).map(|_| rng.uniform() - 0.5).collect();
             let u = [rng.uniform() - 0.5, rng.uniform() - 0.5];
             let t = rng.uniform();
             assert_eq!(fmu.lib.fmi2SetTime(two.c, t), OK);
             assert_eq!(lib().fmi3SetTime(three.c, t), OK3);
-            assert_eq!(fmu.lib.fmi2SetContinuousStates(two.c, z.as_ptr(), 16), OK);
-            assert_eq!(lib().fmi3SetContinuousStates(three.c, z.as_ptr(), 16), OK3);
+            assert_eq!(fmu.lib.fmi2SetContinuousStates(two.c, z.as_ptr(), 18), OK);
+            assert_eq!(lib().fmi3SetContinuousStates(three.c, z.as_ptr(), 18), OK3);
             assert_eq!(two.set(&["x_b", "v_b"], &u), OK);
             assert_eq!(three.set(&inputs, &u), OK3);
-            let (mut d2, mut d3) = (vec![0.0; 16], vec![1.0; 16]);
-            assert_eq!(fmu.lib.fmi2GetDerivatives(two.c, d2.as_mut_ptr(), 16), OK);
+            let (mut d2, mut d3) = (vec![0.0; 18], vec![1.0; 18]);
+            assert_eq!(fmu.lib.fmi2GetDerivatives(two.c, d2.as_mut_ptr(), 18), OK);
             assert_eq!(
-                lib().fmi3GetContinuousStateDerivatives(three.c, d3.as_mut_ptr(), 16),
+                lib().fmi3GetContinuousStateDerivatives(three.c, d3.as_mut_ptr(), 18),
                 OK3
             );
             assert!(d2.iter().zip(&d3).all(|(a, b)| a.to_bits() == b.to_bits()));
         }
-        let mut nominal = vec![0.0; 16];
+        let mut nominal = vec![0.0; 18];
         assert_eq!(
-            lib().fmi3GetNominalsOfContinuousStates(three.c, nominal.as_mut_ptr(), 16),
+            lib().fmi3GetNominalsOfContinuousStates(three.c, nominal.as_mut_ptr(), 18),
             OK3
         );
-        assert_eq!(nominal, [[0.01; 8], [0.1; 8]].concat());
+        assert_eq!(nominal, [&[0.01; 8][..], &[0.1; 8], &[0.01, 0.1]].concat());
         let (mut enter, mut stop) = (true, true);
         assert_eq!(
             lib().fmi3CompletedIntegratorStep(three.c, true, &mut enter, &mut stop),

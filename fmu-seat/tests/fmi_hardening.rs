@@ -106,7 +106,60 @@ fn every_parameter_is_checked_against_its_declared_range() {
         }
         checked += 1;
     }
-    assert_eq!(checked, 26);
+    assert_eq!(checked, 27);
+}
+
+/// `input_mode` takes 1 or 2 only: a value between them is refused by the model, one outside
+/// by its declared range, each with fmi2Error and a message; fmi2Reset recovers the instance,
+/// and a good value is taken, before initialisation only (a fixed parameter).
+#[test]
+fn a_bad_input_mode_is_refused_naming_the_modes() {
+    let fmu = Fmu::load();
+    for (k, (bad, words)) in [
+        (1.5, ["input_mode = 1.5", "expected 1 (the floor's displacement"]),
+        (1.0 + f64::EPSILON, ["input_mode = 1.0000000000000002", "or 2 (the floor's acceleration"]),
+        (3.0, ["input_mode = 3", "outside its valid range [1, 2]"]),
+        (0.0, ["input_mode = 0", "outside its valid range [1, 2]"]),
+        (f64::NAN, ["input_mode = NaN", "expected a finite value"]),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let inst = Inst::new(&fmu, &format!("input-mode-{k}"));
+        assert_eq!(inst.set(&["input_mode"], &[bad]), ERROR, "input_mode = {bad}");
+        inst.assert_logged(&["fmi2SetReal", words[0], words[1]]);
+        assert_reset_recovers(&fmu, &inst);
+    }
+    let inst = Inst::new(&fmu, "input-mode-good");
+    assert_eq!(inst.set(&["input_mode"], &[2.0]), OK);
+    inst.init();
+    assert_eq!(inst.get1("input_mode"), 2.0);
+    assert_eq!(inst.set(&["input_mode"], &[1.0]), ERROR);
+    inst.assert_logged(&["input_mode is a fixed parameter"]);
+}
+
+#[test]
+fn a_huge_floor_acceleration_never_gives_non_finite_outputs_with_ok() {
+    let fmu = Fmu::load();
+    let names = readable(&fmu);
+    for a in [-1e308, 1e308, 1e300, f64::MAX] {
+        let inst = Inst::new(&fmu, &format!("floor-acceleration-{a}"));
+        assert_eq!(inst.set(&["input_mode"], &[2.0]), OK);
+        inst.init();
+        assert_eq!(inst.set(&["a_b"], &[a]), OK);
+        for k in 0..100 {
+            let s = inst.step(k as f64 * 1e-3, 1e-3);
+            if s != OK {
+                assert_eq!(s, ERROR);
+                inst.assert_logged(&["fmi2DoStep", "non-finite", "a_b = "]);
+            }
+            assert_no_nonfinite_ok(&inst, &names);
+            if s != OK {
+                break;
+            }
+        }
+        assert_reset_recovers(&fmu, &inst);
+    }
 }
 
 #[test]

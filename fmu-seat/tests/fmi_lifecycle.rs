@@ -334,6 +334,8 @@ fn reset_returns_to_the_freshly_instantiated_state() {
     let (names, values): (Vec<&str>, Vec<f64>) = paper::named(&p).into_iter().unzip();
     assert_eq!(inst.set(&names, &values), OK);
     assert_eq!(inst.set(&["x_b", "v_b"], &[0.01, 0.2]), OK);
+    // Acceleration mode, so that the floor's own states move too.
+    assert_eq!(inst.set(&["input_mode", "a_b"], &[2.0, 0.5]), OK);
     inst.init();
     let rows = run(&inst, 100, 1e-3, sine, &["a1"]);
     assert_eq!(

@@ -21,6 +21,14 @@ fn states() -> Vec<String> {
         .collect()
 }
 
+/// The continuous states: the body's 16 and the floor's two (read in acceleration mode; 0 and
+/// unread in displacement mode, which these tests run).
+fn all_states() -> Vec<String> {
+    let mut s = states();
+    s.extend(["x_floor".to_string(), "v_floor".to_string()]);
+    s
+}
+
 fn derivatives() -> Vec<String> {
     ["v", "a"]
         .iter()
@@ -150,23 +158,28 @@ fn model_exchange_gives_the_papers_derivatives_and_jacobians() {
         to_continuous_time(&inst, &p, xb, vb);
 
         // Starts at rest at equilibrium with the floor.
-        let (s, x0) = get_states(&inst, 16);
+        let all = all_states();
+        let (s, x0) = get_states(&inst, 18);
         assert_eq!(s, OK);
         for (k, x) in x0.iter().enumerate() {
             let want = if k < 8 { xb } else { 0.0 };
-            assert_eq!(*x, want, "{label}: {} at start", sn[k]);
+            assert_eq!(*x, want, "{label}: {} at start", all[k]);
         }
-        let mut nominal = vec![f64::NAN; 16];
+        let mut nominal = vec![f64::NAN; 18];
         let s = unsafe {
             fmu.lib
-                .fmi2GetNominalsOfContinuousStates(inst.c, nominal.as_mut_ptr(), 16)
+                .fmi2GetNominalsOfContinuousStates(inst.c, nominal.as_mut_ptr(), 18)
         };
         assert_eq!(s, OK);
-        assert_eq!(nominal, [[0.01; 8], [0.1; 8]].concat(), "{label}: nominals");
+        assert_eq!(
+            nominal,
+            [&[0.01; 8][..], &[0.1; 8], &[0.01, 0.1]].concat(),
+            "{label}: nominals"
+        );
 
         // Random states, inputs and time: the derivatives and every output as the paper says.
         for _ in 0..3 {
-            let z: Vec<f64> = (0..16)
+            let z: Vec<f64> = (0..18)
                 .map(|k| (rng.uniform() - 0.5) * if k < 8 { 0.05 } else { 0.8 })
                 .collect();
             let (xb, vb) = ((rng.uniform() - 0.5) * 0.05, (rng.uniform() - 0.5) * 0.8);
@@ -174,24 +187,26 @@ fn model_exchange_gives_the_papers_derivatives_and_jacobians() {
             assert_eq!(unsafe { fmu.lib.fmi2SetTime(inst.c, t) }, OK);
             assert_eq!(set_states(&inst, &z), OK);
             assert_eq!(inst.set(&["x_b", "v_b"], &[xb, vb]), OK);
-            let (s, back) = get_states(&inst, 16);
+            let (s, back) = get_states(&inst, 18);
             assert_eq!((s, &back), (OK, &z), "{label}: states read back");
-            let (s, d) = get_derivatives(&inst, 16);
+            let (s, d) = get_derivatives(&inst, 18);
             assert_eq!(s, OK);
-            let want = paper_derivative(&p, &z, xb, vb);
+            // The floor's states in displacement mode: der(x_floor) = v_floor, der(v_floor) = 0.
+            let mut want = paper_derivative(&p, &z[..16], xb, vb);
+            want.extend([z[17], 0.0]);
             let (s, y) = inst.get_vr(&ov);
             assert_eq!(s, OK);
-            let want_y = paper_outputs(&p, &z, xb, vb);
+            let want_y = paper_outputs(&p, &z[..16], xb, vb);
             for (k, (got, want)) in d
                 .iter()
                 .chain(&y)
                 .zip(want.iter().chain(&want_y))
                 .enumerate()
             {
-                let name = if k < 16 {
-                    format!("der({})", sn[k])
+                let name = if k < 18 {
+                    format!("der({})", all[k])
                 } else {
-                    outputs[k - 16].clone()
+                    outputs[k - 18].clone()
                 };
                 let scale = want.abs().max(1e-3);
                 assert!(
@@ -203,7 +218,7 @@ fn model_exchange_gives_the_papers_derivatives_and_jacobians() {
 
         // The Jacobians: one unit known at a time, against the paper's equations
         // differentiated the same way (exact: they are linear).
-        let z: Vec<f64> = (0..16).map(|k| 0.001 * k as f64).collect();
+        let z: Vec<f64> = (0..18).map(|k| 0.001 * k as f64).collect();
         let (xb, vb) = (0.002, 0.03);
         assert_eq!(set_states(&inst, &z), OK);
         assert_eq!(inst.set(&["x_b", "v_b"], &[xb, vb]), OK);
@@ -280,7 +295,7 @@ fn model_exchange_refuses_what_the_standard_or_the_model_forbids() {
     let inst = me(&fmu, "me-refusals");
     let p = table1();
     // Before continuous-time mode: no states to set, no step, no time.
-    assert_eq!(set_states(&inst, &[0.0; 16]), ERROR);
+    assert_eq!(set_states(&inst, &[0.0; 18]), ERROR);
     inst.assert_logged(&[
         "fmi2SetContinuousStates: illegal call sequence",
         "Instantiated",
@@ -289,8 +304,8 @@ fn model_exchange_refuses_what_the_standard_or_the_model_forbids() {
     assert_eq!(inst.step(0.0, 0.001), ERROR);
     inst.assert_logged(&["fmi2DoStep: illegal call sequence", "ContinuousTimeMode"]);
     assert_eq!(set_states(&inst, &[0.0; 15]), ERROR);
-    inst.assert_logged(&["nx = 15: this FMU has 16 continuous states"]);
-    let mut z = [0.0; 16];
+    inst.assert_logged(&["nx = 15: this FMU has 18 continuous states"]);
+    let mut z = [0.0; 18];
     z[3] = f64::NAN;
     assert_eq!(set_states(&inst, &z), ERROR);
     inst.assert_logged(&["x3 = NaN: expected a finite value"]);

@@ -109,13 +109,13 @@ fn the_layout_is_as_documented_and_the_checksum_is_crc32() {
     assert!((time - 0.01).abs() < 1e-12);
     assert_eq!(
         u32::from_le_bytes(b[l.n_params..l.params].try_into().unwrap()),
-        26
+        27
     );
     assert_eq!(
         u32::from_le_bytes(b[l.n_state..l.state].try_into().unwrap()),
-        20
+        24
     );
-    assert_eq!(l.state + 20 * 8 + 4, b.len());
+    assert_eq!(l.state + 24 * 8 + 4, b.len());
     let n = b.len() - 4;
     assert_eq!(
         crc32(&b[..n]),
@@ -211,13 +211,19 @@ fn every_corruption_is_refused_by_name_and_leaves_the_instance_unchanged() {
         ),
         (
             "parameter count",
-            u32_at(l.n_params, 25),
-            &["25 parameters: expected 26"],
+            u32_at(l.n_params, 26),
+            &["26 parameters: expected 27"],
         ),
         (
             "state count",
-            u32_at(l.n_state, 21),
-            &["21 state values: expected 20"],
+            u32_at(l.n_state, 25),
+            &["25 state values: expected 24"],
+        ),
+        (
+            // The 27th parameter in value-reference order (vr 57).
+            "input_mode 1.5",
+            f64_at(l.params + 26 * 8, 1.5),
+            &["input_mode = 1.5: expected 1"],
         ),
         (
             "k_se 1e100",

@@ -6,7 +6,7 @@
 //!
 //! A sequence is 1–30 calls on one instance: initialisation, inputs and parameters (finite,
 //! NaN, ±inf, outside the declared range), time (forward, backward, before the start, NaN),
-//! continuous states (16 values, a wrong count, a NaN among them), derivatives, event and
+//! continuous states (18 values, a wrong count, a NaN among them), derivatives, event and
 //! continuous-time mode, the event iteration, completed steps, fmi3DoStep (right and wrong
 //! communication points, bad step sizes), FMU states, terminate and reset. It fails on an
 //! fmi…OK where the shadow or the arguments forbid the call, a refusal of a legal call with
@@ -76,8 +76,8 @@ fn op() -> impl Strategy<Value = Op> {
         4 => value().prop_map(Op::SetInput),
         2 => prop_oneof![Just(30000.0), Just(50.0), Just(f64::NAN)].prop_map(Op::SetKse),
         3 => prop_oneof![0.0f64..2.0, Just(-1.0), Just(f64::NAN)].prop_map(Op::SetTime),
-        3 => (prop_oneof![8 => Just(16usize), 1 => Just(15usize)], value()).prop_map(|(n, v)| Op::SetStates(n, v)),
-        3 => prop_oneof![4 => Just(16usize), 1 => Just(3usize)].prop_map(Op::GetDerivatives),
+        3 => (prop_oneof![8 => Just(18usize), 1 => Just(15usize)], value()).prop_map(|(n, v)| Op::SetStates(n, v)),
+        3 => prop_oneof![4 => Just(18usize), 1 => Just(3usize)].prop_map(Op::GetDerivatives),
         2 => Just(Op::EnterEvent),
         3 => Just(Op::EnterContinuous),
         2 => Just(Op::NewDiscrete),
@@ -365,9 +365,9 @@ fn shadow(api: Api, p: Phase, op: &Op, time: f64) -> Option<Phase> {
             && (100.0..=1e6).contains(v))
         .then_some(p),
         Op::SetTime(t) => (me && matches!(p, Event | Continuous) && *t >= 0.0).then_some(p),
-        Op::SetStates(n, v) => (me && p == Continuous && *n == 16 && finite(*v)).then_some(p),
+        Op::SetStates(n, v) => (me && p == Continuous && *n == 18 && finite(*v)).then_some(p),
         Op::GetDerivatives(n) => {
-            (me && matches!(p, Init | Event | Continuous | Terminated) && *n == 16).then_some(p)
+            (me && matches!(p, Init | Event | Continuous | Terminated) && *n == 18).then_some(p)
         }
         Op::EnterEvent => {
             (me && (p == Continuous || (api == Api::Me2 && p == Event))).then_some(Event)

@@ -895,6 +895,12 @@ impl Run {
                                     var.min, var.max
                                 )));
                             }
+                            // What drives the seat: 1 or 2, nothing between.
+                            if name == "input_mode" && x != 1.0 && x != 2.0 {
+                                v.and(Verdict::refuse(format!(
+                                    "input_mode = {x}: expected 1 or 2"
+                                )));
+                            }
                             let s = var.start.unwrap_or(0.0);
                             if !(s > 0.0 && s / 2.0 <= x && x <= 2.0 * s) {
                                 v.and(Verdict::either(format!(

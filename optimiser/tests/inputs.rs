@@ -440,3 +440,42 @@ fn a_held_parameter_acts_as_the_same_value_optimised() {
         .to_string();
     assert!(e.contains("also optimised by --param"), "{e}");
 }
+
+/// The seat driven by the floor's acceleration (`--set input_mode=2 --input a_b=a`) scores
+/// every design as when driven by its displacement and velocity (the FMU's default bindings
+/// `x_b=x`, `v_b=v`): the two modes are the same equations (the FMU integrates the floor's own
+/// motion from `a_b`), so the objectives differ only by how each interpolates its input
+/// between the samples (linear `x_b`, `v_b` against linear `a_b`), `O((ωh)²)`: below 1e-8
+/// of the objective at a 10 µs step.
+#[test]
+fn the_seat_driven_by_acceleration_scores_as_driven_by_displacement() {
+    let seat = common::seat_fmu();
+    let fmu = Arc::new(Fmu::open(&seat).unwrap());
+    let make = |accel: bool| {
+        study(&seat, |a| {
+            a.excitation = strings(&["sine"]);
+            a.stop_time = Some(0.4);
+            a.step = Some(1e-5);
+            if accel {
+                a.inputs = strings(&["a_b=a"]);
+                a.sets = strings(&["input_mode=2"]);
+            }
+        })
+    };
+    let (disp, acc) = (make(false), make(true));
+    let eval = |s: &Study, x: Vec<f64>| {
+        let p = optimiser::run::problem(&fmu, s, false).unwrap();
+        Pool::new(Arc::new(p), 1).evaluate(&[x]).remove(0).unwrap()
+    };
+    for (k, c) in [(19600.0, 2156.0), (5014.1, 55.5), (123456.0, 432.1)] {
+        let (a, b) = (eval(&disp, vec![k, c]), eval(&acc, vec![k, c]));
+        let rel = (a.objective - b.objective).abs() / a.objective.abs();
+        assert!(
+            rel <= 1e-8,
+            "k_se = {k}, c_se = {c}: {} driven by x_b, v_b, {} by a_b ({rel:e})",
+            a.objective,
+            b.objective
+        );
+        assert!(a.objective > 0.1, "{}", a.objective);
+    }
+}

@@ -270,6 +270,18 @@ impl Oracle {
         self.a = a;
     }
 
+    /// The floor driven by its acceleration (§ the FMU's `input_mode = 2`): `w[18]` is then
+    /// `a_b` and `w[19]` its rate, and the floor's `x_b`, `v_b` integrate them
+    /// (`ẋ_b = v_b`, `v̇_b = a_b`, `ȧ_b = w[19]`), the paper's equations unchanged.
+    pub fn drive_by_acceleration(&mut self) {
+        self.steps.clear();
+        self.a[(16, 18)] = 0.0;
+        self.a[(17, 19)] = 0.0;
+        self.a[(16, 17)] = 1.0;
+        self.a[(17, 18)] = 1.0;
+        self.a[(18, 19)] = 1.0;
+    }
+
     /// Every mass at rest at the floor's height, as in initialisation mode.
     pub fn settle(&mut self) {
         for i in 0..8 {
