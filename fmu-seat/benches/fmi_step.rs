@@ -38,6 +38,27 @@ fn bench(c: &mut Criterion) {
     );
 
     // The same step through FMI 3.0 (the same library exports fmi3*), in the same run.
+    // The floor's acceleration as the input (input_mode = 2): the same product, plus the
+    // floor's own two states.
+    let acc = Inst::new(&fmu, "bench-acceleration");
+    assert_eq!(acc.set(&["input_mode"], &[2.0]), OK);
+    acc.init();
+    let a_b = acc.vrs(&["a_b"]);
+    let mut ta = 0.0;
+    c.bench_function(
+        "fmi: input_mode 2, set a_b + fmi2DoStep 1 ms + get a1 a_se ssws",
+        |b| {
+            b.iter(|| unsafe {
+                let u = [black_box(0.3)];
+                lib.fmi2SetReal(acc.c, a_b.as_ptr(), 1, u.as_ptr());
+                lib.fmi2DoStep(acc.c, ta, 1e-3, 1);
+                ta += 1e-3;
+                lib.fmi2GetReal(acc.c, outputs.as_ptr(), 3, y.as_mut_ptr());
+                black_box(y)
+            })
+        },
+    );
+
     let lib3 = unsafe { fmi_export::fmi_sys::fmi3::Fmi3Binding::new(fmu.library_path()).unwrap() };
     let token = std::ffi::CString::new(fmu.guid()).unwrap();
     let c3 = unsafe {
