@@ -42,6 +42,17 @@ import test_system as vehicle_oracle  # noqa: E402  (the quarter car's)
 
 TOOL = "seat-fmu"
 STOP, STEP = 5.0, 1e-3
+# Model Exchange: an importer integrates between its own communication points and sets the
+# inputs only there (FMPy's cross-check does: it picks StepSize as its output interval,
+# doubled until at most 1000 points, and holds the inputs in between, whatever RelTol says).
+# So the Model Exchange experiments last 1000 steps, and its communication points are the
+# samples of _in.csv: the input it holds between them then differs from the linear one of
+# the reference by one sample's change (about 1 % of each peak), not by eight.
+STOP_ME = 1000 * STEP
+
+
+def stop_of(kind):
+    return STOP if kind == "cs" else STOP_ME
 SEAT_OUT = ["x_se", "a_se", "x1", "a1", "x7", "ssws", "F_b", "F_total"]
 VEHICLE_OUT = ["x_floor", "v_floor", "a_floor", "x_u", "v_u", "d_tyre"]
 # binaries/<folder> for each cross-check platform, by FMI version.
@@ -77,7 +88,7 @@ def describe(fmu):
 
 
 def seat_reference(kind, p):
-    t = np.round(np.arange(0.0, STOP + STEP / 2, STEP), 12)
+    t = np.round(np.arange(0.0, stop_of(kind) + STEP / 2, STEP), 12)
     xb, vb = seat_oracle.sine_floor(t)
     ref = seat_oracle.reference(p, t, xb, vb, STEP, hold="zoh" if kind == "cs" else "foh")
     inputs = {"x_b": xb, "v_b": vb}
@@ -87,10 +98,11 @@ def seat_reference(kind, p):
 def vehicle_reference(fmu, kind, p):
     """The car under a seat force about its static value, on its own road (z_r from the FMU)."""
     from fmpy import simulate_fmu
-    t = np.round(np.arange(0.0, STOP + STEP / 2, STEP), 12)
+    stop = stop_of(kind)
+    t = np.round(np.arange(0.0, stop + STEP / 2, STEP), 12)
     f = p["F_static"] + 150.0 * np.sin(2 * np.pi * 1.7 * t) + 40.0 * np.cos(2 * np.pi * 6.1 * t)
     signal = np.array(list(zip(t, f)), dtype=[("time", float), ("F_seat", float)])
-    road = simulate_fmu(str(fmu), fmi_type="CoSimulation", stop_time=STOP, step_size=STEP,
+    road = simulate_fmu(str(fmu), fmi_type="CoSimulation", stop_time=stop, step_size=STEP,
                         output_interval=STEP, input=signal, output=["z_r"])
     zr = road["z_r"]
     Av, B0v, B1v = vehicle_oracle.vehicle_matrices(p)
@@ -153,11 +165,11 @@ def package(fmu, model, out, tool_version, command):
             write_csv(d / f"{model}_in.csv", t, inputs)
             write_csv(d / f"{model}_ref.csv", t, ref)
             (d / f"{model}_ref.opt").write_text(
-                f"StartTime, 0.0\nStopTime, {STOP}\nStepSize, {STEP}\nRelTol, 1e-06\n")
+                f"StartTime, 0.0\nStopTime, {stop_of(kind)}\nStepSize, {STEP}\nRelTol, 1e-06\n")
             (d / "ReadMe.txt").write_text(README.format(
                 model=model, what=what, ver=ver,
                 kind_long="Co-Simulation" if kind == "cs" else "Model Exchange",
-                platform=platform, tool=TOOL, tool_version=tool_version, stop=STOP, step=STEP,
+                platform=platform, tool=TOOL, tool_version=tool_version, stop=stop_of(kind), step=STEP,
                 inputs=", ".join(inputs),
                 hold=("inputs held over each communication step (no input derivatives)" if kind == "cs"
                       else "inputs linear between the samples of the input file"),

@@ -2,8 +2,9 @@
 cross-check checks it: FMPy's fmpy.cross_check.validate_vendor_repo validates every test FMU
 and its files; `python -m fmpy.cross_check --simulate`, FMPy as the importing tool, simulates
 the linux64 packages and compares them with the references; its Co-Simulation results,
-written in the results layout, validate with every model passed (Model Exchange: see the
-note in the last test). The references are the exact solution
+written in the results layout, validate with every model passed, Model Exchange too (its
+experiments are 1000 steps long, so that FMPy, which sets inputs only at its output points,
+sets them at every sample of _in.csv). The references are the exact solution
 (tests/test_fmpy.py, tests/test_system.py), so the FMU's result is also held to 1e-9 of each
 signal's peak, far inside the cross-check's band, and a wrong reference is caught."""
 import os
@@ -109,15 +110,18 @@ def test_the_results_validate_with_every_model_passed_and_the_fmu_is_the_exact_s
         ver, kind, platform, model = parts(d)
         opts, ref, res = simulate(d)
         problem = validate_result(res, ref, opts["StartTime"], opts["StopTime"])
-        if kind == "me":
-            # Open: FMPy's Model Exchange runs of the seat leave the band for a_se (its CVODE
-            # result is 0.2-5 % of the peak off the exact solution); reported, not passed.
-            print(f"{d}: {problem or 'inside the band'}")
-            continue
         assert problem is None, f"{d}: {problem}"
-        # Co-Simulation is the exact solution at every 1 ms step, far inside the band. (Model
-        # Exchange is held to the band only: FMPy's CVODE runs of it are off the exact solution
-        # by 0.2-5 % of the peak at rtol 1e-8, and fail at 1e-10; see docs/interop.md.)
+        if kind == "me":
+            # FMPy holds the inputs between its communication points (every 1 ms sample here),
+            # the reference has them linear: the difference is one sample's change, 1-4 % of
+            # each peak (4 % for ssws, the smallest; FMPy's CVODE tolerance, 1e-5 by default,
+            # adds nothing visible). With 5 s, FMPy would sample every 8 ms: 5-13 % off, and
+            # a_se outside the band.
+            for n in ref.dtype.names[1:]:
+                peak = np.abs(ref[n]).max()
+                err = np.abs(res[n] - np.interp(res["time"], ref["time"], ref[n])).max()
+                assert err <= 0.06 * peak, f"{d}: {n}: {err:.3e} of peak {peak:.3e}"
+        # Co-Simulation is the exact solution at every 1 ms step, far inside the band.
         if kind == "cs":
             _, _, exact = simulate(d, exact=True)
             for n in ref.dtype.names[1:]:
@@ -136,7 +140,8 @@ def test_the_results_validate_with_every_model_passed_and_the_fmu_is_the_exact_s
     fmu_count, result_count, problems = validate_repo(str(repo))
     assert problems == []
     cs = [m for m in models if parts(m)[1] == "cs" and parts(m)[2] == "linux64"]
-    assert (fmu_count, result_count) == (len(models), passed) and passed == len(cs)
+    linux = [m for m in models if parts(m)[2] == "linux64"]
+    assert (fmu_count, result_count) == (len(models), passed) and passed == len(linux) > len(cs)
 
     # The check can fail, though its band is wide (10 % of the range, and the extremes over
     # 21 of 1000 samples, a tenth of a second: a 30 % error of these oscillations passes it,
