@@ -5,9 +5,7 @@
 #![forbid(unsafe_code)]
 
 use crate::description::{self, start_params, Kind, START_INPUTS};
-use crate::model::{
-    InputMode, Output, Seat, StepError, NDOF, NFLOOR, NFMU_INPUT, NINPUT, NSTATE,
-};
+use crate::model::{InputMode, Output, Seat, StepError, NDOF, NFLOOR, NFMU_INPUT, NINPUT, NSTATE};
 use fmi_export::{Model, Outcome, Stage};
 
 /// The largest communication step (s) the FMU takes, 100 times the usual 1 ms. With the
@@ -400,9 +398,19 @@ mod tests {
     fn the_described_states_are_the_models_state_vector() {
         let d = description::DESCRIPTION;
         assert_eq!(d.states.len(), NSTATE + NFLOOR);
-        for (k, (&state, &der)) in d.states[NSTATE..].iter().zip(&d.derivatives[NSTATE..]).enumerate() {
-            assert!(matches!(kind(state), Ok(Kind::Floor(f)) if f == k), "floor state {k}");
-            assert!(matches!(kind(der), Ok(Kind::Floor(f)) if f == k + 1), "floor derivative {k}");
+        for (k, (&state, &der)) in d.states[NSTATE..]
+            .iter()
+            .zip(&d.derivatives[NSTATE..])
+            .enumerate()
+        {
+            assert!(
+                matches!(kind(state), Ok(Kind::Floor(f)) if f == k),
+                "floor state {k}"
+            );
+            assert!(
+                matches!(kind(der), Ok(Kind::Floor(f)) if f == k + 1),
+                "floor derivative {k}"
+            );
         }
         for (s, (&state, &der)) in d.states.iter().zip(d.derivatives).take(NSTATE).enumerate() {
             let (want_state, want_der) = if s < NDOF {

@@ -112,7 +112,12 @@ fn the_floors_integrals_are_their_closed_forms() {
     seat.set_input(2, a0);
     seat.set_input_derivative(2, j);
     let mut t = 0.0;
-    for (k, h) in [1e-3, 2.5e-4, 7e-3, 1e-3].into_iter().cycle().take(400).enumerate() {
+    for (k, h) in [1e-3, 2.5e-4, 7e-3, 1e-3]
+        .into_iter()
+        .cycle()
+        .take(400)
+        .enumerate()
+    {
         seat.step(h).unwrap();
         t += h;
         let want = [

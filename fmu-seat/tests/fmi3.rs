@@ -234,7 +234,11 @@ fn fmi3_co_simulation_equals_fmi2_bit_for_bit() {
         // `time` is the independent variable, one past the variables: read, never written.
         let time_vr = {
             use fmi::traits::FmiImport;
-            fmu.import.model_description().model_variables.variables.len() as u32
+            fmu.import
+                .model_description()
+                .model_variables
+                .variables
+                .len() as u32
         };
         let (s, tv) = three.get(&[time_vr, fmu.vr("a1")]);
         assert_eq!(s, OK3);

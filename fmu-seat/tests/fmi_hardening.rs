@@ -116,8 +116,17 @@ fn every_parameter_is_checked_against_its_declared_range() {
 fn a_bad_input_mode_is_refused_naming_the_modes() {
     let fmu = Fmu::load();
     for (k, (bad, words)) in [
-        (1.5, ["input_mode = 1.5", "expected 1 (the floor's displacement"]),
-        (1.0 + f64::EPSILON, ["input_mode = 1.0000000000000002", "or 2 (the floor's acceleration"]),
+        (
+            1.5,
+            ["input_mode = 1.5", "expected 1 (the floor's displacement"],
+        ),
+        (
+            1.0 + f64::EPSILON,
+            [
+                "input_mode = 1.0000000000000002",
+                "or 2 (the floor's acceleration",
+            ],
+        ),
         (3.0, ["input_mode = 3", "outside its valid range [1, 2]"]),
         (0.0, ["input_mode = 0", "outside its valid range [1, 2]"]),
         (f64::NAN, ["input_mode = NaN", "expected a finite value"]),
@@ -126,7 +135,11 @@ fn a_bad_input_mode_is_refused_naming_the_modes() {
     .enumerate()
     {
         let inst = Inst::new(&fmu, &format!("input-mode-{k}"));
-        assert_eq!(inst.set(&["input_mode"], &[bad]), ERROR, "input_mode = {bad}");
+        assert_eq!(
+            inst.set(&["input_mode"], &[bad]),
+            ERROR,
+            "input_mode = {bad}"
+        );
         inst.assert_logged(&["fmi2SetReal", words[0], words[1]]);
         assert_reset_recovers(&fmu, &inst);
     }

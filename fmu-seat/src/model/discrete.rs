@@ -60,7 +60,9 @@ impl Floor {
     #[inline]
     pub fn step(&self, f: &[f64; NFLOOR], a_b: f64, da_b: f64) -> [f64; NFLOOR] {
         std::array::from_fn(|r| {
-            self.phi[r][0] * f[0] + self.phi[r][1] * f[1] + self.gamma0[r] * a_b
+            self.phi[r][0] * f[0]
+                + self.phi[r][1] * f[1]
+                + self.gamma0[r] * a_b
                 + self.gamma1[r] * da_b
         })
     }

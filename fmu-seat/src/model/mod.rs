@@ -12,8 +12,8 @@ mod system;
 
 pub use discrete::{Discrete, Floor};
 pub use lti::{expm, DiscretisationError, ExpmError};
-pub use mode::InputMode;
 pub use matrices::{damping_matrix, input_matrix, mass_matrix, stiffness_matrix, Link, LINKS};
+pub use mode::InputMode;
 pub use params::{check_value, ParamError, Params};
 pub use seat::{Seat, StepError};
 pub use system::{Output, System};

@@ -55,7 +55,15 @@ mod tests {
     fn only_one_and_two_name_a_mode() {
         assert_eq!(InputMode::from_value(1.0), Ok(InputMode::Displacement));
         assert_eq!(InputMode::from_value(2.0), Ok(InputMode::Acceleration));
-        for bad in [0.0, 1.5, 3.0, -1.0, f64::NAN, f64::INFINITY, 1.0 + f64::EPSILON] {
+        for bad in [
+            0.0,
+            1.5,
+            3.0,
+            -1.0,
+            f64::NAN,
+            f64::INFINITY,
+            1.0 + f64::EPSILON,
+        ] {
             let e = InputMode::from_value(bad).unwrap_err();
             assert!(e.contains("expected 1") && e.contains("or 2"), "{e}");
         }

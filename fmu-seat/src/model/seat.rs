@@ -333,10 +333,7 @@ impl Seat {
             return Err(StepError::NonFinite);
         }
         let foh = self.da_b.to_bits() << 1 != 0;
-        let (u, du) = (
-            InputVec::new(self.a_b, 0.0),
-            InputVec::new(self.da_b, 0.0),
-        );
+        let (u, du) = (InputVec::new(self.a_b, 0.0), InputVec::new(self.da_b, 0.0));
         if !d.advance(&mut self.z, &u, foh.then_some(&du)) {
             return Err(StepError::NonFinite);
         }
@@ -351,10 +348,9 @@ impl Seat {
     fn drive(&self) -> (InputVec, InputVec) {
         match self.mode {
             InputMode::Displacement => (self.u, self.du),
-            InputMode::Acceleration => (
-                InputVec::new(self.a_b, 0.0),
-                InputVec::new(self.da_b, 0.0),
-            ),
+            InputMode::Acceleration => {
+                (InputVec::new(self.a_b, 0.0), InputVec::new(self.da_b, 0.0))
+            }
         }
     }
 
