@@ -263,7 +263,9 @@ def test_docs_fmpy_snippet_runs(fmu, capsys):
     code = section.split("```python", 1)[1].split("```", 1)[0]
     exec(compile(code, "docs/fmu.md", "exec"), {"FMU": fmu})
     out = capsys.readouterr().out
-    peak = float(out.split()[3])
+    # FMPy may warn first about the input this mode does not read (a_b).
+    line = next(l for l in out.splitlines() if l.startswith("peak head acceleration"))
+    peak = float(line.split()[3])
     assert abs(peak - 8.7921) / 8.7921 < 0.02, out
 
 
