@@ -205,11 +205,12 @@ fn response(p: &Params, w: f64) -> [(f64, f64); 8] {
         ((x.0 * y.0 + x.1 * y.1) / d, (x.1 * y.0 - x.0 * y.1) / d)
     };
     for piv in 0..8 {
-        for r in piv + 1..8 {
-            let f = div(a[r][piv], a[piv][piv]);
-            for col in piv..9 {
-                let t = mul(f, a[piv][col]);
-                a[r][col] = (a[r][col].0 - t.0, a[r][col].1 - t.1);
+        let pivot_row = a[piv];
+        for row in a.iter_mut().skip(piv + 1) {
+            let f = div(row[piv], pivot_row[piv]);
+            for (x, &p) in row.iter_mut().zip(&pivot_row).skip(piv) {
+                let t = mul(f, p);
+                *x = (x.0 - t.0, x.1 - t.1);
             }
         }
     }
