@@ -321,9 +321,15 @@ pub unsafe fn get_float64<M: Model>(
                 slice(vr, nvr, "valueReferences")?,
                 slice_mut(values, nvr, "values")?,
             );
+            // `time` is one past the variables, so the layer's one pass refuses it as unknown:
+            // only then is it looked for (the hot path makes no second pass).
             let time = time_vr::<M>();
+            let err = match inst.get_real(vrs, out) {
+                Ok(()) => return Ok(()),
+                Err(e) => e,
+            };
             if !vrs.contains(&time) {
-                return inst.get_real(vrs, out);
+                return Err(err);
             }
             for (&r, o) in vrs.iter().zip(out.iter_mut()) {
                 *o = if r == time {
@@ -354,10 +360,15 @@ pub unsafe fn set_float64<M: Model>(
                 slice(vr, nvr, "valueReferences")?,
                 slice(values, nvr, "values")?,
             );
-            if vrs.contains(&time_vr::<M>()) {
-                return Err(time_is_read_only());
-            }
-            inst.set_real(vrs, vals)
+            // All or none: refused as unknown by the layer's one pass, `time` gets its own
+            // message (looked for only then).
+            inst.set_real(vrs, vals).map_err(|e| {
+                if vrs.contains(&time_vr::<M>()) {
+                    time_is_read_only()
+                } else {
+                    e
+                }
+            })
         })
     }
 }
