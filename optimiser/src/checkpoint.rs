@@ -36,81 +36,34 @@ pub const SYNC_EVERY: std::time::Duration = std::time::Duration::from_secs(1);
 /// A study's state between generations, as the run uses it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct State {
-    pub ga: GaState,
-    pub progress: Progress,
+    /// The algorithm's state and the loop's progress.
+    pub search: Search,
     /// Outcome of every candidate simulated, by the bit patterns of its values.
     pub cache: HashMap<Vec<u64>, Outcome>,
     pub simulations: usize,
     pub failures: usize,
     pub failure_examples: Vec<String>,
-    /// The GA has ended and the points after it (optimum, passive, reference) are scored.
+    /// The algorithm has ended and the points after it (optimum, passive, reference) are
+    /// scored.
     pub finished: bool,
-    /// A study of several objectives: NSGA-II's state besides the random-number position,
-    /// count of evaluations and time, which `ga` and `progress` hold (their GA fields empty).
-    pub nsga2: Option<Nsga2Part>,
 }
 
-/// What NSGA-II's state and progress hold beyond a GA's.
+/// The algorithm's state with the executor's progress, for either algorithm.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Nsga2Part {
-    pub members: Vec<Member>,
-    pub front: Vec<usize>,
-    pub crowding: Vec<f64>,
-    pub told: usize,
-    pub archive: Vec<Member>,
-    pub records: Vec<nsga2::Record>,
-    pub reference: Option<Vec<f64>>,
+pub enum Search {
+    /// One objective: the GA.
+    Ga(GaState, Progress<Record>),
+    /// Several objectives: NSGA-II.
+    Nsga2(Nsga2State, Progress<nsga2::Record>),
 }
 
-impl Nsga2Part {
-    /// NSGA-II's state and progress split into the checkpoint's shared fields and its own.
-    pub fn split(state: Nsga2State, p: nsga2::Progress) -> (GaState, Progress, Nsga2Part) {
-        let ga = GaState {
-            population: vec![],
-            scores: vec![],
-            violations: vec![],
-            rng: state.rng,
-            history: vec![],
-            history_violations: vec![],
-        };
-        let progress = Progress {
-            evaluations: p.evaluations,
-            records: vec![],
-            elapsed: p.elapsed,
-        };
-        let part = Nsga2Part {
-            members: state.members,
-            front: state.front,
-            crowding: state.crowding,
-            told: state.told,
-            archive: state.archive,
-            records: p.records,
-            reference: p.reference,
-        };
-        (ga, progress, part)
-    }
-}
-
-impl State {
-    /// NSGA-II's state and progress, for a checkpoint of a study of several objectives.
-    pub fn nsga2(&self) -> Option<(Nsga2State, nsga2::Progress)> {
-        let n = self.nsga2.clone()?;
-        Some((
-            Nsga2State {
-                members: n.members,
-                front: n.front,
-                crowding: n.crowding,
-                rng: self.ga.rng.clone(),
-                told: n.told,
-                archive: n.archive,
-            },
-            nsga2::Progress {
-                evaluations: self.progress.evaluations,
-                records: n.records,
-                elapsed: self.progress.elapsed,
-                reference: n.reference,
-            },
-        ))
+impl Search {
+    /// Generations completed after the initial population.
+    pub fn generation(&self) -> usize {
+        match self {
+            Search::Ga(g, _) => g.history.len().saturating_sub(1),
+            Search::Nsga2(n, _) => n.told.saturating_sub(1),
+        }
     }
 }
 
@@ -220,15 +173,14 @@ struct ParetoRecordBits {
 }
 
 impl Nsga2File {
-    fn of(n: &Nsga2Part) -> Nsga2File {
+    fn of(n: &Nsga2State, records: &[nsga2::Record]) -> Nsga2File {
         Nsga2File {
             members: n.members.iter().map(MemberBits::of).collect(),
             front: n.front.clone(),
             crowding: bits(&n.crowding),
             told: n.told,
             archive: n.archive.iter().map(MemberBits::of).collect(),
-            records: n
-                .records
+            records: records
                 .iter()
                 .map(|r| ParetoRecordBits {
                     generation: r.generation,
@@ -243,27 +195,44 @@ impl Nsga2File {
         }
     }
 
-    fn part(&self) -> Nsga2Part {
-        Nsga2Part {
+    /// NSGA-II's state (with the random-number position kept in the shared fields) and its
+    /// records.
+    fn state(&self, rng: RngState) -> (Nsga2State, Vec<nsga2::Record>) {
+        let state = Nsga2State {
             members: self.members.iter().map(MemberBits::member).collect(),
             front: self.front.clone(),
             crowding: floats(&self.crowding),
+            rng,
             told: self.told,
             archive: self.archive.iter().map(MemberBits::member).collect(),
-            records: self
-                .records
-                .iter()
-                .map(|r| nsga2::Record {
-                    generation: r.generation,
-                    front: r.front,
-                    feasible: r.feasible,
-                    hypervolume: f64::from_bits(r.hypervolume),
-                    evaluations: r.evaluations,
-                    time: f64::from_bits(r.time),
-                })
-                .collect(),
             reference: self.reference.as_deref().map(floats),
-        }
+        };
+        let records = self
+            .records
+            .iter()
+            .map(|r| nsga2::Record {
+                generation: r.generation,
+                front: r.front,
+                feasible: r.feasible,
+                hypervolume: f64::from_bits(r.hypervolume),
+                evaluations: r.evaluations,
+                time: f64::from_bits(r.time),
+            })
+            .collect();
+        (state, records)
+    }
+}
+
+fn record_bits(r: &Record) -> RecordBits {
+    RecordBits {
+        generation: r.generation,
+        best: r.best.to_bits(),
+        mean: r.mean.to_bits(),
+        worst: r.worst.to_bits(),
+        violation: r.violation.to_bits(),
+        feasible: r.feasible,
+        evaluations: r.evaluations,
+        time: r.time.to_bits(),
     }
 }
 
@@ -341,46 +310,58 @@ pub fn save(path: &Path, settings: &Fingerprint, s: &State, sync: bool) -> io::R
         })
         .collect();
     evaluated.sort_by(|a, b| a.x.cmp(&b.x));
+    // NSGA-II keeps its random-number position, count of evaluations and time in the
+    // shared fields, its own state under `nsga2`, the GA's fields empty.
+    let none = GaState {
+        population: vec![],
+        scores: vec![],
+        violations: vec![],
+        rng: match &s.search {
+            Search::Ga(g, _) => g.rng.clone(),
+            Search::Nsga2(n, _) => n.rng.clone(),
+        },
+        history: vec![],
+        history_violations: vec![],
+    };
+    let (ga, evaluations, elapsed, records, nsga2) = match &s.search {
+        Search::Ga(g, p) => (
+            g,
+            p.evaluations,
+            p.elapsed,
+            p.records.iter().map(record_bits).collect(),
+            None,
+        ),
+        Search::Nsga2(n, p) => (
+            &none,
+            p.evaluations,
+            p.elapsed,
+            vec![],
+            Some(Nsga2File::of(n, &p.records)),
+        ),
+    };
     let file = StudyFile {
         format: FORMAT,
         study: settings.settings.clone(),
         fmu_sha256: Some(settings.fmu_sha256.clone()),
         floor_sha256: settings.floor_sha256.clone(),
         finished: s.finished,
-        generation: match &s.nsga2 {
-            Some(n) => n.told.saturating_sub(1),
-            None => s.ga.history.len().saturating_sub(1),
-        },
-        population: s.ga.population.iter().map(|x| bits(x)).collect(),
-        scores: bits(&s.ga.scores),
-        violations: bits(&s.ga.violations),
-        history: bits(&s.ga.history),
-        history_violations: bits(&s.ga.history_violations),
-        rng_seed: s.ga.rng.seed.iter().map(|b| format!("{b:02x}")).collect(),
-        rng_stream: s.ga.rng.stream,
-        rng_word_pos: s.ga.rng.word_pos.to_string(),
-        evaluations: s.progress.evaluations,
-        elapsed: s.progress.elapsed.to_bits(),
-        records: s
-            .progress
-            .records
-            .iter()
-            .map(|r| RecordBits {
-                generation: r.generation,
-                best: r.best.to_bits(),
-                mean: r.mean.to_bits(),
-                worst: r.worst.to_bits(),
-                violation: r.violation.to_bits(),
-                feasible: r.feasible,
-                evaluations: r.evaluations,
-                time: r.time.to_bits(),
-            })
-            .collect(),
+        generation: s.search.generation(),
+        population: ga.population.iter().map(|x| bits(x)).collect(),
+        scores: bits(&ga.scores),
+        violations: bits(&ga.violations),
+        history: bits(&ga.history),
+        history_violations: bits(&ga.history_violations),
+        rng_seed: ga.rng.seed.iter().map(|b| format!("{b:02x}")).collect(),
+        rng_stream: ga.rng.stream,
+        rng_word_pos: ga.rng.word_pos.to_string(),
+        evaluations,
+        elapsed: elapsed.to_bits(),
+        records,
         simulations: s.simulations,
         failures: s.failures,
         failure_examples: s.failure_examples.clone(),
         evaluated,
-        nsga2: s.nsga2.as_ref().map(Nsga2File::of),
+        nsga2,
     };
     let text = serde_json::to_string(&file).map_err(io::Error::other)?;
     atomic::write_bytes_synced(path, (text + "\n").as_bytes(), sync)
@@ -463,51 +444,67 @@ pub fn load(path: &Path, settings: &Fingerprint) -> io::Result<Option<State>> {
             Ok((e.x, o))
         })
         .collect::<io::Result<HashMap<_, _>>>()?;
+    let rng = RngState {
+        seed,
+        stream: f.rng_stream,
+        word_pos,
+    };
+    let search = match &f.nsga2 {
+        Some(n) => {
+            let (state, records) = n.state(rng);
+            Search::Nsga2(
+                state,
+                Progress {
+                    evaluations: f.evaluations,
+                    records,
+                    elapsed: f64::from_bits(f.elapsed),
+                },
+            )
+        }
+        None => Search::Ga(
+            GaState {
+                population: f.population.iter().map(|x| floats(x)).collect(),
+                violations: if f.violations.is_empty() {
+                    vec![0.0; f.scores.len()]
+                } else {
+                    floats(&f.violations)
+                },
+                scores: floats(&f.scores),
+                rng,
+                history_violations: if f.history_violations.is_empty() {
+                    vec![0.0; f.history.len()]
+                } else {
+                    floats(&f.history_violations)
+                },
+                history: floats(&f.history),
+            },
+            Progress {
+                evaluations: f.evaluations,
+                records: f
+                    .records
+                    .iter()
+                    .map(|r| Record {
+                        generation: r.generation,
+                        best: f64::from_bits(r.best),
+                        mean: f64::from_bits(r.mean),
+                        worst: f64::from_bits(r.worst),
+                        violation: f64::from_bits(r.violation),
+                        feasible: r.feasible,
+                        evaluations: r.evaluations,
+                        time: f64::from_bits(r.time),
+                    })
+                    .collect(),
+                elapsed: f64::from_bits(f.elapsed),
+            },
+        ),
+    };
     Ok(Some(State {
-        ga: GaState {
-            population: f.population.iter().map(|x| floats(x)).collect(),
-            violations: if f.violations.is_empty() {
-                vec![0.0; f.scores.len()]
-            } else {
-                floats(&f.violations)
-            },
-            scores: floats(&f.scores),
-            rng: RngState {
-                seed,
-                stream: f.rng_stream,
-                word_pos,
-            },
-            history_violations: if f.history_violations.is_empty() {
-                vec![0.0; f.history.len()]
-            } else {
-                floats(&f.history_violations)
-            },
-            history: floats(&f.history),
-        },
-        progress: Progress {
-            evaluations: f.evaluations,
-            records: f
-                .records
-                .iter()
-                .map(|r| Record {
-                    generation: r.generation,
-                    best: f64::from_bits(r.best),
-                    mean: f64::from_bits(r.mean),
-                    worst: f64::from_bits(r.worst),
-                    violation: f64::from_bits(r.violation),
-                    feasible: r.feasible,
-                    evaluations: r.evaluations,
-                    time: f64::from_bits(r.time),
-                })
-                .collect(),
-            elapsed: f64::from_bits(f.elapsed),
-        },
+        search,
         cache,
         simulations: f.simulations,
         failures: f.failures,
         failure_examples: f.failure_examples,
         finished: f.finished,
-        nsga2: f.nsga2.as_ref().map(Nsga2File::part),
     }))
 }
 
@@ -621,39 +618,41 @@ mod tests {
             bits(&[f64::NAN, -0.0]),
             Err("fmi2DoStep returned fmi2Error".into()),
         );
+        let ga = GaState {
+            population: vec![odd[..3].to_vec(), odd[3..6].to_vec()],
+            scores: vec![odd[1], odd[6]],
+            violations: vec![0.0, odd[4]],
+            rng: RngState {
+                seed: std::array::from_fn(|i| (i * 37 % 256) as u8),
+                stream: u64::MAX - 3,
+                word_pos: (1u128 << 100) + 12345,
+            },
+            history: vec![odd[6], odd[4]],
+            history_violations: vec![odd[2], 0.0],
+        };
         let s = State {
-            ga: GaState {
-                population: vec![odd[..3].to_vec(), odd[3..6].to_vec()],
-                scores: vec![odd[1], odd[6]],
-                violations: vec![0.0, odd[4]],
-                rng: RngState {
-                    seed: std::array::from_fn(|i| (i * 37 % 256) as u8),
-                    stream: u64::MAX - 3,
-                    word_pos: (1u128 << 100) + 12345,
-                },
-                history: vec![odd[6], odd[4]],
-                history_violations: vec![odd[2], 0.0],
-            },
-            progress: Progress {
-                evaluations: 77,
-                records: vec![Record {
-                    generation: 1,
-                    best: odd[6],
-                    mean: odd[1],
-                    worst: odd[0],
-                    violation: odd[3],
-                    feasible: 1,
+            search: Search::Ga(
+                ga.clone(),
+                Progress {
                     evaluations: 77,
-                    time: 0.123456789,
-                }],
-                elapsed: 2.5e-7,
-            },
+                    records: vec![Record {
+                        generation: 1,
+                        best: odd[6],
+                        mean: odd[1],
+                        worst: odd[0],
+                        violation: odd[3],
+                        feasible: 1,
+                        evaluations: 77,
+                        time: 0.123456789,
+                    }],
+                    elapsed: 2.5e-7,
+                },
+            ),
             cache,
             simulations: 60,
             failures: 1,
             failure_examples: vec!["at (NaN, -0): worker killed by SIGSEGV".into()],
             finished: true,
-            nsga2: None,
         };
         let dir = tempfile::tempdir().unwrap();
         let p = path(dir.path(), "sine");
@@ -671,10 +670,13 @@ mod tests {
             std::fs::read(&p).unwrap(),
             std::fs::read(dir.path().join("again.json")).unwrap()
         );
-        assert_eq!(bits(&back.ga.population[0]), bits(&s.ga.population[0]));
-        assert_eq!(back.ga.rng, s.ga.rng);
-        assert_eq!(back.progress.records[0].worst.to_bits(), f64::NAN.to_bits());
-        assert_eq!(back.progress.elapsed, 2.5e-7);
+        let Search::Ga(back_ga, back_progress) = &back.search else {
+            panic!("a GA's checkpoint came back as NSGA-II's")
+        };
+        assert_eq!(bits(&back_ga.population[0]), bits(&ga.population[0]));
+        assert_eq!(back_ga.rng, ga.rng);
+        assert_eq!(back_progress.records[0].worst.to_bits(), f64::NAN.to_bits());
+        assert_eq!(back_progress.elapsed, 2.5e-7);
         assert_eq!(back.cache.len(), 2);
         assert_eq!(back.failure_examples, s.failure_examples);
         // Another study's checkpoint, a missing one, a broken one.
@@ -711,11 +713,12 @@ mod tests {
             members: (0..4).map(member).collect(),
             front: vec![0, 0, 1, 3],
             crowding: vec![f64::INFINITY, odd[5], f64::NAN, 0.0],
-            rng: s.ga.rng.clone(),
+            rng: ga.rng.clone(),
             told: 6,
             archive: vec![member(5), member(6)],
+            reference: Some(vec![odd[5], 1.1]),
         };
-        let progress = nsga2::Progress {
+        let progress = Progress {
             evaluations: 31,
             records: vec![nsga2::Record {
                 generation: 5,
@@ -726,19 +729,18 @@ mod tests {
                 time: odd[6],
             }],
             elapsed: 1.75,
-            reference: Some(vec![odd[5], 1.1]),
         };
-        let (ga, shared, part) = Nsga2Part::split(nsga.clone(), progress.clone());
         let n = State {
-            ga,
-            progress: shared,
-            nsga2: Some(part),
+            search: Search::Nsga2(nsga.clone(), progress.clone()),
             finished: false,
             ..s.clone()
         };
         let q = path(dir.path(), "pareto");
         save(&q, &this, &n, false).unwrap();
-        let (back_state, back_progress) = load(&q, &this).unwrap().unwrap().nsga2().unwrap();
+        let Search::Nsga2(back_state, back_progress) = load(&q, &this).unwrap().unwrap().search
+        else {
+            panic!("NSGA-II's checkpoint came back as a GA's")
+        };
         let key = |m: &[Member]| -> Vec<Vec<u64>> {
             m.iter()
                 .map(|m| {
@@ -766,9 +768,9 @@ mod tests {
             (
                 back_progress.evaluations,
                 back_progress.elapsed,
-                back_progress.reference
+                back_state.reference
             ),
-            (31, 1.75, progress.reference)
+            (31, 1.75, nsga.reference)
         );
         let text = std::fs::read_to_string(&q).unwrap();
         assert!(text.contains("\"generation\":5"), "{text}");

@@ -2,13 +2,13 @@
 //! evaluation pool plugged in, and score the FMU's start values (the passive design) and the
 //! study's reference point beside the optimum found.
 
-use crate::checkpoint::{self, State};
+use crate::checkpoint::{self, Search, State};
 use crate::constraint::total_violation;
 use crate::engine::{Engine, Pool, ThreadEngine};
 use crate::evaluate::{Evaluation, Outcome, Problem};
 use crate::fmu::Fmu;
 use crate::ga::nsga2::{self, Nsga2};
-use crate::ga::{self, Bounds, Fitness, Ga, Progress, Record};
+use crate::ga::{Algorithm, Bounds, Executor, Finished, Fitness, Ga, Progress, Record};
 use crate::resolved::{FmuIdentity, ResolvedStudy};
 use crate::results::{Bound, ConstraintValue, Hypervolume, OnBound, ON_BOUND};
 pub use crate::results::{FmuInfo, Named, Point, StudyResult};
@@ -74,22 +74,14 @@ impl Evaluator {
     }
 
     /// The study's state for a checkpoint: the algorithm's, the loop's and the evaluations'.
-    fn snapshot(
-        &self,
-        ga: ga::GaState,
-        progress: Progress,
-        nsga2: Option<checkpoint::Nsga2Part>,
-        finished: bool,
-    ) -> State {
+    fn snapshot(&self, search: Search, finished: bool) -> State {
         State {
-            ga,
-            progress,
+            search,
             cache: self.cache.clone(),
             simulations: self.simulations,
             failures: self.failures,
             failure_examples: self.failure_examples.clone(),
             finished,
-            nsga2,
         }
     }
 
@@ -339,13 +331,56 @@ impl Checkpointer<'_> {
     }
 }
 
+/// Runs `algorithm` (new, or restored with the loop's `progress`) on the one executor: its
+/// candidates evaluated by `ev` and scored by `score`, its state checkpointed after every
+/// generation (`search` makes the checkpoint's part of it), `observe` told each record.
+/// Returns the finished run, its time in seconds (with the time before a resume) and the
+/// evaluator.
+#[allow(clippy::too_many_arguments)]
+fn search<A: Algorithm>(
+    study: &Study,
+    algorithm: A,
+    progress: Progress<A::Record>,
+    ev: Evaluator,
+    score: impl Fn(&Outcome) -> A::Score,
+    ck: &mut Checkpointer,
+    search: impl Fn(A::State, Progress<A::Record>) -> Search,
+    mut observe: impl FnMut(&A::Record),
+) -> Result<(Finished<A>, f64, Evaluator), InputError> {
+    let start = Instant::now();
+    let before = progress.elapsed;
+    // The evaluator is used by the evaluations and read by the checkpoints between them.
+    let ev = std::cell::RefCell::new(ev);
+    let mut executor = Executor::new(algorithm)
+        .resume(progress)
+        .map_err(|e| InputError(format!("study {}: {e}", study.name)))?
+        .observe(|_, p| observe(p.records.last().expect("a record per generation")));
+    if ck.on() {
+        executor = executor.checkpoint(|state, p| {
+            let state = ev.borrow().snapshot(search(state, p.clone()), false);
+            ck.save(&state, false)
+        });
+    }
+    let mut evaluate = |batch: &[Vec<f64>]| -> Vec<A::Score> {
+        ev.borrow_mut().outcomes(batch).iter().map(&score).collect()
+    };
+    let Ok(finished) = executor.run(&mut evaluate) else {
+        unreachable!("no stop flag: the command line ends a run by its signals")
+    };
+    Ok((
+        finished,
+        before + start.elapsed().as_secs_f64(),
+        ev.into_inner(),
+    ))
+}
+
 /// Runs `study` as `options` say: from
 /// the start or from a checkpoint's state, writing its state after every generation.
 pub fn run_study_with(
     fmu: Arc<Fmu>,
     study: &Study,
     options: Options,
-    mut observe: impl FnMut(&Record),
+    observe: impl FnMut(&Record),
 ) -> Result<StudyResult, StudyError> {
     let input = |e: &dyn std::fmt::Display| InputError(format!("study {}: {e}", study.name));
     let (pool, problem) = pool(&fmu, study, &options)?;
@@ -379,51 +414,28 @@ pub fn run_study_with(
             observe,
         );
     }
-    // The GA's state after its last generation, for the final checkpoint.
-    let mut final_state = options.resume.as_ref().map(|s| s.ga.clone());
-    let (ga, progress) = match options.resume {
-        Some(s) => (
-            Ga::restore(study.ga.clone(), bounds, s.ga).map_err(|e| input(&e))?,
-            s.progress,
-        ),
-        None => (
-            Ga::new(study.ga.clone(), bounds, study.seed).map_err(|e| input(&e))?,
-            Progress::default(),
-        ),
+    let mut ga = Ga::new(study.ga.clone(), bounds, study.seed).map_err(|e| input(&e))?;
+    let progress = match options.resume.map(|s| s.search) {
+        Some(Search::Ga(state, progress)) => {
+            ga.restore(state).map_err(|e| input(&e))?;
+            progress
+        }
+        Some(Search::Nsga2(..)) => {
+            return Err(input(&"the checkpoint is NSGA-II's, not a single-objective GA's").into())
+        }
+        None => Progress::default(),
     };
-    let start = Instant::now();
-    let before = progress.elapsed;
-    // The evaluator is used by the GA's evaluations and read between generations.
-    let ev_cell = std::cell::RefCell::new(ev);
-    let outcome = ga::minimise_from(
+    let (finished, time, mut ev) = search(
+        study,
         ga,
         progress,
-        |batch| {
-            ev_cell
-                .borrow_mut()
-                .outcomes(batch)
-                .iter()
-                .map(|r| fitness(study, r))
-                .collect()
-        },
-        |ga, p| {
-            observe(p.records.last().expect("a record per generation"));
-            if ck.on() {
-                let state = ev_cell
-                    .borrow()
-                    .snapshot(ga.state(), p.clone(), None, false);
-                ck.save(&state, false);
-                final_state = Some(state.ga);
-            }
-        },
-    );
-    let mut ev = ev_cell.into_inner();
-    let time = before + start.elapsed().as_secs_f64();
-    let final_progress = Progress {
-        evaluations: outcome.evaluations,
-        records: outcome.records.clone(),
-        elapsed: time,
-    };
+        ev,
+        |r| fitness(study, r),
+        &mut ck,
+        Search::Ga,
+        observe,
+    )?;
+    let outcome = finished.outcome();
     let mut best = outcome.best.clone();
     let mut refinement = None;
     if study.refine {
@@ -463,10 +475,14 @@ pub fn run_study_with(
         .ok_or_else(|| every_failed(study, &ev))?;
     let (passive, reference) = ev.passive_and_reference(&fmu, &names, study);
     let on_bounds = on_bounds(study, &optimum);
-    if let Some(state) = final_state {
-        let state = ev.snapshot(state, final_progress, None, true);
-        ck.save(&state, true);
-    }
+    let progress = Progress {
+        elapsed: time,
+        ..finished.progress
+    };
+    ck.save(
+        &ev.snapshot(Search::Ga(finished.algorithm.state(), progress), true),
+        true,
+    );
     Ok(StudyResult {
         study: study.clone(),
         fmu: FmuInfo::of(&fmu),
@@ -556,85 +572,52 @@ fn pareto(
     let names: Vec<String> = study.params.iter().map(|p| p.name.clone()).collect();
     let n_obj = study.objectives().len();
     let ops = study.nsga2.clone().unwrap_or_default();
-    let (ga, progress) = match resume {
-        Some(s) => {
-            let (state, progress) = s.nsga2().ok_or_else(|| {
-                input(&"the checkpoint is a single-objective GA's, not NSGA-II's")
-            })?;
-            let ga = Nsga2::restore(
-                study.ga.population,
-                study.ga.generations,
-                ops,
-                bounds,
-                state,
-            )
-            .map_err(|e| input(&e))?;
-            (ga, progress)
-        }
-        None => {
-            let ga = Nsga2::new(
-                study.ga.population,
-                study.ga.generations,
-                ops,
-                bounds,
-                study.seed,
-            )
-            .map_err(|e| input(&e))?;
-            (ga, nsga2::Progress::default())
-        }
-    };
-    // NSGA-II's state after its last generation, for the final checkpoint.
-    let mut final_state = resume.and_then(|s| s.nsga2()).map(|(s, _)| s);
     let reference = match &study.hv_reference {
         Some(r) => nsga2::Reference::Fixed(r.clone()),
         None => nsga2::Reference::FirstNadir,
     };
-    let start = Instant::now();
-    let before = progress.elapsed;
-    let ev_cell = std::cell::RefCell::new(ev);
-    let outcome = nsga2::minimise_from(
-        ga,
-        reference,
-        progress,
-        |batch| {
-            ev_cell
-                .borrow_mut()
-                .outcomes(batch)
-                .iter()
-                .map(|r| match r {
-                    Ok(e) => (
-                        e.objectives.clone(),
-                        total_violation(&study.constraints, &e.constraints),
-                    ),
-                    Err(_) => (vec![f64::INFINITY; n_obj], f64::INFINITY),
-                })
-                .unzip()
-        },
-        |ga, p| {
-            let r = p.records.last().expect("a record per generation");
-            if ck.on() {
-                let (g, shared, part) = checkpoint::Nsga2Part::split(ga.state(), p.clone());
-                ck.save(
-                    &ev_cell.borrow().snapshot(g, shared, Some(part), false),
-                    false,
-                );
-                final_state = Some(ga.state());
-            }
-            // The progress shows the hypervolume where a single objective shows the best.
-            observe(&Record {
-                generation: r.generation,
-                best: r.hypervolume,
-                mean: f64::NAN,
-                worst: f64::NAN,
-                violation: 0.0,
-                feasible: r.feasible,
-                evaluations: r.evaluations,
-                time: r.time,
-            })
-        },
-    );
-    let mut ev = ev_cell.into_inner();
-    let time = before + start.elapsed().as_secs_f64();
+    let mut ga = Nsga2::new(
+        study.ga.population,
+        study.ga.generations,
+        ops,
+        bounds,
+        study.seed,
+    )
+    .map_err(|e| input(&e))?
+    .with_reference(reference);
+    let progress = match resume.map(|s| s.search.clone()) {
+        Some(Search::Nsga2(state, progress)) => {
+            ga.restore(state).map_err(|e| input(&e))?;
+            progress
+        }
+        Some(Search::Ga(..)) => {
+            return Err(input(&"the checkpoint is a single-objective GA's, not NSGA-II's").into())
+        }
+        None => Progress::default(),
+    };
+    let score = |r: &Outcome| match r {
+        Ok(e) => (
+            e.objectives.clone(),
+            total_violation(&study.constraints, &e.constraints),
+        ),
+        Err(_) => (vec![f64::INFINITY; n_obj], f64::INFINITY),
+    };
+    // The progress shows the hypervolume where a single objective shows the best.
+    let observe = |r: &nsga2::Record| {
+        observe(&Record {
+            generation: r.generation,
+            best: r.hypervolume,
+            mean: f64::NAN,
+            worst: f64::NAN,
+            violation: 0.0,
+            feasible: r.feasible,
+            evaluations: r.evaluations,
+            time: r.time,
+        })
+    };
+    let (finished, time, mut ev) =
+        search(study, ga, progress, ev, score, ck, Search::Nsga2, observe)?;
+    let outcome = finished.outcome();
     let mut front = vec![];
     for m in &outcome.front {
         if let Some(p) = ev.point(&names, study, &m.x) {
@@ -657,16 +640,14 @@ fn pareto(
         })
     });
     let on_bounds = on_bounds(study, &optimum);
-    if let Some(state) = final_state {
-        let progress = nsga2::Progress {
-            evaluations: outcome.evaluations,
-            records: outcome.records.clone(),
-            elapsed: time,
-            reference: outcome.reference.clone(),
-        };
-        let (g, shared, part) = checkpoint::Nsga2Part::split(state, progress);
-        ck.save(&ev.snapshot(g, shared, Some(part), true), true);
-    }
+    let progress = Progress {
+        elapsed: time,
+        ..finished.progress
+    };
+    ck.save(
+        &ev.snapshot(Search::Nsga2(finished.algorithm.state(), progress), true),
+        true,
+    );
     Ok(StudyResult {
         study: study.clone(),
         fmu: FmuInfo::of(&fmu),
@@ -676,9 +657,7 @@ fn pareto(
         passive,
         reference,
         generations: outcome.generations,
-        termination: ga::Termination::Generations {
-            limit: study.ga.generations,
-        },
+        termination: outcome.termination,
         evaluations: outcome.evaluations,
         simulations: ev.simulations,
         failures: ev.failures,

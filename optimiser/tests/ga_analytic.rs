@@ -5,7 +5,7 @@
 //! collapses before a smooth interior optimum is pinned down to 1e-3; the sphere and
 //! Rastrigin runs therefore use a larger population and mutation rate, with the same operators.
 
-use optimiser::ga::{minimise, Bounds, Ga, Outcome, Settings};
+use optimiser::ga::{minimise, Algorithm, Bounds, Fitness, Ga, Outcome, Settings};
 
 fn run(
     f: impl Fn(&[f64]) -> f64,
@@ -147,13 +147,13 @@ fn elitism_keeps_the_best_individuals() {
     let mut ga = Ga::new(Settings::default(), bounds, 4).unwrap();
     let pop = ga.ask();
     let scores: Vec<f64> = pop.iter().map(|x| sphere(x)).collect();
-    ga.tell(scores.clone());
+    ga.tell(scores.iter().map(|&s| Fitness::of(s)).collect());
     let mut order: Vec<usize> = (0..50).collect();
     order.sort_by(|&a, &b| scores[a].total_cmp(&scores[b]));
     let children = ga.ask();
     assert_eq!(children.len(), 45);
     assert!(children.iter().all(|c| ga.bounds().contains(c)));
-    ga.tell(children.iter().map(|x| sphere(x)).collect());
+    ga.tell(children.iter().map(|x| Fitness::of(sphere(x))).collect());
     let (next, _) = ga.population();
     for (k, &i) in order[..5].iter().enumerate() {
         assert_eq!(next[k], pop[i], "elite {k}");

@@ -273,10 +273,7 @@ fn run(args: Args, ranks: Option<usize>) -> Result<u8, Error> {
             }
         }
         if let Some(s) = state.as_ref().filter(|s| !s.finished) {
-            let generation = match &s.nsga2 {
-                Some(n) => n.told.saturating_sub(1),
-                None => s.ga.history.len().saturating_sub(1),
-            };
+            let generation = s.search.generation();
             eprintln!(
                 "optimiser: study {}: resumed after generation {generation} of {}",
                 study.name, study.ga.generations

@@ -1,11 +1,13 @@
-//! A real-coded genetic algorithm with MATLAB `ga` semantics (docs/optimiser.md), generic: it proposes
-//! candidates ([`Ga::ask`]) and is told their scores ([`Ga::tell`]); how they are evaluated is
-//! someone else's business. The loop, termination and observers are in [`executor`].
+//! A real-coded genetic algorithm with MATLAB `ga` semantics (docs/optimiser.md), generic: it
+//! proposes candidates and is told their scores through the one [`Algorithm`] interface that
+//! NSGA-II ([`nsga2`]) shares; how they are evaluated is someone else's business. The loop,
+//! progress, checkpoints and stopping are [`executor`]'s.
 //!
 //! One generation: rank scaling → stochastic uniform selection → shuffled parents →
 //! heuristic crossover for `crossover_fraction` of the children, uniform mutation for the rest
 //! → the `elite` best survive unchanged.
 
+pub mod algorithm;
 pub mod crossover;
 pub mod executor;
 pub mod feasibility;
@@ -16,7 +18,8 @@ pub mod rng;
 pub mod scaling;
 pub mod selection;
 
-pub use executor::{minimise, minimise_constrained, minimise_from, Outcome, Progress, Record};
+pub use algorithm::Algorithm;
+pub use executor::{Evaluate, Executor, Finished, Progress, Stopped};
 pub use feasibility::Fitness;
 use rng::{Rng, RngState};
 use serde::{Deserialize, Serialize};
@@ -265,70 +268,6 @@ impl Ga {
         })
     }
 
-    /// The state between generations. Panics between [`Ga::ask`] and [`Ga::tell`], where a
-    /// generation is half done.
-    pub fn state(&self) -> GaState {
-        assert!(self.pending.is_none(), "state() between ask() and tell()");
-        GaState {
-            population: self.population.clone(),
-            scores: self.fitness.iter().map(|f| f.objective).collect(),
-            violations: self.fitness.iter().map(|f| f.violation).collect(),
-            rng: self.rng.state(),
-            history: self.history.iter().map(|f| f.objective).collect(),
-            history_violations: self.history.iter().map(|f| f.violation).collect(),
-        }
-    }
-
-    /// A GA continuing from `state` (taken from one with the same settings and bounds).
-    pub fn restore(settings: Settings, bounds: Bounds, state: GaState) -> Result<Ga, SettingError> {
-        settings.validate()?;
-        let n = if state.history.is_empty() {
-            0
-        } else {
-            settings.population
-        };
-        check(
-            state.population.len() == n
-                && state.scores.len() == n
-                && state.violations.len() == n
-                && state.history_violations.len() == state.history.len()
-                && state.population.iter().all(|x| x.len() == bounds.dim()),
-            "state",
-            format!(
-                "{} candidates, {} scores",
-                state.population.len(),
-                state.scores.len()
-            ),
-            &format!("{n} of {} variables each", bounds.dim()),
-        )?;
-        Ok(Ga {
-            settings,
-            bounds,
-            rng: Rng::from_state(&state.rng),
-            population: state.population,
-            fitness: state
-                .scores
-                .iter()
-                .zip(&state.violations)
-                .map(|(&objective, &violation)| Fitness {
-                    objective,
-                    violation,
-                })
-                .collect(),
-            scores: state.scores,
-            pending: None,
-            history: state
-                .history
-                .iter()
-                .zip(&state.history_violations)
-                .map(|(&objective, &violation)| Fitness {
-                    objective,
-                    violation,
-                })
-                .collect(),
-        })
-    }
-
     pub fn settings(&self) -> &Settings {
         &self.settings
     }
@@ -337,17 +276,11 @@ impl Ga {
         &self.bounds
     }
 
-    /// Generations completed after the initial population (0 until the first is told).
-    pub fn generation(&self) -> usize {
-        self.history.len().saturating_sub(1)
-    }
-
     pub fn population(&self) -> (&[Vec<f64>], &[f64]) {
         (&self.population, &self.scores)
     }
 
-    /// The candidates to evaluate next: the initial population, then each generation's children.
-    pub fn ask(&mut self) -> Vec<Vec<f64>> {
+    fn next_batch(&mut self) -> Vec<Vec<f64>> {
         let pending = if self.history.is_empty() {
             let pop: Vec<Vec<f64>> = (0..self.settings.population)
                 .map(|_| {
@@ -418,14 +351,7 @@ impl Ga {
         Pending::Children { elites, children }
     }
 
-    /// Scores for the candidates of the last [`Ga::ask`], in order (non-finite: failed).
-    pub fn tell(&mut self, scores: Vec<f64>) {
-        self.tell_fitness(scores.into_iter().map(Fitness::of).collect())
-    }
-
-    /// Scores with constraint violations for the candidates of the last [`Ga::ask`], in
-    /// order; ranked by Deb's feasibility rules ([`feasibility`]).
-    pub fn tell_fitness(&mut self, fitness: Vec<Fitness>) {
+    fn told_fitness(&mut self, fitness: Vec<Fitness>) {
         let fitness: Vec<Fitness> = fitness.into_iter().map(Fitness::sanitised).collect();
         match self.pending.take().expect("tell() without ask()") {
             Pending::Initial(pop) => {
@@ -462,8 +388,11 @@ impl Ga {
         &self.fitness
     }
 
-    /// Whether to stop, and why.
-    pub fn termination(&self) -> Option<Termination> {
+    /// Whether to stop, and why: never before the initial population is told.
+    fn termination(&self) -> Option<Termination> {
+        if self.history.is_empty() {
+            return None;
+        }
         let g = self.generation();
         let s = &self.settings;
         if g >= s.generations {
@@ -488,5 +417,351 @@ impl Ga {
             }
         }
         None
+    }
+}
+
+/// One generation of the GA, for progress and the per-generation CSV.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Record {
+    /// 0 is the initial population.
+    pub generation: usize,
+    pub best: f64,
+    /// Over the finite scores (failed candidates are left out).
+    pub mean: f64,
+    pub worst: f64,
+    /// The best candidate's total normalised constraint violation (0: feasible).
+    pub violation: f64,
+    /// Feasible candidates in the population.
+    pub feasible: usize,
+    /// Candidates evaluated so far.
+    pub evaluations: usize,
+    /// Seconds since the start.
+    pub time: f64,
+}
+
+/// What a GA run found.
+#[derive(Clone, Debug, Serialize)]
+pub struct Outcome {
+    pub best: Vec<f64>,
+    pub score: f64,
+    pub generations: usize,
+    pub termination: Termination,
+    pub evaluations: usize,
+    pub records: Vec<Record>,
+}
+
+impl Algorithm for Ga {
+    /// The objective with the total constraint violation, ranked by Deb's feasibility rules
+    /// ([`feasibility`]); a non-finite objective is a failed candidate.
+    type Score = Fitness;
+    type Record = Record;
+    type State = GaState;
+    type Outcome = Outcome;
+
+    fn ask(&mut self) -> Vec<Vec<f64>> {
+        self.next_batch()
+    }
+
+    fn tell(&mut self, scores: Vec<Fitness>) {
+        self.told_fitness(scores)
+    }
+
+    fn told(&self) -> usize {
+        self.history.len()
+    }
+
+    fn done(&self) -> Option<Termination> {
+        self.termination()
+    }
+
+    fn record(&self, evaluations: usize, time: f64) -> Record {
+        let finite: Vec<f64> = self
+            .scores
+            .iter()
+            .copied()
+            .filter(|s| s.is_finite())
+            .collect();
+        let (mean, worst) = if finite.is_empty() {
+            (f64::INFINITY, f64::INFINITY)
+        } else {
+            (
+                finite.iter().sum::<f64>() / finite.len() as f64,
+                finite.iter().copied().fold(f64::MIN, f64::max),
+            )
+        };
+        Record {
+            generation: self.generation(),
+            best: self.best().1,
+            mean,
+            worst,
+            violation: self.best_fitness().violation,
+            feasible: self.fitness.iter().filter(|f| f.feasible()).count(),
+            evaluations,
+            time,
+        }
+    }
+
+    /// Panics between [`Algorithm::ask`] and [`Algorithm::tell`], where a generation is
+    /// half done.
+    fn state(&self) -> GaState {
+        assert!(self.pending.is_none(), "state() between ask() and tell()");
+        GaState {
+            population: self.population.clone(),
+            scores: self.fitness.iter().map(|f| f.objective).collect(),
+            violations: self.fitness.iter().map(|f| f.violation).collect(),
+            rng: self.rng.state(),
+            history: self.history.iter().map(|f| f.objective).collect(),
+            history_violations: self.history.iter().map(|f| f.violation).collect(),
+        }
+    }
+
+    fn restore(&mut self, state: GaState) -> Result<(), SettingError> {
+        let n = if state.history.is_empty() {
+            0
+        } else {
+            self.settings.population
+        };
+        check(
+            state.population.len() == n
+                && state.scores.len() == n
+                && state.violations.len() == n
+                && state.history_violations.len() == state.history.len()
+                && state
+                    .population
+                    .iter()
+                    .all(|x| x.len() == self.bounds.dim()),
+            "state",
+            format!(
+                "{} candidates, {} scores",
+                state.population.len(),
+                state.scores.len()
+            ),
+            &format!("{n} of {} variables each", self.bounds.dim()),
+        )?;
+        let fitness = |o: &[f64], v: &[f64]| -> Vec<Fitness> {
+            o.iter()
+                .zip(v)
+                .map(|(&objective, &violation)| Fitness {
+                    objective,
+                    violation,
+                })
+                .collect()
+        };
+        self.rng = Rng::from_state(&state.rng);
+        self.fitness = fitness(&state.scores, &state.violations);
+        self.history = fitness(&state.history, &state.history_violations);
+        self.population = state.population;
+        self.scores = state.scores;
+        self.pending = None;
+        Ok(())
+    }
+
+    fn outcome(
+        &self,
+        termination: Termination,
+        evaluations: usize,
+        records: Vec<Record>,
+    ) -> Outcome {
+        let (best, score) = self.best();
+        Outcome {
+            best: best.to_vec(),
+            score,
+            generations: self.generation(),
+            termination,
+            evaluations,
+            records,
+        }
+    }
+}
+
+/// Runs the GA to the end. `evaluate` scores a batch in order; `observe` sees each generation.
+pub fn minimise(
+    ga: Ga,
+    mut evaluate: impl FnMut(&[Vec<f64>]) -> Vec<f64>,
+    observe: impl FnMut(&Record),
+) -> Outcome {
+    minimise_constrained(
+        ga,
+        |batch| evaluate(batch).into_iter().map(Fitness::of).collect(),
+        observe,
+    )
+}
+
+/// As [`minimise`], with each candidate's constraint violation beside its score: the GA ranks
+/// by Deb's feasibility rules ([`feasibility`]).
+pub fn minimise_constrained(
+    ga: Ga,
+    mut evaluate: impl FnMut(&[Vec<f64>]) -> Vec<Fitness>,
+    mut observe: impl FnMut(&Record),
+) -> Outcome {
+    match Executor::new(ga)
+        .observe(|_, p| observe(p.records.last().expect("a record per generation")))
+        .run(&mut evaluate)
+    {
+        Ok(done) => done.outcome(),
+        Err(_) => unreachable!("no stop flag"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sphere(batch: &[Vec<f64>]) -> Vec<Fitness> {
+        batch
+            .iter()
+            .map(|x| Fitness::of(x.iter().map(|g| (g - 0.3) * (g - 0.3)).sum()))
+            .collect()
+    }
+
+    fn settings(generations: usize) -> Settings {
+        Settings {
+            population: 12,
+            generations,
+            elite: 2,
+            ..Settings::default()
+        }
+    }
+
+    fn bounds() -> Bounds {
+        Bounds::new(vec![-1.0, -2.0, 0.0], vec![1.0, 2.0, 5.0]).unwrap()
+    }
+
+    fn new_ga() -> Ga {
+        Ga::new(settings(15), bounds(), 7).unwrap()
+    }
+
+    fn run(
+        ga: Ga,
+        progress: Progress<Record>,
+        evaluate: &mut impl Evaluate<Fitness>,
+    ) -> Finished<Ga> {
+        Executor::new(ga)
+            .resume(progress)
+            .unwrap()
+            .run(evaluate)
+            .ok()
+            .unwrap()
+    }
+
+    /// The records but for their times.
+    fn strip(r: &[Record]) -> Vec<(usize, u64, u64, u64, u64, usize, usize)> {
+        r.iter()
+            .map(|r| {
+                let b = |v: f64| v.to_bits();
+                (
+                    r.generation,
+                    b(r.best),
+                    b(r.mean),
+                    b(r.worst),
+                    b(r.violation),
+                    r.feasible,
+                    r.evaluations,
+                )
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_run_stopped_after_any_generation_and_restored_ends_the_same() {
+        let mut saved = vec![];
+        let whole = Executor::new(new_ga())
+            .checkpoint(|s, p| saved.push((s, p.clone())))
+            .run(&mut sphere)
+            .ok()
+            .unwrap();
+        let whole_outcome = whole.outcome();
+        assert_eq!(saved.len(), 16);
+        for stop in [0, 1, 6, 14, 15] {
+            // The state as plain data after generation `stop`, into a new GA.
+            let (state, progress) = saved[stop].clone();
+            assert_eq!(progress.records.len(), stop + 1);
+            let mut ga = new_ga();
+            ga.restore(state).unwrap();
+            let rest = if stop == 15 {
+                // Restored after its last generation it stops at once, evaluating nothing.
+                run(ga, progress, &mut |_: &[Vec<f64>]| -> Vec<Fitness> {
+                    panic!("nothing to evaluate")
+                })
+            } else {
+                run(ga, progress, &mut sphere)
+            };
+            let rest = rest.outcome();
+            assert_eq!(
+                rest.best, whole_outcome.best,
+                "stopped after generation {stop}"
+            );
+            assert_eq!(rest.score.to_bits(), whole_outcome.score.to_bits());
+            assert_eq!(rest.evaluations, whole_outcome.evaluations);
+            assert_eq!(rest.generations, whole_outcome.generations);
+            assert_eq!(rest.termination, whole_outcome.termination);
+            assert_eq!(strip(&rest.records), strip(&whole_outcome.records));
+        }
+    }
+
+    #[test]
+    fn zero_generations_score_the_initial_population_and_report_its_best() {
+        let ga = Ga::new(settings(0), bounds(), 7).unwrap();
+        assert_eq!(ga.done(), None, "a fresh GA is not done");
+        let mut batches = vec![];
+        let done = Executor::new(ga)
+            .run(&mut |b: &[Vec<f64>]| {
+                batches.push(b.to_vec());
+                sphere(b)
+            })
+            .ok()
+            .unwrap();
+        assert_eq!(batches.len(), 1);
+        let o = done.outcome();
+        assert_eq!(o.termination, Termination::Generations { limit: 0 });
+        assert_eq!((o.generations, o.evaluations, o.records.len()), (0, 12, 1));
+        // The best is the initial population's least sphere value, found independently.
+        let scores: Vec<f64> = sphere(&batches[0]).iter().map(|f| f.objective).collect();
+        let i = (0..12)
+            .min_by(|&a, &b| scores[a].total_cmp(&scores[b]))
+            .unwrap();
+        assert_eq!(o.best, batches[0][i]);
+        assert_eq!(o.score, scores[i]);
+        assert_eq!(o.records[0].best, scores[i]);
+    }
+
+    #[test]
+    fn a_state_that_does_not_fit_the_settings_and_bounds_is_refused() {
+        let mut ga = new_ga();
+        for _ in 0..2 {
+            let batch = ga.ask();
+            ga.tell(sphere(&batch));
+        }
+        let good = ga.state();
+        let restore = |state: GaState| new_ga().restore(state);
+        assert!(restore(good.clone()).is_ok());
+        let mut bad: Vec<(&str, GaState)> = vec![];
+        let mut s = good.clone();
+        s.scores.pop();
+        bad.push(("a score short", s));
+        let mut s = good.clone();
+        s.violations.pop();
+        bad.push(("a violation short", s));
+        let mut s = good.clone();
+        s.history_violations.pop();
+        bad.push(("a history violation short", s));
+        let mut s = good.clone();
+        s.population[3].pop();
+        bad.push(("a candidate of 2 variables", s));
+        let mut s = good.clone();
+        s.population.pop();
+        s.scores.pop();
+        s.violations.pop();
+        bad.push(("a candidate short", s));
+        let mut s = good.clone();
+        s.history.clear();
+        s.history_violations.clear();
+        bad.push(("a population before any generation", s));
+        for (what, state) in bad {
+            let err = restore(state)
+                .err()
+                .unwrap_or_else(|| panic!("{what}: accepted"));
+            assert_eq!(err.name, "state", "{what}: {err}");
+        }
     }
 }

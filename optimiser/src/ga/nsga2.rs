@@ -1,6 +1,6 @@
 //! NSGA-II (Deb, Pratap, Agarwal, Meyarivan 2002) for several objectives, generic like
-//! [`super::Ga`]: it proposes candidates ([`Nsga2::ask`]) and is told each one's objectives
-//! and total constraint violation ([`Nsga2::tell`]).
+//! [`super::Ga`]: it proposes candidates and is told each one's objectives and total
+//! constraint violation, through the [`Algorithm`] interface the GA shares.
 //!
 //! One generation: binary tournaments by the crowded comparison (front first, then crowding
 //! distance; fronts come from constraint domination, so Deb's feasibility rules hold) pick
@@ -16,11 +16,12 @@
 //! early and crowded out later is not lost (the population alone holds at most `population`
 //! points of the front).
 
+use super::algorithm::Algorithm;
+use super::executor::Executor;
 use super::pareto::{self, constrained_dominates};
 use super::rng::{Rng, RngState};
-use super::{check, Bounds, SettingError};
+use super::{check, Bounds, SettingError, Termination};
 use serde::{Deserialize, Serialize};
-use std::time::Instant;
 
 /// NSGA-II's operator settings (the population and the generation limit are the GA's).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -104,10 +105,12 @@ pub struct Nsga2 {
     /// Feasible, mutually non-dominated designs evaluated so far (for two objectives, by the
     /// first objective; else in the order found).
     archive: Vec<Member>,
+    /// The hypervolume's reference point, once known (given, or [`Reference::FirstNadir`]).
+    reference: Option<Vec<f64>>,
 }
 
 /// Everything an [`Nsga2`] holds between generations, as plain data, so a run can be
-/// stopped after any generation and continued exactly ([`Nsga2::state`], [`Nsga2::restore`]).
+/// stopped after any generation and continued exactly ([`Algorithm::state`], [`Algorithm::restore`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Nsga2State {
     pub members: Vec<Member>,
@@ -118,59 +121,11 @@ pub struct Nsga2State {
     /// Populations told so far (1: the initial one).
     pub told: usize,
     pub archive: Vec<Member>,
+    /// The hypervolume's reference point, once known.
+    pub reference: Option<Vec<f64>>,
 }
 
 impl Nsga2 {
-    /// The state between generations. Panics between [`Nsga2::ask`] and [`Nsga2::tell`].
-    pub fn state(&self) -> Nsga2State {
-        assert!(self.pending.is_none(), "state() between ask() and tell()");
-        Nsga2State {
-            members: self.members.clone(),
-            front: self.front.clone(),
-            crowding: self.crowding.clone(),
-            rng: self.rng.state(),
-            told: self.told,
-            archive: self.archive.clone(),
-        }
-    }
-
-    /// An NSGA-II continuing from `state` (taken from one with the same settings and bounds).
-    pub fn restore(
-        population: usize,
-        generations: usize,
-        ops: Operators,
-        bounds: Bounds,
-        state: Nsga2State,
-    ) -> Result<Nsga2, SettingError> {
-        let mut ga = Nsga2::new(population, generations, ops, bounds, 0)?;
-        let n = if state.told == 0 { 0 } else { population };
-        let dim = ga.bounds.dim();
-        check(
-            state.members.len() == n
-                && state.front.len() == n
-                && state.crowding.len() == n
-                && state
-                    .members
-                    .iter()
-                    .chain(&state.archive)
-                    .all(|m| m.x.len() == dim),
-            "state",
-            format!(
-                "{} members after {} populations",
-                state.members.len(),
-                state.told
-            ),
-            &format!("{n} of {dim} variables each"),
-        )?;
-        ga.rng = Rng::from_state(&state.rng);
-        ga.members = state.members;
-        ga.front = state.front;
-        ga.crowding = state.crowding;
-        ga.told = state.told;
-        ga.archive = state.archive;
-        Ok(ga)
-    }
-
     pub fn new(
         population: usize,
         generations: usize,
@@ -192,21 +147,31 @@ impl Nsga2 {
             pending: None,
             told: 0,
             archive: vec![],
+            reference: None,
         })
     }
 
-    /// Generations completed after the initial population.
-    pub fn generation(&self) -> usize {
-        self.told.saturating_sub(1)
+    /// This NSGA-II with the hypervolume's reference point chosen by `rule` (by default
+    /// [`Reference::FirstNadir`]).
+    pub fn with_reference(mut self, rule: Reference) -> Nsga2 {
+        self.reference = match rule {
+            Reference::Fixed(r) => Some(r),
+            Reference::FirstNadir => None,
+        };
+        self
+    }
+
+    /// The hypervolume's reference point, once known.
+    pub fn reference(&self) -> Option<&[f64]> {
+        self.reference.as_deref()
     }
 
     pub fn members(&self) -> &[Member] {
         &self.members
     }
 
-    /// The candidates to evaluate next: the initial population, then each generation's
-    /// `population` children.
-    pub fn ask(&mut self) -> Vec<Vec<f64>> {
+    /// The initial population, then each generation's `population` children.
+    fn next_batch(&mut self) -> Vec<Vec<f64>> {
         let batch = if self.members.is_empty() {
             (0..self.population)
                 .map(|_| {
@@ -268,19 +233,17 @@ impl Nsga2 {
         children
     }
 
-    /// Objectives and total violation for each candidate of the last [`Nsga2::ask`], in
-    /// order (NaN read as +inf, so a failed candidate is dominated by every other).
-    pub fn tell(&mut self, objectives: Vec<Vec<f64>>, violations: Vec<f64>) {
+    /// Objectives and total violation for each candidate of the last batch, in order (NaN
+    /// read as +inf, so a failed candidate is dominated by every other).
+    fn told_scores(&mut self, scores: Vec<(Vec<f64>, f64)>) {
         let batch = self.pending.take().expect("tell() without ask()");
-        assert_eq!(batch.len(), objectives.len(), "objectives per candidate");
-        assert_eq!(batch.len(), violations.len(), "a violation per candidate");
+        assert_eq!(batch.len(), scores.len(), "objectives per candidate");
         let fix = |v: f64| if v.is_nan() { f64::INFINITY } else { v };
         let mut all = std::mem::take(&mut self.members);
         let new: Vec<Member> = batch
             .into_iter()
-            .zip(objectives)
-            .zip(violations)
-            .map(|((x, o), v)| Member {
+            .zip(scores)
+            .map(|(x, (o, v))| Member {
                 x,
                 objectives: o.into_iter().map(fix).collect(),
                 violation: fix(v).max(0.0),
@@ -292,6 +255,27 @@ impl Nsga2 {
         all.extend(new);
         self.survive(all);
         self.told += 1;
+        if self.reference.is_none() {
+            self.reference = self.first_nadir();
+        }
+    }
+
+    /// The nadir of the feasible front moved out by 10 % of its magnitude; `None` while the
+    /// front is empty.
+    fn first_nadir(&self) -> Option<Vec<f64>> {
+        let front = self.front();
+        let m = front.first()?.objectives.len();
+        Some(
+            (0..m)
+                .map(|k| {
+                    let nadir = front
+                        .iter()
+                        .map(|f| f.objectives[k])
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    nadir + 0.1 * nadir.abs()
+                })
+                .collect(),
+        )
     }
 
     /// Adds `m` to the archive when it is feasible, finite and no archived design dominates
@@ -387,9 +371,118 @@ impl Nsga2 {
             .min_by(|a, b| a.violation.total_cmp(&b.violation))
             .expect("a told population")
     }
+}
 
-    pub fn done(&self) -> bool {
-        self.told > 0 && self.generation() >= self.generations
+impl Algorithm for Nsga2 {
+    /// A candidate's objectives and total constraint violation.
+    type Score = (Vec<f64>, f64);
+    type Record = Record;
+    type State = Nsga2State;
+    type Outcome = Outcome;
+
+    fn ask(&mut self) -> Vec<Vec<f64>> {
+        self.next_batch()
+    }
+
+    fn tell(&mut self, scores: Vec<(Vec<f64>, f64)>) {
+        self.told_scores(scores)
+    }
+
+    fn told(&self) -> usize {
+        self.told
+    }
+
+    /// At the generation limit (NSGA-II has no stall test).
+    fn done(&self) -> Option<Termination> {
+        (self.told > 0 && self.generation() >= self.generations).then_some(
+            Termination::Generations {
+                limit: self.generations,
+            },
+        )
+    }
+
+    fn record(&self, evaluations: usize, time: f64) -> Record {
+        let front = self.front();
+        Record {
+            generation: self.generation(),
+            front: front.len(),
+            feasible: self.members.iter().filter(|m| m.feasible()).count(),
+            hypervolume: self
+                .reference
+                .as_ref()
+                .map_or(f64::NAN, |r| hypervolume(&front, r)),
+            evaluations,
+            time,
+        }
+    }
+
+    /// Panics between [`Algorithm::ask`] and [`Algorithm::tell`].
+    fn state(&self) -> Nsga2State {
+        assert!(self.pending.is_none(), "state() between ask() and tell()");
+        Nsga2State {
+            members: self.members.clone(),
+            front: self.front.clone(),
+            crowding: self.crowding.clone(),
+            rng: self.rng.state(),
+            told: self.told,
+            archive: self.archive.clone(),
+            reference: self.reference.clone(),
+        }
+    }
+
+    fn restore(&mut self, state: Nsga2State) -> Result<(), SettingError> {
+        let n = if state.told == 0 { 0 } else { self.population };
+        let dim = self.bounds.dim();
+        check(
+            state.members.len() == n
+                && state.front.len() == n
+                && state.crowding.len() == n
+                && state
+                    .members
+                    .iter()
+                    .chain(&state.archive)
+                    .all(|m| m.x.len() == dim),
+            "state",
+            format!(
+                "{} members after {} populations",
+                state.members.len(),
+                state.told
+            ),
+            &format!("{n} of {dim} variables each"),
+        )?;
+        self.rng = Rng::from_state(&state.rng);
+        self.members = state.members;
+        self.front = state.front;
+        self.crowding = state.crowding;
+        self.told = state.told;
+        self.archive = state.archive;
+        // A fixed reference point is known before any generation, so only a point found
+        // replaces it.
+        if state.reference.is_some() {
+            self.reference = state.reference;
+        }
+        self.pending = None;
+        Ok(())
+    }
+
+    fn outcome(
+        &self,
+        termination: Termination,
+        evaluations: usize,
+        records: Vec<Record>,
+    ) -> Outcome {
+        let front: Vec<Member> = self.front().into_iter().cloned().collect();
+        let least_violating = front.is_empty().then(|| self.least_violating().clone());
+        Outcome {
+            front,
+            population_front: self.population_front().into_iter().cloned().collect(),
+            least_violating,
+            generations: self.generation(),
+            termination,
+            evaluations,
+            reference: self.reference.clone(),
+            records,
+        }
     }
 }
 
@@ -484,6 +577,7 @@ pub struct Outcome {
     /// When nothing feasible was found: the member of least violation.
     pub least_violating: Option<Member>,
     pub generations: usize,
+    pub termination: Termination,
     pub evaluations: usize,
     /// The hypervolume's reference point (two objectives).
     pub reference: Option<Vec<f64>>,
@@ -513,106 +607,24 @@ pub fn hypervolume(front: &[&Member], reference: &[f64]) -> f64 {
     pareto::hypervolume_2d(&pts, [reference[0], reference[1]])
 }
 
-/// What the loop has done so far besides NSGA-II's own state: with [`Nsga2State`] it is all
-/// a stopped run needs to go on.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Progress {
-    /// Candidates evaluated so far.
-    pub evaluations: usize,
-    /// One per generation told so far.
-    pub records: Vec<Record>,
-    /// Seconds spent so far.
-    pub elapsed: f64,
-    /// The hypervolume's reference point, once known.
-    pub reference: Option<Vec<f64>>,
-}
-
 /// Runs NSGA-II to its generation limit. `evaluate` gives each candidate's objectives and
 /// total violation, in order; `observe` sees each generation.
 pub fn minimise(
     ga: Nsga2,
     reference: Reference,
-    evaluate: impl FnMut(&[Vec<f64>]) -> (Vec<Vec<f64>>, Vec<f64>),
+    mut evaluate: impl FnMut(&[Vec<f64>]) -> (Vec<Vec<f64>>, Vec<f64>),
     mut observe: impl FnMut(&Record),
 ) -> Outcome {
-    minimise_from(ga, reference, Progress::default(), evaluate, |_, p| {
-        observe(p.records.last().expect("a record per generation"))
-    })
-}
-
-/// Runs NSGA-II to its generation limit from where `ga` and `progress` stand (a new NSGA-II
-/// and `Progress::default()` for a new run). After each generation `observe` sees NSGA-II,
-/// between generations (so [`Nsga2::state`] may be taken), and the progress including that
-/// generation's record. One that had already reached its limit returns at once.
-pub fn minimise_from(
-    mut ga: Nsga2,
-    reference: Reference,
-    progress: Progress,
-    mut evaluate: impl FnMut(&[Vec<f64>]) -> (Vec<Vec<f64>>, Vec<f64>),
-    mut observe: impl FnMut(&Nsga2, &Progress),
-) -> Outcome {
-    let start = Instant::now();
-    let Progress {
-        mut evaluations,
-        mut records,
-        elapsed,
-        reference: mut point,
-    } = progress;
-    if point.is_none() {
-        if let Reference::Fixed(r) = reference {
-            point = Some(r);
-        }
-    }
-    while !ga.done() {
-        let batch = ga.ask();
-        let (objs, viol) = evaluate(&batch);
-        evaluations += batch.len();
-        ga.tell(objs, viol);
-        let front = ga.front();
-        if point.is_none() && !front.is_empty() {
-            let m = front[0].objectives.len();
-            point = Some(
-                (0..m)
-                    .map(|k| {
-                        let nadir = front
-                            .iter()
-                            .map(|f| f.objectives[k])
-                            .fold(f64::NEG_INFINITY, f64::max);
-                        nadir + 0.1 * nadir.abs()
-                    })
-                    .collect(),
-            );
-        }
-        let record = Record {
-            generation: ga.generation(),
-            front: front.len(),
-            feasible: ga.members().iter().filter(|m| m.feasible()).count(),
-            hypervolume: point.as_ref().map_or(f64::NAN, |r| hypervolume(&front, r)),
-            evaluations,
-            time: elapsed + start.elapsed().as_secs_f64(),
-        };
-        let now = record.time;
-        records.push(record);
-        let progress = Progress {
-            evaluations,
-            records,
-            elapsed: now,
-            reference: point,
-        };
-        observe(&ga, &progress);
-        records = progress.records;
-        point = progress.reference;
-    }
-    let front: Vec<Member> = ga.front().into_iter().cloned().collect();
-    let least_violating = front.is_empty().then(|| ga.least_violating().clone());
-    Outcome {
-        front,
-        population_front: ga.population_front().into_iter().cloned().collect(),
-        least_violating,
-        generations: ga.generation(),
-        evaluations,
-        reference: point,
-        records,
+    let mut scores = |batch: &[Vec<f64>]| -> Vec<(Vec<f64>, f64)> {
+        let (o, v) = evaluate(batch);
+        o.into_iter().zip(v).collect()
+    };
+    match Executor::new(ga.with_reference(reference))
+        .observe(|_, p| observe(p.records.last().expect("a record per generation")))
+        .run(&mut scores)
+    {
+        Ok(done) => done.outcome(),
+        Err(_) => unreachable!("no stop flag"),
     }
 }
 
@@ -749,51 +761,72 @@ mod tests {
                 o.reference.clone(),
             )
         };
+        let scores = |batch: &[Vec<f64>]| -> Vec<(Vec<f64>, f64)> {
+            let (o, v) = evaluate(batch);
+            o.into_iter().zip(v).collect()
+        };
+        let mut saved = vec![];
+        Executor::new(new())
+            .checkpoint(|s, p| saved.push((s, p.clone())))
+            .run(&mut { scores })
+            .ok()
+            .unwrap();
+        assert_eq!(saved.len(), 10);
         for stop in [0, 1, 5, 9] {
-            let mut kept = None;
-            minimise_from(
-                new(),
-                Reference::FirstNadir,
-                Progress::default(),
-                evaluate,
-                |ga, p| {
-                    if ga.generation() == stop {
-                        kept = Some((ga.state(), p.clone()));
-                    }
-                },
-            );
-            let (state, progress) = kept.unwrap();
+            let (state, progress) = saved[stop].clone();
             assert_eq!(progress.records.len(), stop + 1);
-            let ga = Nsga2::restore(12, 9, Operators::default(), bounds(), state).unwrap();
+            let mut ga = new();
+            ga.restore(state).unwrap();
+            let resumed = Executor::new(ga).resume(progress).unwrap();
             let rest = if stop == 9 {
-                minimise_from(
-                    ga,
-                    Reference::FirstNadir,
-                    progress,
-                    |_| panic!("nothing to evaluate"),
-                    |_, _| {},
-                )
+                resumed.run(&mut |_: &[Vec<f64>]| -> Vec<(Vec<f64>, f64)> {
+                    panic!("nothing to evaluate")
+                })
             } else {
-                minimise_from(ga, Reference::FirstNadir, progress, evaluate, |_, _| {})
+                resumed.run(&mut { scores })
             };
+            let rest = rest.ok().unwrap().outcome();
             assert_eq!(key(&rest), key(&whole), "stopped after generation {stop}");
         }
         // A state of another population size or dimension is refused.
         let mut ga = new();
         let b = ga.ask();
-        let (o, v) = evaluate(&b);
-        ga.tell(o, v);
+        ga.tell(scores(&b));
         let good = ga.state();
-        assert!(Nsga2::restore(12, 9, Operators::default(), bounds(), good.clone()).is_ok());
+        assert!(new().restore(good.clone()).is_ok());
         let mut short = good.clone();
         short.crowding.pop();
         for (what, pop, state) in [
             ("another population", 10, good.clone()),
             ("a crowding short", 12, short),
         ] {
-            let err = Nsga2::restore(pop, 9, Operators::default(), bounds(), state).err();
+            let mut other = Nsga2::new(pop, 9, Operators::default(), bounds(), 11).unwrap();
+            let err = other.restore(state).err();
             assert_eq!(err.map(|e| e.name), Some("state"), "{what}");
         }
+    }
+
+    #[test]
+    fn zero_generations_evaluate_the_initial_population_only() {
+        let b = Bounds::new(vec![0.0; 2], vec![1.0; 2]).unwrap();
+        let ga = Nsga2::new(8, 0, Operators::default(), b, 5).unwrap();
+        assert_eq!(ga.done(), None, "a fresh NSGA-II is not done");
+        let mut batches = vec![];
+        let o = minimise(
+            ga,
+            Reference::Fixed(vec![2.0, 2.0]),
+            |batch| {
+                batches.push(batch.to_vec());
+                let o = batch.iter().map(|x| vec![x[0], 1.0 - x[0]]).collect();
+                (o, vec![0.0; batch.len()])
+            },
+            |_| {},
+        );
+        assert_eq!(batches.len(), 1);
+        assert_eq!((o.generations, o.evaluations, o.records.len()), (0, 8, 1));
+        assert_eq!(o.termination, Termination::Generations { limit: 0 });
+        // Every point of (x, 1 - x) is non-dominated: the front is the whole population.
+        assert_eq!(o.front.len(), 8);
     }
 
     /// The Kolmogorov–Smirnov distance of `samples` from the CDF `f`.
@@ -918,8 +951,7 @@ mod tests {
                 .collect();
             let batch = ga.ask();
             let objectives: Vec<Vec<f64>> = batch.iter().map(|x| f(x)).collect();
-            let n = batch.len();
-            ga.tell(objectives.clone(), vec![0.0; n]);
+            ga.tell(objectives.iter().map(|o| (o.clone(), 0.0)).collect());
             let kept: Vec<(Vec<f64>, Vec<f64>)> = ga
                 .members()
                 .iter()
