@@ -1,7 +1,8 @@
 //! `--engine mpi` under `mpirun --oversubscribe` (built with `--features mpi`): the same seed
-//! gives the same bits on threads, worker processes and 1, 2 and 4 ranks (the JSON but for
-//! its time and worker count, the generations CSV but for its time column, the Pareto CSV
-//! whole), with the FMU's path or its bytes sent; an FMU that crashes on a rank costs its
+//! gives the same bits on threads, worker processes and 1, 2, 4 and 8 ranks (8 with
+//! `MPI_RANKS_8=1`), for a GA and an NSGA-II study (the JSON but for its time and worker
+//! count, the generations CSV but for its time column, the Pareto CSV whole), with the FMU's
+//! path or its bytes sent; an FMU that crashes on a rank costs its
 //! candidate only; a rank killed with SIGKILL ends the job naming the rank, and `--resume`
 //! without MPI finishes bit-identical to a run left alone.
 #![cfg(feature = "mpi")]
@@ -50,92 +51,150 @@ fn results(out: &Path, study: &str) -> (serde_json::Value, Vec<String>, Option<S
     (json, rows, read("-pareto.csv").ok())
 }
 
-#[test]
-fn the_same_seed_gives_the_same_bits_on_threads_processes_and_1_2_4_ranks() {
-    let dir = tempfile::tempdir().unwrap();
-    let fmu = common::seat_fmu();
-    let study = |out: &Path| -> Vec<String> {
-        [
-            "--fmu",
-            fmu.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--excitation",
-            "sine",
-            "--stop-time",
-            "1",
-            "--objective",
-            "rms(wk(a1))",
-            "--objective",
-            "peak(ssws)",
-            "--constraint",
-            "peak(sag) <= 0.05",
-            "--population",
-            "12",
-            "--generations",
-            "3",
-            "--seed",
-            "29",
-            "--no-report",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect()
-    };
-    let base = dir.path().join("threads");
+/// The rank counts compared: 1, 2, 4 and 8 (8 only with `MPI_RANKS_8=1`: see
+/// docs/testing.md).
+fn rank_counts() -> Vec<usize> {
+    let mut ranks = vec![1, 2, 4];
+    if std::env::var_os("MPI_RANKS_8").is_some_and(|v| v == "1") {
+        ranks.push(8);
+    }
+    ranks
+}
+
+/// Runs the study `args` (to which `--out DIR` is added) on 2 threads, on 3 worker processes
+/// and on every rank count of [`rank_counts`] (2 ranks with the FMU's bytes sent), and
+/// checks they all give the same bits; returns what they gave.
+fn same_bits_everywhere(
+    dir: &Path,
+    name: &str,
+    args: &[String],
+    study: &str,
+    files: &[&str],
+) -> (serde_json::Value, Vec<String>, Option<String>) {
+    let out = |what: &str| dir.join(format!("{name}-{what}"));
+    let base = out("threads");
     let mut c = local();
-    c.args(study(&base))
+    c.args(args)
+        .arg("--out")
+        .arg(&base)
         .args(["--engine", "threads", "--threads", "2"]);
     ok(&run(c));
-    let want = results(&base, "sine");
-    assert!(want.2.as_ref().is_some_and(|p| p.lines().count() > 1));
-    assert_eq!(want.1.len(), 5, "a header and generations 0..=3");
+    let want = results(&base, study);
 
-    let out = dir.path().join("processes");
+    let o = out("processes");
     let mut c = local();
-    c.args(study(&out)).args(["--threads", "3"]);
+    c.args(args).arg("--out").arg(&o).args(["--threads", "3"]);
     ok(&run(c));
-    assert_eq!(results(&out, "sine"), want, "3 worker processes");
+    assert_eq!(results(&o, study), want, "{name}: 3 worker processes");
 
-    for (ranks, extra) in [(1, vec![]), (2, vec!["--mpi-send-fmu"]), (4, vec![])] {
-        let out = dir.path().join(format!("mpi-{ranks}"));
+    for ranks in rank_counts() {
+        let extra: &[&str] = if ranks == 2 { &["--mpi-send-fmu"] } else { &[] };
+        let o = out(&format!("mpi-{ranks}"));
         let mut c = mpirun(ranks);
-        c.args(study(&out))
+        c.args(args)
+            .arg("--out")
+            .arg(&o)
             .args(["--engine", "mpi", "--threads", "1"])
-            .args(&extra);
-        let o = run(c);
-        ok(&o);
-        assert_eq!(results(&out, "sine"), want, "{ranks} ranks {extra:?}");
-        let json: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("sine.json")).unwrap()).unwrap();
+            .args(extra);
+        ok(&run(c));
+        assert_eq!(results(&o, study), want, "{name}: {ranks} ranks {extra:?}");
+        let json: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(o.join(format!("{study}.json"))).unwrap(),
+        )
+        .unwrap();
         assert_eq!(
             json["threads"], ranks,
             "simulations at once: a worker per rank"
         );
         // Only rank 0 writes: the folder holds one run's files.
-        let mut files: Vec<String> = std::fs::read_dir(&out)
+        let mut found: Vec<String> = std::fs::read_dir(&o)
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
             .collect();
-        files.sort();
-        assert_eq!(
-            files,
-            [
-                "run.json",
-                "sine-generations.csv",
-                "sine-pareto.csv",
-                "sine.checkpoint.json",
-                "sine.json"
-            ],
-            "{ranks} ranks"
-        );
+        found.sort();
+        assert_eq!(found, files, "{name}: {ranks} ranks");
     }
+    want
+}
+
+#[test]
+fn the_same_seed_gives_the_same_bits_on_threads_processes_and_1_2_4_8_ranks() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = common::seat_fmu();
+    let args = |extra: &[&str]| -> Vec<String> {
+        [
+            "--fmu",
+            fmu.to_str().unwrap(),
+            "--excitation",
+            "sine",
+            "--stop-time",
+            "1",
+            "--seed",
+            "29",
+            "--no-report",
+        ]
+        .iter()
+        .chain(extra)
+        .map(|s| s.to_string())
+        .collect()
+    };
+    // NSGA-II: two objectives and a constraint.
+    let pareto = args(&[
+        "--objective",
+        "rms(wk(a1))",
+        "--objective",
+        "peak(ssws)",
+        "--constraint",
+        "peak(sag) <= 0.05",
+        "--population",
+        "12",
+        "--generations",
+        "3",
+    ]);
+    let want = same_bits_everywhere(
+        dir.path(),
+        "nsga2",
+        &pareto,
+        "sine",
+        &[
+            "run.json",
+            "sine-generations.csv",
+            "sine-pareto.csv",
+            "sine.checkpoint.json",
+            "sine.json",
+        ],
+    );
+    assert!(want.2.as_ref().is_some_and(|p| p.lines().count() > 1));
+    assert_eq!(want.1.len(), 5, "a header and generations 0..=3");
+    // The GA: the seat's default objective, a constraint.
+    let ga = args(&[
+        "--constraint",
+        "peak(ssws) <= 0.03",
+        "--population",
+        "10",
+        "--generations",
+        "3",
+    ]);
+    let want = same_bits_everywhere(
+        dir.path(),
+        "ga",
+        &ga,
+        "sine",
+        &[
+            "run.json",
+            "sine-generations.csv",
+            "sine.checkpoint.json",
+            "sine.json",
+        ],
+    );
+    assert_eq!(want.1.len(), 5, "a header and generations 0..=3");
+    assert!(want.2.is_none(), "a GA writes no front");
 
     // N copies of a plain run under mpirun are refused rather than left to overwrite each
     // other's files.
     let out = dir.path().join("refused");
     let mut c = mpirun(2);
-    c.args(study(&out));
+    c.args(&pareto).arg("--out").arg(&out);
     let o = run(c);
     assert_ne!(o.status.code(), Some(0));
     let err = String::from_utf8_lossy(&o.stderr);
