@@ -727,7 +727,6 @@ mod tests {
                 })
                 .unzip()
         };
-        let whole = minimise(new(), Reference::FirstNadir, evaluate, |_| {});
         let key = |o: &Outcome| {
             let m = |v: &[Member]| -> Vec<Vec<u64>> {
                 v.iter()
@@ -765,28 +764,39 @@ mod tests {
             let (o, v) = evaluate(batch);
             o.into_iter().zip(v).collect()
         };
-        let mut saved = vec![];
-        Executor::new(new())
-            .checkpoint(|s, p| saved.push((s, p.clone())))
-            .run(&mut { scores })
-            .ok()
-            .unwrap();
-        assert_eq!(saved.len(), 10);
-        for stop in [0, 1, 5, 9] {
-            let (state, progress) = saved[stop].clone();
-            assert_eq!(progress.records.len(), stop + 1);
-            let mut ga = new();
-            ga.restore(state).unwrap();
-            let resumed = Executor::new(ga).resume(progress).unwrap();
-            let rest = if stop == 9 {
-                resumed.run(&mut |_: &[Vec<f64>]| -> Vec<(Vec<f64>, f64)> {
-                    panic!("nothing to evaluate")
-                })
-            } else {
-                resumed.run(&mut { scores })
-            };
-            let rest = rest.ok().unwrap().outcome();
-            assert_eq!(key(&rest), key(&whole), "stopped after generation {stop}");
+        // The reference point found (first nadir) and a given one, which the first state
+        // already holds.
+        for reference in [Reference::FirstNadir, Reference::Fixed(vec![1.5, 2.5])] {
+            let whole = minimise(new(), reference.clone(), evaluate, |_| {});
+            assert!(whole.reference.is_some());
+            let mut saved = vec![];
+            Executor::new(new().with_reference(reference.clone()))
+                .checkpoint(|s, p| saved.push((s, p.clone())))
+                .run(&mut { scores })
+                .ok()
+                .unwrap();
+            assert_eq!(saved.len(), 10);
+            for stop in [0, 1, 5, 9] {
+                let (state, progress) = saved[stop].clone();
+                assert_eq!(progress.records.len(), stop + 1);
+                // A new NSGA-II of the same settings, restored.
+                let mut ga = new().with_reference(reference.clone());
+                ga.restore(state).unwrap();
+                let resumed = Executor::new(ga).resume(progress).unwrap();
+                let rest = if stop == 9 {
+                    resumed.run(&mut |_: &[Vec<f64>]| -> Vec<(Vec<f64>, f64)> {
+                        panic!("nothing to evaluate")
+                    })
+                } else {
+                    resumed.run(&mut { scores })
+                };
+                let rest = rest.ok().unwrap().outcome();
+                assert_eq!(
+                    key(&rest),
+                    key(&whole),
+                    "{reference:?}: stopped after generation {stop}"
+                );
+            }
         }
         // A state of another population size or dimension is refused.
         let mut ga = new();
