@@ -226,7 +226,7 @@ enum Pending {
 }
 
 /// Everything a [`Ga`] holds between generations, as plain data, so a run can be stopped
-/// after any generation and continued exactly ([`Ga::state`], [`Ga::restore`]).
+/// after any generation and continued exactly ([`Algorithm::state`], [`Algorithm::restore`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct GaState {
     pub population: Vec<Vec<f64>>,
