@@ -114,7 +114,10 @@ fn main() {
     group.bench_function("empty chunk to rank 1 and back", |b| {
         b.iter(|| {
             one.send_with_tag(&empty[..], BATCH);
-            one.matched_probe_with_tag(DONE).0.matched_receive_vec::<u8>().0
+            one.matched_probe_with_tag(DONE)
+                .0
+                .matched_receive_vec::<u8>()
+                .0
         })
     });
     group.finish();

@@ -161,11 +161,6 @@ impl Nsga2 {
         self
     }
 
-    /// The hypervolume's reference point, once known.
-    pub fn reference(&self) -> Option<&[f64]> {
-        self.reference.as_deref()
-    }
-
     pub fn members(&self) -> &[Member] {
         &self.members
     }
@@ -837,6 +832,48 @@ mod tests {
         assert_eq!(o.termination, Termination::Generations { limit: 0 });
         // Every point of (x, 1 - x) is non-dominated: the front is the whole population.
         assert_eq!(o.front.len(), 8);
+        assert_eq!(
+            o.reference,
+            Some(vec![2.0, 2.0]),
+            "the given reference point"
+        );
+    }
+
+    #[test]
+    fn the_first_nadir_reference_is_the_first_front_s_worst_moved_out_by_a_tenth() {
+        let b = Bounds::new(vec![0.0; 2], vec![1.0; 2]).unwrap();
+        let ga = Nsga2::new(8, 2, Operators::default(), b, 6).unwrap();
+        let mut first = vec![];
+        // Objectives (x0 - 0.5, 3 - x0) of one sign each, nothing feasible before generation 1.
+        let o = minimise(
+            ga,
+            Reference::FirstNadir,
+            |batch| {
+                if first.is_empty() {
+                    first.push(vec![]);
+                    let o = batch.iter().map(|x| vec![x[0], x[1]]).collect();
+                    return (o, vec![1.0; batch.len()]);
+                }
+                if first.len() == 1 {
+                    first[0] = batch.to_vec();
+                    first.push(vec![]);
+                }
+                let o = batch.iter().map(|x| vec![x[0] - 0.5, 3.0 - x[0]]).collect();
+                (o, vec![0.0; batch.len()])
+            },
+            |_| {},
+        );
+        assert!(
+            o.records[0].hypervolume.is_nan(),
+            "no reference before a feasible front"
+        );
+        // Every design of generation 1 is feasible and on the line: the front is all of it.
+        let xs: Vec<f64> = first[0].iter().map(|x| x[0]).collect();
+        let worst0 = xs.iter().fold(f64::MIN, |a, &x| a.max(x - 0.5));
+        let worst1 = xs.iter().fold(f64::MIN, |a, &x| a.max(3.0 - x));
+        let r = o.reference.unwrap();
+        assert_eq!(r[0], worst0 + 0.1 * worst0.abs());
+        assert_eq!(r[1], worst1 + 0.1 * worst1.abs());
     }
 
     /// The Kolmogorov–Smirnov distance of `samples` from the CDF `f`.
