@@ -299,6 +299,14 @@ impl Config {
             }
         }
         let refine = args.refine || file.refine.unwrap_or(false);
+        // As the flag gives them, else the study file's (its messages say so).
+        let from_file = args.frequency_response.is_none() && file.frequency_response.is_some();
+        let frequency_response = args.frequency_response.clone().or_else(|| {
+            file.frequency_response
+                .take()
+                .map(|p| p.into_vec().join(","))
+        });
+        let resolution = args.resolution.or(file.resolution);
         let mut studies: Vec<Study> = vec![];
         for spec in &excitations {
             let excitation = Excitation::parse(spec).map_err(|e| input(e.to_string()))?;
@@ -439,13 +447,18 @@ impl Config {
             report_grid,
             save_histories: args.save_histories,
             evaluate,
-            frequency_response: args
-                .frequency_response
+            frequency_response: frequency_response
                 .as_deref()
                 .map(crate::response::Pair::parse_list)
                 .transpose()
-                .map_err(input)?,
-            resolution: args.resolution,
+                .map_err(|e| {
+                    input(if from_file {
+                        format!("study file: frequency_response: {e}")
+                    } else {
+                        e
+                    })
+                })?,
+            resolution,
             progress: !args.no_progress && std::io::stderr().is_terminal(),
             fmu_log: args.fmu_log,
             limits: args.limits.limits(),
