@@ -474,3 +474,31 @@ fn the_weighted_signals_are_distinct_in_first_use_order_and_seat_adds_its_two() 
         .weighted_signals()
         .is_empty());
 }
+
+/// The pairs of signals a metric's signal adds or subtracts (whose units must agree) are
+/// found at any depth, under a product or a negation as well as at the top.
+#[test]
+fn summed_signals_are_found_inside_products_and_negations() {
+    use crate::expr::ast::Source;
+    let pairs = |src: &str| -> Vec<(String, String)> {
+        let e = Expr::parse(src).unwrap();
+        let mut calls = vec![];
+        e.root.metric_calls(&mut calls);
+        let name = |s: &Source| match s {
+            Source::Var(n) => n.clone(),
+            other => format!("{other:?}"),
+        };
+        calls[0]
+            .signal
+            .source
+            .summed()
+            .into_iter()
+            .map(|(a, b)| (name(a), name(b)))
+            .collect()
+    };
+    let p = |a: &str, b: &str| (a.to_string(), b.to_string());
+    assert_eq!(pairs("rms(y1 - y2)"), [p("y1", "y2")]);
+    assert_eq!(pairs("rms(2*(y1 - y2))"), [p("y1", "y2")]);
+    assert_eq!(pairs("rms(-(y3 + y4))"), [p("y3", "y4")]);
+    assert_eq!(pairs("rms(y1*y2)"), []);
+}
