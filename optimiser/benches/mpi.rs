@@ -24,6 +24,11 @@ fn seat_fmu() -> PathBuf {
 }
 
 fn main() {
+    // A rank's local workers are copies of the process that starts them (as the optimiser's
+    // are of the optimiser): here, of this bench.
+    if std::env::args().any(|a| a == "--worker") {
+        std::process::exit(optimiser::worker::serve().into());
+    }
     if std::env::var_os("OMPI_COMM_WORLD_SIZE").is_none() {
         // Not under mpirun yet: start this bench as 2 ranks.
         let status = std::process::Command::new("mpirun")
@@ -37,7 +42,7 @@ fn main() {
             .expect("mpirun (OpenMPI's openmpi-bin)");
         std::process::exit(status.code().unwrap_or(1));
     }
-    use mpi::traits::Communicator;
+    use mpi::traits::*;
     let (universe, _) = mpi::initialize_with_threading(mpi::Threading::Funneled).unwrap();
     let world = universe.world();
     if world.rank() > 0 {
@@ -70,7 +75,12 @@ fn main() {
     drop(local);
     let mut ranks = Ranks::new(launch, &resolved, 1, false).unwrap();
     // The workers start at the first batch; they are measured running.
-    assert_eq!(ranks.evaluate(&batch), want, "MPI gives other outcomes");
+    let got = ranks.evaluate(&batch);
+    if got != want {
+        // A panic would leave rank 1 waiting in MPI_Finalize for ever.
+        eprintln!("MPI gives other outcomes:\n{got:?}\nagainst\n{want:?}");
+        world.abort(1);
+    }
     group.bench_function("2 MPI ranks x 1 worker process", |b| {
         b.iter(|| black_box(ranks.evaluate(&batch)))
     });
@@ -114,7 +124,9 @@ fn main() {
     group.bench_function("empty chunk to rank 1 and back", |b| {
         b.iter(|| {
             one.send_with_tag(&empty[..], BATCH);
-            one.matched_probe_with_tag(DONE).0.matched_receive_vec::<u8>().0
+            one.matched_probe_with_tag(DONE)
+                .matched_receive_vec::<u8>()
+                .0
         })
     });
     group.finish();
