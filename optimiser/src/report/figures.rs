@@ -106,6 +106,21 @@ pub fn windowed(
     names: &[String],
     window: Option<(f64, f64)>,
 ) -> Result<Vec<PathBuf>, String> {
+    labelled(stem, title, (passive, "optimum"), traces, names, window, 2)
+}
+
+/// [`windowed`] with both series named, `labels` (passive, optimum), e.g. ("measured",
+/// "fitted") for a fit, whose measurement takes the passive series' place, and `across`
+/// panels a row (1 or 2).
+pub fn labelled(
+    stem: &Path,
+    title: &str,
+    labels: (&str, &str),
+    traces: &Traces,
+    names: &[String],
+    window: Option<(f64, f64)>,
+    across: usize,
+) -> Result<Vec<PathBuf>, String> {
     let cols: Vec<usize> = names
         .iter()
         .filter_map(|n| traces.names.iter().position(|m| m == n))
@@ -113,29 +128,31 @@ pub fn windowed(
     if cols.is_empty() {
         return Ok(vec![]);
     }
-    let rows = cols.len().div_ceil(2) as u32;
+    let across = across.clamp(1, 2);
+    let rows = cols.len().div_ceil(across) as u32;
     render!(
         stem,
         (1100, 90 + 260 * rows),
-        draw_histories(title, passive, traces, &cols, window)
+        draw_histories(title, labels, traces, &cols, window, across)
     )
 }
 
 fn draw_histories<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
-    passive: &str,
+    (passive, optimum): (&str, &str),
     tr: &Traces,
     cols: &[usize],
     window: Option<(f64, f64)>,
+    across: usize,
 ) -> Drawn
 where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE)?;
     let root = root.titled(title, (FONT, 26).into_font().style(FontStyle::Bold))?;
-    let rows = cols.len().div_ceil(2);
-    let panels = root.split_evenly((rows, 2));
+    let rows = cols.len().div_ceil(across);
+    let panels = root.split_evenly((rows, across));
     let t_end = *tr.t.last().unwrap_or(&1.0);
     let t_start = tr.t.first().copied().unwrap_or(0.0).min(t_end);
     let t_end = if t_end > t_start {
@@ -152,7 +169,7 @@ where
             .as_ref()
             .map(|c| (passive, passive_c, &c[j]))
             .into_iter()
-            .chain([("optimum", optimum_c, &tr.optimum[j])])
+            .chain([(optimum, optimum_c, &tr.optimum[j])])
             .collect();
         let lo = series
             .iter()
