@@ -64,11 +64,14 @@ fn bench(c: &mut Criterion) {
     let batch: Vec<Vec<f64>> = (0..50)
         .map(|i| vec![5000.0 + 5000.0 * i as f64, 50.0 + 19.0 * i as f64])
         .collect();
+    // Pools and worker processes start only for the benches the filter keeps, so that a
+    // profile of one evaluation (callgrind) holds no other simulations.
     let mut group = c.benchmark_group("batch of 50 evaluations");
     group.sample_size(20);
     for threads in [1, 2] {
-        let mut pool = Pool::new(problem.clone(), threads);
+        let mut pool = None;
         group.bench_function(format!("{threads} thread(s)"), |b| {
+            let pool = pool.get_or_insert_with(|| Pool::new(problem.clone(), threads));
             b.iter(|| black_box(pool.evaluate(&batch)))
         });
     }
@@ -79,13 +82,17 @@ fn bench(c: &mut Criterion) {
     };
     let resolved = ResolvedStudy::new(sine, FmuIdentity::of(&config.fmu).unwrap());
     for workers in [1, 2] {
-        let mut pool = Processes::new(launch.clone(), &resolved, workers);
-        // The workers start at the first batch; they are measured running.
-        assert_eq!(
-            pool.evaluate(&batch),
-            Pool::new(problem.clone(), 1).evaluate(&batch)
-        );
+        let mut pool = None;
         group.bench_function(format!("{workers} worker process(es)"), |b| {
+            let pool = pool.get_or_insert_with(|| {
+                let mut pool = Processes::new(launch.clone(), &resolved, workers);
+                // The workers start at the first batch; they are measured running.
+                assert_eq!(
+                    pool.evaluate(&batch),
+                    Pool::new(problem.clone(), 1).evaluate(&batch)
+                );
+                pool
+            });
             b.iter(|| black_box(pool.evaluate(&batch)))
         });
     }

@@ -112,9 +112,12 @@ struct CaseSim {
     name: String,
     inputs: Vec<Binding>,
     input_vrs: Vec<u32>,
-    input_signals: Vec<Signal>,
     /// The order (1) of each input's derivative, for `fmi2SetRealInputDerivatives`.
     input_orders: Vec<i32>,
+    /// The inputs' values at every communication point, one row of `input_vrs.len()` a
+    /// point, and their slopes over every step likewise ([`Rows`]): the same for every
+    /// candidate, so sampled once and handed to the FMU as slices.
+    rows: Rows,
     /// Parameters held for the case, set before the optimised ones.
     set_vrs: Vec<u32>,
     set_values: Vec<f64>,
@@ -278,10 +281,11 @@ impl Problem {
                     l.clone()
                 }
             }));
+            let signals: Vec<Signal> = bound.iter().map(|(b, _)| b.signal).collect();
             sims.push(CaseSim {
+                rows: Rows::new(&c.floor, &signals),
                 name: c.name,
                 input_vrs: bound.iter().map(|(_, vr)| *vr).collect(),
-                input_signals: bound.iter().map(|(b, _)| b.signal).collect(),
                 input_orders: vec![1; bound.len()],
                 inputs: bound.into_iter().map(|(b, _)| b).collect(),
                 set_vrs,
@@ -431,9 +435,8 @@ impl Problem {
         let fail = |e: crate::fmu::CallError| e.to_string();
         let f = &*c.floor;
         let mut y = vec![0.0; outputs.len()];
-        let mut u = vec![0.0; c.input_vrs.len()];
-        let mut du = vec![0.0; c.input_vrs.len()];
-        let driven = !u.is_empty();
+        let n = c.input_vrs.len();
+        let driven = n > 0;
         let interpolate = driven && self.fmu.description.can_interpolate_inputs;
         let stop = f.steps() as f64 * f.h;
         if !c.set_vrs.is_empty() {
@@ -441,37 +444,17 @@ impl Problem {
         }
         inst.set_real(&self.params, x).map_err(fail)?;
         inst.setup_experiment(0.0, Some(stop)).map_err(fail)?;
-        let values = |u: &mut [f64], k: usize| {
-            for (u, s) in u.iter_mut().zip(&c.input_signals) {
-                *u = f.value(*s, k);
-            }
-        };
         if driven {
-            values(&mut u, 0);
-            inst.set_real(&c.input_vrs, &u).map_err(fail)?;
+            inst.set_real(&c.input_vrs, c.rows.values(0)).map_err(fail)?;
         }
         inst.enter_initialization_mode().map_err(fail)?;
         inst.exit_initialization_mode().map_err(fail)?;
-        for k in 0..=f.steps() {
-            if k > 0 {
-                let t = (k - 1) as f64 * f.h;
-                // First-order hold when the FMU can interpolate inputs: each input's slope
-                // from this sample to the next (0 for a constant).
-                if interpolate {
-                    for (d, s) in du.iter_mut().zip(&c.input_signals) {
-                        *d = f.slope(*s, k - 1);
-                    }
-                    inst.set_input_derivatives(&c.input_vrs, &c.input_orders, &du)
-                        .map_err(fail)?;
-                }
-                inst.do_step(t, f.h).map_err(fail)?;
-                if driven {
-                    values(&mut u, k);
-                    inst.set_real(&c.input_vrs, &u).map_err(fail)?;
-                }
-            }
-            inst.get_real(outputs, &mut y).map_err(fail)?;
-            if let Some(j) = y.iter().position(|v| !v.is_finite()) {
+        let mut read = |inst: &mut Instance, y: &mut [f64], k: usize| {
+            inst.get_real(outputs, y).map_err(fail)?;
+            // One test for all outputs, without a branch per value (`|v| <= f64::MAX` is
+            // false for NaN and ±inf); the message only when one is not finite.
+            if !y.iter().fold(true, |ok, v| ok & (v.abs() <= f64::MAX)) {
+                let j = y.iter().position(|v| !v.is_finite()).unwrap_or(0);
                 return Err(format!(
                     "{} = {} at t = {} s",
                     names[j],
@@ -479,9 +462,70 @@ impl Problem {
                     k as f64 * f.h
                 ));
             }
-            sample(&y);
+            sample(y);
+            Ok(())
+        };
+        read(inst, &mut y, 0)?;
+        for k in 1..=f.steps() {
+            let t = (k - 1) as f64 * f.h;
+            // First-order hold when the FMU can interpolate inputs: each input's slope from
+            // this sample to the next (0 for a constant).
+            if interpolate {
+                inst.set_input_derivatives(&c.input_vrs, &c.input_orders, c.rows.slopes(k - 1))
+                    .map_err(fail)?;
+            }
+            inst.do_step(t, f.h).map_err(fail)?;
+            if driven {
+                inst.set_real(&c.input_vrs, c.rows.values(k)).map_err(fail)?;
+            }
+            read(inst, &mut y, k)?;
         }
         inst.terminate().map_err(fail)
+    }
+}
+
+/// A case's inputs as the FMU takes them: `values` holds row `k` (the inputs at
+/// communication point `k`, in the order of the bindings) at `k n..(k + 1) n`, `slopes` the
+/// slopes over step `k` likewise; the floor's own samples, copied, so the bits are the same.
+#[derive(Debug)]
+struct Rows {
+    n: usize,
+    values: Vec<f64>,
+    slopes: Vec<f64>,
+}
+
+impl Rows {
+    fn new(f: &Floor, signals: &[Signal]) -> Rows {
+        let n = signals.len();
+        let rows = |points: usize, at: &dyn Fn(Signal, usize) -> f64| -> Vec<f64> {
+            (0..points)
+                .flat_map(|k| signals.iter().map(move |&s| at(s, k)))
+                .collect()
+        };
+        if n == 0 {
+            return Rows {
+                n,
+                values: vec![],
+                slopes: vec![],
+            };
+        }
+        Rows {
+            n,
+            values: rows(f.steps() + 1, &|s, k| f.value(s, k)),
+            slopes: rows(f.steps(), &|s, k| f.slope(s, k)),
+        }
+    }
+
+    /// The inputs at communication point `k`.
+    #[inline]
+    fn values(&self, k: usize) -> &[f64] {
+        &self.values[k * self.n..(k + 1) * self.n]
+    }
+
+    /// The inputs' slopes over step `k` (from `t_k` to `t_k+1`).
+    #[inline]
+    fn slopes(&self, k: usize) -> &[f64] {
+        &self.slopes[k * self.n..(k + 1) * self.n]
     }
 }
 

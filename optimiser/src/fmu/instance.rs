@@ -320,14 +320,19 @@ impl<'a> UnitInstance<'a> {
 
     #[inline]
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), CallError> {
-        let api = match self.fmu.api() {
+        match self.fmu.api() {
             Apis::Fmi2(api) => {
                 // SAFETY: the FMI 2.0 signature; `c` is a live instance.
                 let status = unsafe { (api.do_step)(self.c, t, h, 1) };
-                return self.check("fmi2DoStep", status);
+                self.check("fmi2DoStep", status)
             }
-            Apis::Fmi3(api) => api,
-        };
+            Apis::Fmi3(api) => self.do_step3(api, t, h),
+        }
+    }
+
+    /// `fmi3DoStep`, out of line so that the FMI 2.0 step inlines into a master's loop.
+    #[inline(never)]
+    fn do_step3(&mut self, api: &fmi3::Api3, t: f64, h: f64) -> Result<(), CallError> {
         let (mut event, mut terminate, mut early, mut last) = (false, false, false, t);
         // SAFETY: the FMI 3.0 signature, four live out-parameters; `c` is a live instance.
         let status = unsafe {
