@@ -357,6 +357,31 @@ impl Filter {
         self.sections[..self.n].iter_mut().fold(x, |y, s| s.push(y))
     }
 
+    /// `out[k]` = the weighted sample for input `x(k)`, `k` from 0: [`Filter::push`] for
+    /// every sample in turn (the same operations, so the same bits), with the sections held
+    /// in registers for the whole run rather than in memory between samples.
+    pub fn run(&mut self, x: impl Fn(usize) -> f64, out: &mut [f64]) {
+        #[inline(always)]
+        fn go<const N: usize>(s: &mut [Biquad], x: impl Fn(usize) -> f64, out: &mut [f64]) {
+            let Ok(s) = <&mut [Biquad; N]>::try_from(s) else {
+                return;
+            };
+            let mut local = *s;
+            for (k, o) in out.iter_mut().enumerate() {
+                *o = local.iter_mut().fold(x(k), |y, b| b.push(y));
+            }
+            *s = local;
+        }
+        let s = &mut self.sections[..self.n];
+        match self.n {
+            1 => go::<1>(s, x, out),
+            2 => go::<2>(s, x, out),
+            3 => go::<3>(s, x, out),
+            4 => go::<4>(s, x, out),
+            _ => out.iter_mut().enumerate().for_each(|(k, o)| *o = x(k)),
+        }
+    }
+
     /// The discrete filter's own frequency response at `f` (Hz) for step `h` (s).
     pub fn response(&self, f: f64, h: f64) -> Complex64 {
         let z = Complex64::from_polar(1.0, 2.0 * PI * f * h);

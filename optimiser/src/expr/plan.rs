@@ -624,9 +624,23 @@ impl Plan {
 
     /// Fresh accumulators for one simulation (filters at rest).
     pub fn start(&self) -> Accumulators<'_> {
+        // The points any statistic reads; later ones change no metric.
+        let points = self.ops.iter().map(|op| op.k1 + 1).max().unwrap_or(0);
+        self.start_as(points * self.outputs.len() <= DEFERRED_VALUES, points)
+    }
+
+    /// [`Plan::start`], the points recorded and taken at the end (`deferred`, room for
+    /// `points`) or taken as they come.
+    pub(super) fn start_as(&self, deferred: bool, points: usize) -> Accumulators<'_> {
         Accumulators {
             plan: self,
             k: 0,
+            deferred,
+            ys: Vec::with_capacity(if deferred {
+                points * self.outputs.len()
+            } else {
+                0
+            }),
             filters: self.filters.clone(),
             buffer: vec![0.0; self.filters.len() + self.exc.len() + self.derived.len()],
             direct: self
@@ -1026,11 +1040,22 @@ impl Builder<'_> {
     }
 }
 
+/// At most this many output values (8 MiB) a simulation are kept for [`Accumulators`] to
+/// take the statistics at the end, one tight loop each; past it, each point is taken as it
+/// comes.
+const DEFERRED_VALUES: usize = 1 << 20;
+
 /// One simulation's running state: filters and statistics, fed one communication point at
-/// a time with no allocation.
+/// a time with no allocation. While the points fit in [`DEFERRED_VALUES`] they are only
+/// recorded, and the filters and statistics run at the end, each over its whole column:
+/// every one sees the same values in the same order, so the bits are the same either way.
 pub struct Accumulators<'p> {
     plan: &'p Plan,
     k: usize,
+    /// Whether the points are recorded in `ys` (row `k` at `k n..(k + 1) n`, `n` outputs)
+    /// and taken at the end.
+    deferred: bool,
+    ys: Vec<f64>,
     filters: Vec<Filter>,
     /// This sample's weighted outputs and excitation signals.
     buffer: Vec<f64>,
@@ -1070,6 +1095,17 @@ impl Accumulators<'_> {
     /// [`Plan::outputs`]`[i]`.
     #[inline]
     pub fn push(&mut self, y: &[f64]) {
+        if self.deferred {
+            self.k += 1;
+            self.ys.extend_from_slice(y);
+            return;
+        }
+        self.push_now(y)
+    }
+
+    /// [`Accumulators::push`] taken at once.
+    #[inline]
+    fn push_now(&mut self, y: &[f64]) {
         let plan = self.plan;
         let k = self.k as u32;
         self.k += 1;
@@ -1115,8 +1151,76 @@ impl Accumulators<'_> {
         }
     }
 
+    /// The recorded points taken column by column: the buffer's signals (derived, then
+    /// weighted, then excitation, as [`Accumulators::push_now`] fills them) for every point,
+    /// then each statistic over its points.
+    fn take_recorded(&mut self) {
+        self.deferred = false;
+        let plan = self.plan;
+        let n = plan.outputs.len();
+        let ys = std::mem::take(&mut self.ys);
+        let points = self.k;
+        let nf = self.filters.len();
+        let mut cols = vec![0.0; self.buffer.len() * points];
+        let (weighted, rest) = cols.split_at_mut(nf * points);
+        let (exc, derived) = rest.split_at_mut(plan.exc.len() * points);
+        let y = |k: usize| &ys[k * n..(k + 1) * n];
+        for (col, p) in derived.chunks_exact_mut(points).zip(&plan.derived) {
+            for (k, d) in col.iter_mut().enumerate() {
+                *d = p.eval(y(k), &plan.exc, k);
+            }
+        }
+        let derived = &*derived;
+        for ((col, f), &i) in weighted
+            .chunks_exact_mut(points)
+            .zip(&mut self.filters)
+            .zip(&plan.filter_inputs)
+        {
+            if i < n {
+                f.run(|k| ys[k * n + i], col);
+            } else {
+                let d = &derived[(i - n) * points..(i - n + 1) * points];
+                f.run(|k| d[k], col);
+            }
+        }
+        for (col, e) in exc.chunks_exact_mut(points).zip(&plan.exc) {
+            for (k, v) in col.iter_mut().enumerate() {
+                *v = e.get(k).copied().unwrap_or(f64::NAN);
+            }
+        }
+        let last = points.saturating_sub(1);
+        for d in &mut self.direct {
+            let (k0, k1) = (d.k0 as usize, (d.k1 as usize).min(last));
+            for k in (k0..=k1).filter(|_| points > 0) {
+                d.peak = d.peak.max(ys[k * n + d.input as usize].abs());
+            }
+        }
+        for s in &mut self.live {
+            let (k0, k1) = (s.k0 as usize, (s.k1 as usize).min(last));
+            if points == 0 || k0 > k1 {
+                continue;
+            }
+            let input = s.input as usize;
+            let (col, stride, at) = if s.buffered {
+                (&cols[input * points..(input + 1) * points], 1, 0)
+            } else {
+                (&ys[..], n, input)
+            };
+            let values = (k0..=k1).map(|k| col[k * stride + at]);
+            match &mut s.state {
+                State::Peak(p) => values.for_each(|v| p.push(v)),
+                State::Integral(i) => values.for_each(|v| i.push(v)),
+                State::Running(r) => values.for_each(|v| r.push(v)),
+                State::Record(r) => r.extend(values),
+            }
+        }
+    }
+
     /// Each metric's value, in the order of [`Plan::labels`].
-    pub fn metrics(&self) -> Vec<f64> {
+    pub fn metrics(&mut self) -> Vec<f64> {
+        if self.deferred {
+            self.take_recorded();
+        }
         let h = self.plan.h;
         let live = |i: usize| match self.plan.placed[i] {
             Place::Live(j) => Some(&self.live[j].state),

@@ -37,6 +37,8 @@ fn run(
     let e = Expr::parse(src)?;
     let (plan, compiled) = Plan::new(&[&e], &observable(), floor, window)?;
     let mut acc = plan.start();
+    // The same points taken as they come: the same bits as recorded and taken at the end.
+    let mut now = plan.start_as(false, 0);
     let mut y = vec![0.0; plan.outputs().len()];
     for k in 0..=floor.steps() {
         let t = k as f64 * floor.h;
@@ -44,8 +46,11 @@ fn run(
             *v = signals(name, t);
         }
         acc.push(&y);
+        now.push(&y);
     }
     let m = acc.metrics();
+    let bits = |m: &[f64]| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&m), bits(&now.metrics()), "{src}: recorded vs taken at once");
     assert_eq!(plan.labels(), e.metric_labels().as_slice());
     Ok((
         compiled[0].eval(&m),
