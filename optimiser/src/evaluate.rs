@@ -445,12 +445,27 @@ impl Problem {
         inst.set_real(&self.params, x).map_err(fail)?;
         inst.setup_experiment(0.0, Some(stop)).map_err(fail)?;
         if driven {
-            inst.set_real(&c.input_vrs, c.rows.values(0)).map_err(fail)?;
+            inst.set_real(&c.input_vrs, c.rows.values(0))
+                .map_err(fail)?;
         }
         inst.enter_initialization_mode().map_err(fail)?;
         inst.exit_initialization_mode().map_err(fail)?;
-        let mut read = |inst: &mut Instance, y: &mut [f64], k: usize| {
-            inst.get_real(outputs, y).map_err(fail)?;
+        for k in 0..=f.steps() {
+            if k > 0 {
+                let t = (k - 1) as f64 * f.h;
+                // First-order hold when the FMU can interpolate inputs: each input's slope
+                // from this sample to the next (0 for a constant).
+                if interpolate {
+                    inst.set_input_derivatives(&c.input_vrs, &c.input_orders, c.rows.slopes(k - 1))
+                        .map_err(fail)?;
+                }
+                inst.do_step(t, f.h).map_err(fail)?;
+                if driven {
+                    inst.set_real(&c.input_vrs, c.rows.values(k))
+                        .map_err(fail)?;
+                }
+            }
+            inst.get_real(outputs, &mut y).map_err(fail)?;
             // One test for all outputs, without a branch per value (`|v| <= f64::MAX` is
             // false for NaN and ±inf); the message only when one is not finite.
             if !y.iter().fold(true, |ok, v| ok & (v.abs() <= f64::MAX)) {
@@ -462,23 +477,7 @@ impl Problem {
                     k as f64 * f.h
                 ));
             }
-            sample(y);
-            Ok(())
-        };
-        read(inst, &mut y, 0)?;
-        for k in 1..=f.steps() {
-            let t = (k - 1) as f64 * f.h;
-            // First-order hold when the FMU can interpolate inputs: each input's slope from
-            // this sample to the next (0 for a constant).
-            if interpolate {
-                inst.set_input_derivatives(&c.input_vrs, &c.input_orders, c.rows.slopes(k - 1))
-                    .map_err(fail)?;
-            }
-            inst.do_step(t, f.h).map_err(fail)?;
-            if driven {
-                inst.set_real(&c.input_vrs, c.rows.values(k)).map_err(fail)?;
-            }
-            read(inst, &mut y, k)?;
+            sample(&y);
         }
         inst.terminate().map_err(fail)
     }

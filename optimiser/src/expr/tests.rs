@@ -50,7 +50,11 @@ fn run(
     }
     let m = acc.metrics();
     let bits = |m: &[f64]| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-    assert_eq!(bits(&m), bits(&now.metrics()), "{src}: recorded vs taken at once");
+    assert_eq!(
+        bits(&m),
+        bits(&now.metrics()),
+        "{src}: recorded vs taken at once"
+    );
     assert_eq!(plan.labels(), e.metric_labels().as_slice());
     Ok((
         compiled[0].eval(&m),
