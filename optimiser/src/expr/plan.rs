@@ -1097,7 +1097,8 @@ impl Accumulators<'_> {
     pub fn push(&mut self, y: &[f64]) {
         if self.deferred {
             self.k += 1;
-            self.ys.extend_from_slice(y);
+            // Value by value: `extend_from_slice` calls memcpy for a slice of unknown length.
+            self.ys.extend(y.iter().copied());
             return;
         }
         self.push_now(y)
