@@ -1161,6 +1161,9 @@ impl Accumulators<'_> {
         let n = plan.outputs.len();
         let ys = std::mem::take(&mut self.ys);
         let points = self.k;
+        if points == 0 {
+            return;
+        }
         let nf = self.filters.len();
         let mut cols = vec![0.0; self.buffer.len() * points];
         let (weighted, rest) = cols.split_at_mut(nf * points);
@@ -1192,13 +1195,13 @@ impl Accumulators<'_> {
         let last = points.saturating_sub(1);
         for d in &mut self.direct {
             let (k0, k1) = (d.k0 as usize, (d.k1 as usize).min(last));
-            for k in (k0..=k1).filter(|_| points > 0) {
+            for k in k0..=k1 {
                 d.peak = d.peak.max(ys[k * n + d.input as usize].abs());
             }
         }
         for s in &mut self.live {
             let (k0, k1) = (s.k0 as usize, (s.k1 as usize).min(last));
-            if points == 0 || k0 > k1 {
+            if k0 > k1 {
                 continue;
             }
             let input = s.input as usize;

@@ -472,3 +472,17 @@ fn the_weighted_signals_are_distinct_in_first_use_order_and_seat_adds_its_two() 
         .weighted_signals()
         .is_empty());
 }
+
+/// Metrics asked for before any point came (a simulation that failed at once) are those of
+/// the accumulators at rest, recorded or taken at once alike, and nothing panics.
+#[test]
+fn metrics_before_any_point_are_those_at_rest() {
+    let floor = sine_floor(0.01, 0.8, 6.38, 0.01, 1e-3);
+    let e = Expr::parse("rms(wk(a1)) + peak(a2) + vdv(a1 - x1)").unwrap();
+    let (plan, _) = Plan::new(&[&e], &observable(), &floor, whole(&floor)).unwrap();
+    let bits = |m: Vec<f64>| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(
+        bits(plan.start().metrics()),
+        bits(plan.start_as(false, 0).metrics())
+    );
+}
