@@ -37,6 +37,8 @@ fn run(
     let e = Expr::parse(src)?;
     let (plan, compiled) = Plan::new(&[&e], &observable(), floor, window)?;
     let mut acc = plan.start();
+    // The same points taken as they come: the same bits as recorded and taken at the end.
+    let mut now = plan.start_as(false, 0);
     let mut y = vec![0.0; plan.outputs().len()];
     for k in 0..=floor.steps() {
         let t = k as f64 * floor.h;
@@ -44,8 +46,15 @@ fn run(
             *v = signals(name, t);
         }
         acc.push(&y);
+        now.push(&y);
     }
     let m = acc.metrics();
+    let bits = |m: &[f64]| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(
+        bits(&m),
+        bits(&now.metrics()),
+        "{src}: recorded vs taken at once"
+    );
     assert_eq!(plan.labels(), e.metric_labels().as_slice());
     Ok((
         compiled[0].eval(&m),
@@ -501,4 +510,18 @@ fn summed_signals_are_found_inside_products_and_negations() {
     assert_eq!(pairs("rms(2*(y1 - y2))"), [p("y1", "y2")]);
     assert_eq!(pairs("rms(-(y3 + y4))"), [p("y3", "y4")]);
     assert_eq!(pairs("rms(y1*y2)"), []);
+}
+
+/// Metrics asked for before any point came (a simulation that failed at once) are those of
+/// the accumulators at rest, recorded or taken at once alike, and nothing panics.
+#[test]
+fn metrics_before_any_point_are_those_at_rest() {
+    let floor = sine_floor(0.01, 0.8, 6.38, 0.01, 1e-3);
+    let e = Expr::parse("rms(wk(a1)) + peak(a2) + vdv(a1 - x1)").unwrap();
+    let (plan, _) = Plan::new(&[&e], &observable(), &floor, whole(&floor)).unwrap();
+    let bits = |m: Vec<f64>| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(
+        bits(plan.start().metrics()),
+        bits(plan.start_as(false, 0).metrics())
+    );
 }
