@@ -1,14 +1,13 @@
 //! The floor-acceleration input (`input_mode = 2`), checked against independent
 //! computations: the paper's displacement-driven equations with the floor's own `x_b`, `v_b`
-//! integrated from the same `a_b` (`common/paper.rs`'s oracle, its own Taylor exponential:
+//! integrated from the same `a_b` (`test-support/src/paper.rs`'s oracle, its own Taylor exponential:
 //! the same motion, another formulation and another method), the floor's integrals in closed
 //! form, and the steady-state frequency response `(−ω² M + jω C + K) X = e_se (k_se + jω c_se) X_b`
 //! solved here in complex arithmetic.
 
-#[path = "common/paper.rs"]
-mod paper;
 use paper::{output_names, param_sets, Oracle};
 use seat::model::*;
+use test_support::paper;
 
 fn output(name: &str) -> Output {
     let dof = |d: &str| match d {
