@@ -10,8 +10,9 @@ cd "$root"
 scripts/setup.sh --tests
 scripts/build-fmu.sh
 export SEAT_FMU=$root/target/fmu/seat.fmu
-cargo test --workspace --all-targets
-# --engine mpi under mpirun, and under srun in a single-node Slurm (sbatch): the optimiser
-# built with its cargo feature mpi, once for both.
-cargo test -p optimiser --features mpi --test mpi --test slurm
+# One build for every test: the optimiser with its cargo feature mpi, so that the --engine mpi
+# tests (tests/mpi.rs under mpirun, tests/slurm.rs under srun in a single-node Slurm) run
+# with the rest and nothing is compiled twice. The feature only adds code: the other engines
+# are the same as in the default build (scripts/run.sh builds without it).
+cargo test --workspace --all-targets --features optimiser/mpi
 target/venv/bin/python -m pytest -v -s tests
