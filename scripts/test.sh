@@ -15,4 +15,7 @@ export SEAT_FMU=$root/target/fmu/seat.fmu
 # with the rest and nothing is compiled twice. The feature only adds code: the other engines
 # are the same as in the default build (scripts/run.sh builds without it).
 cargo test --workspace --all-targets --features optimiser/mpi
+# The Python tests use the optimiser that build made (without OPTIMISER they would build it
+# again, without the feature).
+export OPTIMISER=$root/target/debug/optimiser
 target/venv/bin/python -m pytest -v -s tests
