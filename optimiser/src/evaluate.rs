@@ -432,6 +432,15 @@ impl Problem {
         names: &[String],
         mut sample: impl FnMut(&[f64]),
     ) -> Result<(), String> {
+        // A candidate comes from outside this process too (a worker's or a rank's message):
+        // one of the wrong length is refused here, not by the importer's length assertion.
+        if x.len() != self.params.len() {
+            return Err(format!(
+                "a candidate of {} values for {} parameters",
+                x.len(),
+                self.params.len()
+            ));
+        }
         let fail = |e: crate::fmu::CallError| e.to_string();
         let f = &*c.floor;
         let mut y = vec![0.0; outputs.len()];

@@ -358,9 +358,9 @@ fn the_fmi3_seat_gives_the_fmi2_seats_optimum_bit_for_bit() {
         ok(&optimiser(&[
             "--fmu",
             fmu.to_str().unwrap(),
-            "--excitation",
-            "sine",
             // seat.fmu's default study, spelled out: the FMI 3.0 seat carries none.
+            "--excitation",
+            "sine:a=0.025,d=0.8,v=6.38",
             "--param",
             "k_se=5000..300000",
             "--param",

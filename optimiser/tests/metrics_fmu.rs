@@ -241,3 +241,36 @@ fn the_window_comes_from_the_flag_or_the_study_file_and_narrows_every_metric() {
     let (all, after) = (peak(&whole.studies[0]), peak(&late.studies[0]));
     assert!(all > 80.0 && after < 20.0, "{all} {after}");
 }
+
+#[test]
+fn a_candidate_of_the_wrong_length_is_refused_by_name_not_by_a_panic() {
+    let fmu = Arc::new(Fmu::open(&common::seat_fmu()).unwrap());
+    let excitation = Excitation::parse("sine:a=0.013,d=0.7,v=5.1").unwrap();
+    let floor = Floor::sample(&excitation, 0.2, 1e-3).unwrap();
+    let params = vec!["k_se".to_string(), "c_se".to_string()];
+    let problem = Problem::new(
+        fmu.clone(),
+        &params,
+        &[Objective::parse("rms(a1)").unwrap()],
+        &[],
+        floor,
+        &Drive {
+            inputs: vec![
+                Binding::parse("x_b=x").unwrap(),
+                Binding::parse("v_b=v").unwrap(),
+            ],
+            set: vec![],
+            floor: true,
+        },
+        Window { from: 0.0, to: 0.2 },
+        false,
+    )
+    .unwrap();
+    let mut inst = Instance::new(&fmu, "length", false).unwrap();
+    for x in [&[17000.0][..], &[17000.0, 1900.0, 3.0][..], &[][..]] {
+        let e = problem.simulate(&mut inst, x).unwrap_err();
+        assert_eq!(e, format!("a candidate of {} values for 2 parameters", x.len()));
+    }
+    // The instance is untouched: the right length still simulates.
+    assert!(problem.simulate(&mut inst, &[17000.0, 1900.0]).unwrap().objective > 0.0);
+}

@@ -250,7 +250,7 @@ fn a_rank_killed_under_srun_ends_the_job_naming_it_and_the_same_sbatch_resumes()
         "--objective",
         "1*peak(y)",
         "--excitation",
-        "sine",
+        "sine:a=0.025,d=0.8,v=6.38",
         "--input",
         "x_b=x",
         "--input",

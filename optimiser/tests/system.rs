@@ -481,7 +481,7 @@ fn bad_systems_and_names_are_refused_naming_what_is_wrong() {
             "--out",
             out.to_str().unwrap(),
             "--excitation",
-            "sine",
+            "sine:a=0.02,d=0.9,v=7",
             "--param",
             "seat.k_se=4000..8000",
             // A system carries no default studies: without an objective it has no study.

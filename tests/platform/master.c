@@ -154,7 +154,7 @@ static int run_me2(fmi2Component c, FILE *points, double t, double *u, size_t ni
     fmi2TerminateTYPE *Terminate = (fmi2TerminateTYPE *)symbol("fmi2Terminate");
     fmi2EventInfo info;
     double x[NX_MAX], k[4][NX_MAX], w[NX_MAX], y[MAX_VARS], next_u[MAX_VARS], next_t;
-    const size_t nx = 16; /* seat.fmu's continuous states */
+    const size_t nx = 18; /* seat.fmu's continuous states: 16 of the body, the floor's x and v */
     size_t i, s, j;
     fmi2Boolean enter, stop;
     check(NewDiscreteStates(c, &info), "fmi2NewDiscreteStates", t);
