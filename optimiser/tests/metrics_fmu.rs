@@ -269,8 +269,17 @@ fn a_candidate_of_the_wrong_length_is_refused_by_name_not_by_a_panic() {
     let mut inst = Instance::new(&fmu, "length", false).unwrap();
     for x in [&[17000.0][..], &[17000.0, 1900.0, 3.0][..], &[][..]] {
         let e = problem.simulate(&mut inst, x).unwrap_err();
-        assert_eq!(e, format!("a candidate of {} values for 2 parameters", x.len()));
+        assert_eq!(
+            e,
+            format!("a candidate of {} values for 2 parameters", x.len())
+        );
     }
     // The instance is untouched: the right length still simulates.
-    assert!(problem.simulate(&mut inst, &[17000.0, 1900.0]).unwrap().objective > 0.0);
+    assert!(
+        problem
+            .simulate(&mut inst, &[17000.0, 1900.0])
+            .unwrap()
+            .objective
+            > 0.0
+    );
 }
