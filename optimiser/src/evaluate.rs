@@ -510,13 +510,6 @@ impl Rows {
                 .flat_map(|k| signals.iter().map(move |&s| at(s, k)))
                 .collect()
         };
-        if n == 0 {
-            return Rows {
-                n,
-                values: vec![],
-                slopes: vec![],
-            };
-        }
         Rows {
             n,
             values: rows(f.steps() + 1, &|s, k| f.value(s, k)),
