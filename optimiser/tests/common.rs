@@ -260,3 +260,30 @@ pub fn decay_objective(k: f64, x0: f64, w: f64, h: f64, n: usize) -> f64 {
     let trapezoid = sum - 0.5 * (1.0 + q.powi(n as i32));
     x0 * (w * k + (trapezoid / n as f64).sqrt())
 }
+
+/// Study `study`'s results in `out` as compared across engines and rank counts: the JSON but
+/// for the wall time and the thread count, the generations CSV but for its time column, and
+/// the Pareto CSV where there is one.
+pub fn comparable_results(
+    out: &Path,
+    study: &str,
+) -> (serde_json::Value, Vec<String>, Option<String>) {
+    let path = |suffix: &str| out.join(format!("{study}{suffix}"));
+    let read = |suffix: &str| {
+        std::fs::read_to_string(path(suffix))
+            .unwrap_or_else(|e| panic!("{study}{suffix} in {}: {e}", out.display()))
+    };
+    let mut json: serde_json::Value = serde_json::from_str(&read(".json")).unwrap();
+    let o = json.as_object_mut().unwrap();
+    o.remove("time");
+    o.remove("threads");
+    let rows = read("-generations.csv")
+        .lines()
+        .map(|l| l.rsplit_once(',').unwrap().0.to_string())
+        .collect();
+    (
+        json,
+        rows,
+        std::fs::read_to_string(path("-pareto.csv")).ok(),
+    )
+}

@@ -8,7 +8,7 @@
 #![cfg(feature = "mpi")]
 
 mod common;
-use common::ok;
+use common::{comparable_results as results, ok};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -31,24 +31,6 @@ fn local() -> Command {
 
 fn run(mut c: Command) -> Output {
     c.output().unwrap()
-}
-
-/// What must not depend on the engine: a study's JSON but for its time and its count of
-/// simulations at once, its generations CSV but for the time column, its Pareto CSV.
-fn results(out: &Path, study: &str) -> (serde_json::Value, Vec<String>, Option<String>) {
-    let read = |suffix: &str| std::fs::read_to_string(out.join(format!("{study}{suffix}")));
-    let mut json: serde_json::Value = serde_json::from_str(&read(".json").unwrap()).unwrap();
-    let o = json.as_object_mut().unwrap();
-    o.remove("time");
-    o.remove("threads");
-    let rows = read("-generations.csv")
-        .map(|csv| {
-            csv.lines()
-                .map(|l| l.rsplit_once(',').unwrap().0.to_string())
-                .collect()
-        })
-        .unwrap_or_default();
-    (json, rows, read("-pareto.csv").ok())
 }
 
 /// The rank counts compared: 1, 2, 4 and 8 (8 only with `MPI_RANKS_8=1`: see

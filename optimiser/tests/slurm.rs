@@ -11,7 +11,7 @@
 #![cfg(feature = "mpi")]
 
 mod common;
-use common::ok;
+use common::{comparable_results as results, ok};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
@@ -123,25 +123,6 @@ fn ended(cluster: &Cluster, log: &Path, job: &str, timeout: Duration) -> String 
         );
         std::thread::sleep(Duration::from_millis(50));
     }
-}
-
-/// What must not depend on the engine: a study's JSON but for its time and its count of
-/// simulations at once, its generations CSV but for the time column, its Pareto CSV.
-fn results(out: &Path, study: &str) -> (serde_json::Value, Vec<String>, Option<String>) {
-    let read = |suffix: &str| {
-        std::fs::read_to_string(out.join(format!("{study}{suffix}")))
-            .unwrap_or_else(|e| panic!("{study}{suffix} in {}: {e}", out.display()))
-    };
-    let mut json: serde_json::Value = serde_json::from_str(&read(".json")).unwrap();
-    let o = json.as_object_mut().unwrap();
-    o.remove("time");
-    o.remove("threads");
-    let rows = read("-generations.csv")
-        .lines()
-        .map(|l| l.rsplit_once(',').unwrap().0.to_string())
-        .collect();
-    let pareto = std::fs::read_to_string(out.join(format!("{study}-pareto.csv"))).ok();
-    (json, rows, pareto)
 }
 
 #[test]
