@@ -244,8 +244,9 @@ impl<M: Model> Instance<M> {
     /// Sets all values or none: each is checked against the description (settable now,
     /// finite, in range), then the model sets them. The usual case, every value acceptable,
     /// costs three compares a value against the dense [`crate::SetRule`] table; any other
-    /// takes [`Instance::set_real_checked`], which finds and names what is wrong.
-    #[inline]
+    /// takes [`Instance::set_real_checked`], which finds and names what is wrong. Inlined
+    /// into `fmi2SetReal`: a master calls it at every step.
+    #[inline(always)]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Outcome {
         let stage = self.stage();
         let bit = match (stage, self.phase) {
