@@ -57,7 +57,8 @@ fi
 # The seat's tests through the C API, on the library this build made (never a prebuilt FMU, so
 # that they see the mutant): the fast ones; fmi_state (a minute) only for the FMI layer.
 capi=(--test=fmi_values --test=fmi_state_checks --test=fmi_lifecycle --test=fmi_hardening
-    --test=fmi_static_load --test=fuzz_sequences)
+    --test=fmi_static_load --test=fuzz_sequences --test=fuzz_interfaces --test=acceleration
+    --test=fmi_model_exchange --test=fmi3)
 unset SEAT_FMU
 
 # Per module: files to mutate, packages whose tests run, cargo test arguments, test timeout (s).

@@ -191,3 +191,29 @@ impl Logger {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each status is logged in the category the FMI standard names for it
+    /// (`logStatusWarning`, `logStatusDiscard`, `logStatusError` for errors and fatal
+    /// errors), and a call's own message (`fmi2OK`) in `logCalls`.
+    #[test]
+    fn every_status_is_logged_in_its_standard_category() {
+        let cases = [
+            (sys::fmi2Status_fmi2OK, "logCalls"),
+            (sys::fmi2Status_fmi2Warning, "logStatusWarning"),
+            (sys::fmi2Status_fmi2Discard, "logStatusDiscard"),
+            (sys::fmi2Status_fmi2Error, "logStatusError"),
+            (sys::fmi2Status_fmi2Fatal, "logStatusError"),
+        ];
+        for (status, name) in cases {
+            assert_eq!(
+                Category::NAMES[Category::for_status(status) as usize],
+                name,
+                "{status}"
+            );
+        }
+    }
+}

@@ -761,3 +761,34 @@ fn a_state_serialized_at_the_stop_time_deserializes() {
         );
     }
 }
+
+/// A master's communication point may be off by the rounding of its own sums: `fmi2DoStep`
+/// takes one within 1e-9 s × (1 + |t|) of the FMU's time (at t = 0 too, where the scale is
+/// 1 s) and refuses one further off, naming both times.
+#[test]
+fn a_communication_point_off_by_rounding_is_taken_and_one_further_off_refused() {
+    let i = Inst::new("lag-tolerance");
+    i.init();
+    // At t = 0 the tolerance is 1e-9 s.
+    assert_eq!(i.step(4e-10, 0.125), OK, "{}", i.last_log());
+    // The FMU's time is the master's point plus the step: 4e-10 s ahead of 0.125 here.
+    assert_eq!(i.step(0.125, 0.125), OK, "{}", i.last_log());
+    // Past 1 s it grows with |t|: 1.5e-9 s off at t = 1.25 is inside 2.25e-9 s.
+    for k in 2..10 {
+        assert_eq!(i.step(0.125 * k as f64, 0.125), OK, "{}", i.last_log());
+    }
+    assert_eq!(i.step(1.25 + 1.5e-9, 0.125), OK, "{}", i.last_log());
+    let now = 1.25 + 1.5e-9 + 0.125;
+    assert_eq!(i.step(now + 3e-9, 0.125), ERROR);
+    assert!(
+        i.last_log().contains(&format!(
+            "currentCommunicationPoint = {} s, but the FMU is at t = {now} s",
+            now + 3e-9
+        )),
+        "{}",
+        i.last_log()
+    );
+    let fresh = Inst::new("lag-tolerance-0");
+    fresh.init();
+    assert_eq!(fresh.step(2e-9, 0.125), ERROR, "2e-9 s off at t = 0");
+}

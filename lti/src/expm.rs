@@ -373,6 +373,50 @@ mod tests {
         }
     }
 
+    /// `ell` is Al-Mohy & Higham's count of extra squarings written out again: `|c₂ₘ₊₁|`
+    /// from its factorials, `|A|^(2m+1)` as a matrix power and its 1-norm (not the row of
+    /// column sums the code carries), then `max(⌈log₂(α/u) / 2m⌉, 0)`; for every degree, on
+    /// random matrices far from normal, at norms where the count runs from none to many.
+    #[test]
+    fn extra_squarings_follow_their_definition() {
+        fn factorial(n: usize) -> f64 {
+            (1..=n).map(|k| k as f64).product()
+        }
+        let mut rng = Rng(7321);
+        let (mut checked, mut counts) = (0, std::collections::BTreeSet::new());
+        for target in [0.3, 2.0, 17.0, 150.0, 1.3e3, 2.2e4] {
+            for _ in 0..4 {
+                // Upper triangular, its off-diagonal part 30 times its diagonal.
+                let mut a = SMatrix::<f64, 6, 6>::from_fn(|r, c| match c.cmp(&r) {
+                    std::cmp::Ordering::Less => 0.0,
+                    std::cmp::Ordering::Equal => rng.next(),
+                    std::cmp::Ordering::Greater => 30.0 * rng.next(),
+                });
+                a *= target / norm1(&a);
+                for m in [3usize, 5, 7, 9, 13] {
+                    let c = factorial(m).powi(2) / (factorial(2 * m) * factorial(2 * m + 1));
+                    let abs = a.abs();
+                    let mut power = abs;
+                    for _ in 0..2 * m {
+                        power *= abs;
+                    }
+                    let x = (c * norm1(&power) / norm1(&a) / U).log2() / (2 * m) as f64;
+                    if (x - x.round()).abs() < 1e-6 {
+                        continue; // on a boundary, where rounding decides
+                    }
+                    let want = x.ceil().max(0.0);
+                    assert_eq!(ell(&a, m), want, "‖A‖₁ = {target}, m = {m}");
+                    counts.insert(want as i64);
+                    checked += 1;
+                }
+            }
+        }
+        assert!(
+            checked > 100 && counts.len() > 5,
+            "{checked} cases, counts {counts:?}"
+        );
+    }
+
     /// Random dense matrices at 1-norms across every branch, against nalgebra's own
     /// exponential (a different algorithm: Al-Mohy & Higham 2009).
     #[test]
