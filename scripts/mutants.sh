@@ -126,6 +126,10 @@ for m in ${mods[@]+"${mods[@]}"}; do
         for k in "${again[@]}"; do
             fargs+=(--re "^$(printf '%s' "$k" | sed 's/[][\.*+?(){}|^$]/\\&/g')\$")
         done
+        # cargo-mutants tests the unmutated tree with the mutated packages' tests only, where
+        # a module's test list names another package's (the layer's C-API tests are the
+        # seat's): the full run checked the unmutated tree already.
+        fargs+=(--baseline=skip)
     fi
     echo "== $m"
     mkdir -p "$out/$m"

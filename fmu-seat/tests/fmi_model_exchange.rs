@@ -361,3 +361,89 @@ fn model_exchange_refuses_what_the_standard_or_the_model_forbids() {
     assert_eq!(other.get1("k_se"), 30000.0);
     assert_eq!(unsafe { fmu.lib.fmi2EnterContinuousTimeMode(other.c) }, OK);
 }
+
+/// Model Exchange driven by the floor's acceleration (`input_mode` = 2): the 18 states are
+/// the body's absolute `[x; v]` and the floor's `[x_floor, v_floor]`, driven by `a_b`. The
+/// derivatives, every output and the directional derivatives over all 18 states and `a_b`,
+/// against the paper's equations with the floor at `x_floor`, `v_floor` (`der(x_floor) =
+/// v_floor`, `der(v_floor) = a_b`), differentiated one unit vector at a time.
+#[test]
+fn model_exchange_driven_by_the_floors_acceleration_gives_the_papers_jacobians() {
+    let fmu = Fmu::load();
+    let sv = fmu_vrs(&fmu, &all_states());
+    let mut dn = derivatives();
+    dn.extend(["v_floor".to_string(), "a_floor".to_string()]);
+    let dv = fmu_vrs(&fmu, &dn);
+    let outputs = output_names();
+    let ov = fmu_vrs(&fmu, &outputs);
+    let knowns: Vec<u32> = sv.iter().copied().chain([fmu.vr("a_b")]).collect();
+    let close = |got: f64, want: f64| (got - want).abs() <= 1e-12 * want.abs().max(1.0) * 1e3;
+    for (label, p) in param_sets() {
+        let inst = me(&fmu, &format!("me-accel-{label}"));
+        assert_eq!(inst.set(&["input_mode"], &[2.0]), OK);
+        to_continuous_time(&inst, &p, 0.004, -0.07);
+        let mut rng = Rng::new(label.len() as u64 + 29);
+        let z: Vec<f64> = (0..18)
+            .map(|k| (rng.uniform() - 0.5) * if k < 8 || k == 16 { 0.05 } else { 0.8 })
+            .collect();
+        let a_b = (rng.uniform() - 0.5) * 6.0;
+        assert_eq!(set_states(&inst, &z), OK);
+        assert_eq!(inst.set(&["a_b"], &[a_b]), OK);
+        let (s, d) = get_derivatives(&inst, 18);
+        assert_eq!(s, OK);
+        let mut want = paper_derivative(&p, &z[..16], z[16], z[17]);
+        want.extend([z[17], a_b]);
+        for (k, (got, want)) in d.iter().zip(&want).enumerate() {
+            assert!(
+                close(*got, *want),
+                "{label}: der of state {k} = {got}, the paper's {want}"
+            );
+        }
+        let (s, y) = inst.get_vr(&ov);
+        assert_eq!(s, OK);
+        let want_y = paper_outputs(&p, &z[..16], z[16], z[17]);
+        for (n, (got, want)) in y.iter().zip(&want_y).enumerate() {
+            assert!(
+                close(*got, *want),
+                "{label}: {} = {got}, the paper's {want}",
+                outputs[n]
+            );
+        }
+        let zero = paper_outputs(&p, &[0.0; 16], 0.0, 0.0);
+        for (j, &k) in knowns.iter().enumerate() {
+            let (mut z1, mut x_floor, mut v_floor, mut a) = (vec![0.0; 16], 0.0, 0.0, 0.0);
+            match j {
+                16 => x_floor = 1.0,
+                17 => v_floor = 1.0,
+                18 => a = 1.0,
+                _ => z1[j] = 1.0,
+            }
+            let mut col_d = paper_derivative(&p, &z1, x_floor, v_floor);
+            col_d.extend([v_floor, a]);
+            let col_y: Vec<f64> = paper_outputs(&p, &z1, x_floor, v_floor)
+                .iter()
+                .zip(&zero)
+                .map(|(a, b)| a - b)
+                .collect();
+            let (s, got_d) = directional(&inst, &dv, &[k], &[1.0]);
+            assert_eq!(s, OK, "{label}: d(derivatives)/d known {j}");
+            for (n, (got, want)) in got_d.iter().zip(&col_d).enumerate() {
+                assert!(
+                    close(*got, *want),
+                    "{label}: d {}/d known {j} = {got}, the paper's {want}",
+                    dn[n]
+                );
+            }
+            let (s, got_y) = directional(&inst, &ov, &[k], &[1.0]);
+            assert_eq!(s, OK, "{label}: d(outputs)/d known {j}");
+            for (n, (got, want)) in got_y.iter().zip(&col_y).enumerate() {
+                assert!(
+                    close(*got, *want),
+                    "{label}: d {}/d known {j} = {got}, the paper's {want}",
+                    outputs[n]
+                );
+            }
+        }
+        assert_eq!(inst.terminate(), OK);
+    }
+}
