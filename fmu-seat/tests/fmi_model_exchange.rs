@@ -229,15 +229,8 @@ fn model_exchange_gives_the_papers_derivatives_and_jacobians() {
                 17 => vb1 = 1.0,
                 _ => z1[j] = 1.0,
             }
-            // The paper's maps are linear with no constant but F_total's weight: the column is
-            // their value at the unit known, less that constant.
             let col_d = paper_derivative(&p, &z1, xb1, vb1);
-            let zero = paper_outputs(&p, &[0.0; 16], 0.0, 0.0);
-            let col_y: Vec<f64> = paper_outputs(&p, &z1, xb1, vb1)
-                .iter()
-                .zip(&zero)
-                .map(|(a, b)| a - b)
-                .collect();
+            let col_y = paper_output_column(&p, &z1, xb1, vb1);
             let (s, got_d) = directional(&inst, &dv, &[k], &[1.0]);
             assert_eq!(s, OK, "{label}: d(derivatives)/d known {j}");
             let (s, got_y) = directional(&inst, &ov, &[k], &[1.0]);
@@ -281,6 +274,18 @@ fn model_exchange_gives_the_papers_derivatives_and_jacobians() {
         assert_eq!((s, enter, stop), (OK, 0, 0), "{label}: no step events");
         assert_eq!(inst.terminate(), OK);
     }
+}
+
+/// The outputs' Jacobian column for a unit known (`z1`, `xb`, `vb`) from the paper's
+/// equations: they are linear with no constant but F_total's weight, so the column is their
+/// value at the unit known less that constant.
+fn paper_output_column(p: &seat::model::Params, z1: &[f64], xb: f64, vb: f64) -> Vec<f64> {
+    let zero = paper_outputs(p, &[0.0; 16], 0.0, 0.0);
+    paper_outputs(p, z1, xb, vb)
+        .iter()
+        .zip(&zero)
+        .map(|(a, b)| a - b)
+        .collect()
 }
 
 fn fmu_vrs(fmu: &Fmu, names: &[String]) -> Vec<u32> {
@@ -409,7 +414,6 @@ fn model_exchange_driven_by_the_floors_acceleration_gives_the_papers_jacobians()
                 outputs[n]
             );
         }
-        let zero = paper_outputs(&p, &[0.0; 16], 0.0, 0.0);
         for (j, &k) in knowns.iter().enumerate() {
             let (mut z1, mut x_floor, mut v_floor, mut a) = (vec![0.0; 16], 0.0, 0.0, 0.0);
             match j {
@@ -420,11 +424,7 @@ fn model_exchange_driven_by_the_floors_acceleration_gives_the_papers_jacobians()
             }
             let mut col_d = paper_derivative(&p, &z1, x_floor, v_floor);
             col_d.extend([v_floor, a]);
-            let col_y: Vec<f64> = paper_outputs(&p, &z1, x_floor, v_floor)
-                .iter()
-                .zip(&zero)
-                .map(|(a, b)| a - b)
-                .collect();
+            let col_y = paper_output_column(&p, &z1, x_floor, v_floor);
             let (s, got_d) = directional(&inst, &dv, &[k], &[1.0]);
             assert_eq!(s, OK, "{label}: d(derivatives)/d known {j}");
             for (n, (got, want)) in got_d.iter().zip(&col_d).enumerate() {
