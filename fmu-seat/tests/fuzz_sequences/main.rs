@@ -173,7 +173,7 @@ fn baseline() -> &'static Baseline {
 /// The start of a simulation as every master makes it; every variable afterwards.
 fn standard_run(inst: &Inst) -> Result<Vec<f64>, String> {
     let lib = &fmu().lib;
-    let vrs: Vec<u32> = fmu().model.vars.iter().map(|v| v.vr).collect();
+    let vrs: Vec<u32> = fmu().model.vars.iter().map(|v| v.value_reference).collect();
     let mut y = vec![f64::NAN; vrs.len()];
     let calls: [(&str, Status); 5] = unsafe {
         [
@@ -477,7 +477,7 @@ impl Run {
             }
         };
         match i {
-            Some(i) => (Some(i), m.vars[i].vr),
+            Some(i) => (Some(i), m.vars[i].value_reference),
             None => (None, u32::MAX),
         }
     }
@@ -549,7 +549,7 @@ impl Run {
             return Ok(());
         }
         let m = self.m();
-        let vrs: Vec<u32> = m.vars.iter().map(|v| v.vr).collect();
+        let vrs: Vec<u32> = m.vars.iter().map(|v| v.value_reference).collect();
         let ids: Vec<Option<usize>> = (0..vrs.len()).map(Some).collect();
         let mut y = vec![f64::NAN; vrs.len()];
         let st = unsafe {
@@ -878,12 +878,16 @@ impl Run {
                             }
                         }
                         Causality::Parameter => {
-                            if var.fixed && phases.and(settled).is_empty() {
+                            if var.variability == model_description::Variability::Fixed
+                                && phases.and(settled).is_empty()
+                            {
                                 v.and(Verdict::refuse(format!(
                                     "{name} is a fixed parameter: it can be set only before \
                                      fmi2ExitInitializationMode"
                                 )));
-                            } else if var.fixed && !phases.within(settled) {
+                            } else if var.variability == model_description::Variability::Fixed
+                                && !phases.within(settled)
+                            {
                                 v.and(Verdict::either("the instance may be initialised"));
                             }
                             if out_of_range {

@@ -32,27 +32,9 @@ pub fn status_name(s: Status) -> String {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Causality {
-    Parameter,
-    CalculatedParameter,
-    Input,
-    Output,
-    Other,
-}
-
-/// One `ScalarVariable` of the model description (all of this FMU's are Real).
-#[derive(Clone, Debug)]
-pub struct Var {
-    pub name: String,
-    pub vr: u32,
-    pub causality: Causality,
-    /// `variability="fixed"`: settable only before `fmi2ExitInitializationMode`.
-    pub fixed: bool,
-    pub start: Option<f64>,
-    pub min: Option<f64>,
-    pub max: Option<f64>,
-}
+/// One `ScalarVariable` of the model description (all of this FMU's are Real), as the
+/// project's `model-description` crate reads it.
+pub use model_description::{Causality, Variable as Var};
 
 pub struct Model {
     pub guid: String,
@@ -67,36 +49,16 @@ impl Model {
     /// The master's view of the FMU's own description, read with the project's one
     /// model-description parser.
     fn parse(xml: &str) -> Model {
-        use model_description::Causality as C;
         let md =
             model_description::ModelDescription::parse(xml).expect("modelDescription.xml parses");
-        let vars = md
-            .variables
-            .iter()
-            .map(|v| {
-                assert!(v.ty.is_float(), "{} is not Real", v.name);
-                Var {
-                    name: v.name.clone(),
-                    vr: v.value_reference,
-                    causality: match v.causality {
-                        C::Parameter => Causality::Parameter,
-                        C::CalculatedParameter => Causality::CalculatedParameter,
-                        C::Input => Causality::Input,
-                        C::Output => Causality::Output,
-                        _ => Causality::Other,
-                    },
-                    fixed: v.variability == model_description::Variability::Fixed,
-                    start: v.start,
-                    min: v.min,
-                    max: v.max,
-                }
-            })
-            .collect();
+        for v in &md.variables {
+            assert!(v.ty.is_float(), "{} is not Real", v.name);
+        }
         let cs = md.co_simulation.as_ref().expect("a Co-Simulation FMU");
         Model {
             step_size: md.default_experiment.as_ref().and_then(|d| d.step_size),
             guid: md.guid.clone(),
-            vars,
+            vars: md.variables.clone(),
             categories: md.log_categories.iter().map(|c| c.name.clone()).collect(),
             max_output_derivative_order: cs.max_output_derivative_order as i32,
         }
@@ -109,7 +71,7 @@ impl Model {
     }
 
     pub fn index_of_vr(&self, vr: u32) -> Option<usize> {
-        self.vars.iter().position(|v| v.vr == vr)
+        self.vars.iter().position(|v| v.value_reference == vr)
     }
 }
 
