@@ -10,6 +10,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::ffi::CString;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
+use test_support::capi::callbacks;
 
 /// Counts the allocations of the threads that ask for it (not the test harness's).
 struct Counting;
@@ -38,16 +39,6 @@ static SERIAL: Mutex<()> = Mutex::new(());
 
 const OK: sys::fmi2Status = sys::fmi2Status_fmi2OK;
 type M = SeatModel;
-
-fn callbacks() -> Box<sys::fmi2CallbackFunctions> {
-    Box::new(sys::fmi2CallbackFunctions {
-        logger: Some(sys::logger::callback_logger_handler),
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: std::ptr::null_mut(),
-    })
-}
 
 fn instantiate(cb: &sys::fmi2CallbackFunctions, name: &str) -> sys::fmi2Component {
     let (name, guid) = (CString::new(name).unwrap(), CString::new(GUID).unwrap());
