@@ -251,6 +251,26 @@ pub fn faulty_fmu_of(so: &Path, path: &Path) -> PathBuf {
     path.to_path_buf()
 }
 
+/// The study the tests run on faulty.fmu: its parameter `p`, `peak(y)`, a short sine floor
+/// bound to its inputs (bound here: an input is bound only by `--input`, a study file or the
+/// FMU's default studies, and faulty.fmu carries none).
+pub const FAULTY_STUDY: [&str; 14] = [
+    "--param",
+    "p=0..1",
+    "--objective",
+    "1*peak(y)",
+    "--excitation",
+    "sine:a=0.025,d=0.8,v=6.38",
+    "--input",
+    "x_b=x",
+    "--input",
+    "v_b=v",
+    "--stop-time",
+    "0.1",
+    "--step",
+    "0.01",
+];
+
 /// The objective `w·peak(der_x) + rms(x)` of `dx/dt = -k x`, `x(0) = x0`, sampled at
 /// `t_j = j h`, `j = 0..=n`: `peak(der_x) = k x0` at t = 0, and the rms a geometric sum.
 pub fn decay_objective(k: f64, x0: f64, w: f64, h: f64, n: usize) -> f64 {

@@ -30,30 +30,8 @@ fn optimiser(fmu: &Path, out: &Path, extra: &[&str]) -> Output {
         .arg(fmu)
         .arg("--out")
         .arg(out)
-        .args([
-            "--param",
-            "p=0..1",
-            "--objective",
-            "1*peak(y)",
-            "--excitation",
-            "sine:a=0.025,d=0.8,v=6.38",
-            // Bound here: an input is bound only by --input, a study file or the FMU's
-            // default studies, and the faulty FMU carries none.
-            "--input",
-            "x_b=x",
-            "--input",
-            "v_b=v",
-            "--stop-time",
-            "0.1",
-            "--step",
-            "0.01",
-            "--population",
-            "20",
-            "--generations",
-            "6",
-            "--seed",
-            "11",
-        ])
+        .args(common::FAULTY_STUDY)
+        .args(["--population", "20", "--generations", "6", "--seed", "11"])
         .args(extra)
         .output()
         .unwrap()

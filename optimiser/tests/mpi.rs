@@ -197,20 +197,10 @@ fn faulty_study(fmu: &Path, out: &Path, generations: usize) -> Vec<String> {
         fmu.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
-        "--param",
-        "p=0..1",
-        "--objective",
-        "1*peak(y)",
-        "--excitation",
-        "sine:a=0.025,d=0.8,v=6.38",
-        "--input",
-        "x_b=x",
-        "--input",
-        "v_b=v",
-        "--stop-time",
-        "0.1",
-        "--step",
-        "0.01",
+    ]
+    .into_iter()
+    .chain(common::FAULTY_STUDY)
+    .chain([
         "--population",
         "10",
         "--generations",
@@ -220,9 +210,8 @@ fn faulty_study(fmu: &Path, out: &Path, generations: usize) -> Vec<String> {
         "--no-report",
         "--threads",
         "1",
-    ]
-    .iter()
-    .map(|s| s.to_string())
+    ])
+    .map(String::from)
     .collect()
 }
 

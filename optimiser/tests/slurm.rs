@@ -223,34 +223,20 @@ fn a_rank_killed_under_srun_ends_the_job_naming_it_and_the_same_sbatch_resumes()
     // Every simulation sleeps 20 ms, so the job is caught between two checkpoints.
     let so = common::faulty_library_with(d, "slow.so", 5, 0.0, 2.0, &["SLEEP_NS=20000000L"]);
     let fmu = common::faulty_fmu_of(&so, &d.join("slow.fmu"));
-    let study: Vec<String> = [
-        "--fmu",
-        fmu.to_str().unwrap(),
-        "--param",
-        "p=0..1",
-        "--objective",
-        "1*peak(y)",
-        "--excitation",
-        "sine:a=0.025,d=0.8,v=6.38",
-        "--input",
-        "x_b=x",
-        "--input",
-        "v_b=v",
-        "--stop-time",
-        "0.1",
-        "--step",
-        "0.01",
-        "--population",
-        "10",
-        "--generations",
-        "14",
-        "--seed",
-        "23",
-        "--no-report",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
+    let study: Vec<String> = ["--fmu", fmu.to_str().unwrap()]
+        .into_iter()
+        .chain(common::FAULTY_STUDY)
+        .chain([
+            "--population",
+            "10",
+            "--generations",
+            "14",
+            "--seed",
+            "23",
+            "--no-report",
+        ])
+        .map(String::from)
+        .collect();
     let whole = d.join("whole");
     let o = Command::new(env!("CARGO_BIN_EXE_optimiser"))
         .args(&study)
