@@ -283,7 +283,7 @@ impl Problem {
             }));
             let signals: Vec<Signal> = bound.iter().map(|(b, _)| b.signal).collect();
             sims.push(CaseSim {
-                rows: Rows::new(&c.floor, &signals),
+                rows: Rows::new(&c.floor, &signals, md.can_interpolate_inputs),
                 name: c.name,
                 input_vrs: bound.iter().map(|(_, vr)| *vr).collect(),
                 input_orders: vec![1; bound.len()],
@@ -444,8 +444,7 @@ impl Problem {
         let fail = |e: crate::fmu::CallError| e.to_string();
         let f = &*c.floor;
         let mut y = vec![0.0; outputs.len()];
-        let n = c.input_vrs.len();
-        let driven = n > 0;
+        let driven = !c.input_vrs.is_empty();
         let interpolate = driven && self.fmu.description.can_interpolate_inputs;
         let stop = f.steps() as f64 * f.h;
         if !c.set_vrs.is_empty() {
@@ -503,7 +502,8 @@ struct Rows {
 }
 
 impl Rows {
-    fn new(f: &Floor, signals: &[Signal]) -> Rows {
+    /// The slopes only for an FMU that takes input derivatives (`interpolate`).
+    fn new(f: &Floor, signals: &[Signal], interpolate: bool) -> Rows {
         let n = signals.len();
         let rows = |points: usize, at: &dyn Fn(Signal, usize) -> f64| -> Vec<f64> {
             (0..points)
@@ -513,7 +513,11 @@ impl Rows {
         Rows {
             n,
             values: rows(f.steps() + 1, &|s, k| f.value(s, k)),
-            slopes: rows(f.steps(), &|s, k| f.slope(s, k)),
+            slopes: if interpolate {
+                rows(f.steps(), &|s, k| f.slope(s, k))
+            } else {
+                vec![]
+            },
         }
     }
 
