@@ -307,3 +307,18 @@ pub fn comparable_results(
         std::fs::read_to_string(path("-pareto.csv")).ok(),
     )
 }
+
+/// Rank 1's process id, as an MPI run logs it in `log_text`, and the generation of the
+/// checkpoint `ck`, once both are there.
+pub fn rank1_and_generation(log_text: &str, ck: &Path) -> Option<(i32, u64)> {
+    let pid = log_text
+        .split("MPI rank 1 of 2 (pid ")
+        .nth(1)
+        .and_then(|t| t.split(')').next())
+        .and_then(|p| p.parse::<i32>().ok())?;
+    let generation = std::fs::read_to_string(ck)
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|v| v["generation"].as_u64())?;
+    Some((pid, generation))
+}

@@ -260,16 +260,7 @@ fn a_crash_on_a_rank_costs_its_candidate_and_a_killed_rank_ends_the_job_for_resu
     let start = Instant::now();
     let rank1 = loop {
         let text = std::fs::read_to_string(&log).unwrap_or_default();
-        let pid = text
-            .split("MPI rank 1 of 2 (pid ")
-            .nth(1)
-            .and_then(|t| t.split(')').next())
-            .and_then(|p| p.parse::<i32>().ok());
-        let generation = std::fs::read_to_string(&ck)
-            .ok()
-            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-            .and_then(|v| v["generation"].as_u64());
-        if let (Some(pid), Some(g)) = (pid, generation) {
+        if let Some((pid, g)) = common::rank1_and_generation(&text, &ck) {
             if g >= 2 {
                 break pid;
             }
