@@ -21,7 +21,8 @@ use crate::ga::nsga2::{self, Member, Nsga2State};
 use crate::ga::rng::RngState;
 use crate::ga::{GaState, Progress, Record};
 use serde::{Deserialize, Serialize};
-use std::collections::HashMap;
+use serde_json::value::RawValue;
+use std::collections::BTreeMap;
 use std::ffi::OsString;
 use std::io;
 use std::path::{Path, PathBuf};
@@ -33,19 +34,49 @@ pub const FORMAT: u32 = 1;
 /// generation would slow a quick study many times over).
 pub const SYNC_EVERY: std::time::Duration = std::time::Duration::from_secs(1);
 
+/// Every candidate simulated and its outcome, by the bit patterns of its values, in the
+/// order they were simulated. Entries are added, never changed: [`Writer`] serialises each
+/// once.
+pub type Cache = indexmap::IndexMap<Vec<u64>, Outcome>;
+
 /// A study's state between generations, as the run uses it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct State {
     /// The algorithm's state and the loop's progress.
     pub search: Search,
     /// Outcome of every candidate simulated, by the bit patterns of its values.
-    pub cache: HashMap<Vec<u64>, Outcome>,
+    pub cache: Cache,
     pub simulations: usize,
     pub failures: usize,
     pub failure_examples: Vec<String>,
     /// The algorithm has ended and the points after it (optimum, passive, reference) are
     /// scored.
     pub finished: bool,
+}
+
+/// A study's state as a checkpoint writes it, the evaluations borrowed from the run.
+#[derive(Debug)]
+pub struct Snapshot<'a> {
+    pub search: Search,
+    pub cache: &'a Cache,
+    pub simulations: usize,
+    pub failures: usize,
+    pub failure_examples: &'a [String],
+    pub finished: bool,
+}
+
+impl State {
+    /// This state as [`Writer::save`] takes it.
+    pub fn snapshot(&self) -> Snapshot<'_> {
+        Snapshot {
+            search: self.search.clone(),
+            cache: &self.cache,
+            simulations: self.simulations,
+            failures: self.failures,
+            failure_examples: &self.failure_examples,
+            finished: self.finished,
+        }
+    }
 }
 
 /// The algorithm's state with the executor's progress, for either algorithm.
@@ -90,7 +121,7 @@ pub struct Fingerprint {
 }
 
 #[derive(Serialize, Deserialize)]
-struct StudyFile {
+struct StudyFile<E = Entry> {
     format: u32,
     /// The study's settings as its results give them, to refuse a checkpoint of another study.
     study: String,
@@ -119,8 +150,9 @@ struct StudyFile {
     simulations: usize,
     failures: usize,
     failure_examples: Vec<String>,
-    /// Sorted by `x`, so the same state gives the same file.
-    evaluated: Vec<Entry>,
+    /// Sorted by `x`, so the same state gives the same file ([`Entry`]s; written from their
+    /// JSON text, kept by [`Writer`]).
+    evaluated: Vec<E>,
     /// NSGA-II's own state (a study of several objectives).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     nsga2: Option<Nsga2File>,
@@ -267,6 +299,29 @@ struct Entry {
     error: Option<String>,
 }
 
+fn entry(x: &[u64], o: &Outcome) -> Entry {
+    match o {
+        Ok(e) => Entry {
+            x: x.to_vec(),
+            objective: Some(e.objective.to_bits()),
+            terms: bits(&e.terms),
+            metrics: bits(&e.metrics),
+            objectives: bits(&e.objectives),
+            constraints: bits(&e.constraints),
+            error: None,
+        },
+        Err(why) => Entry {
+            x: x.to_vec(),
+            objective: None,
+            terms: vec![],
+            metrics: vec![],
+            objectives: vec![],
+            constraints: vec![],
+            error: Some(why.clone()),
+        },
+    }
+}
+
 fn bits(v: &[f64]) -> Vec<u64> {
     v.iter().map(|x| x.to_bits()).collect()
 }
@@ -282,34 +337,55 @@ fn invalid(path: &Path, what: impl std::fmt::Display) -> io::Error {
     )
 }
 
-/// Writes the state `s` of the study fingerprinted `settings` to `path`, atomically; synced
-/// to disk when `sync`.
-pub fn save(path: &Path, settings: &Fingerprint, s: &State, sync: bool) -> io::Result<()> {
-    let mut evaluated: Vec<Entry> = s
-        .cache
-        .iter()
-        .map(|(x, o)| match o {
-            Ok(e) => Entry {
-                x: x.clone(),
-                objective: Some(e.objective.to_bits()),
-                terms: bits(&e.terms),
-                metrics: bits(&e.metrics),
-                objectives: bits(&e.objectives),
-                constraints: bits(&e.constraints),
-                error: None,
-            },
-            Err(why) => Entry {
-                x: x.clone(),
-                objective: None,
-                terms: vec![],
-                metrics: vec![],
-                objectives: vec![],
-                constraints: vec![],
-                error: Some(why.clone()),
-            },
-        })
-        .collect();
-    evaluated.sort_by(|a, b| a.x.cmp(&b.x));
+/// Writes one study's checkpoints. A study rewrites its whole state after every
+/// generation, and most of it is the evaluations, which only grow (2.3 MB after 100
+/// generations of 100): each is serialised once, the first time it is saved, and kept as
+/// its JSON text, in the file's order (by `x`).
+#[derive(Debug, Default)]
+pub struct Writer {
+    evaluated: BTreeMap<Vec<u64>, Box<RawValue>>,
+    /// How many of the cache's first entries `evaluated` holds.
+    taken: usize,
+}
+
+impl Writer {
+    /// Writes the state `s` of the study fingerprinted `settings` to `path`, atomically;
+    /// synced to disk when `sync`.
+    pub fn save(
+        &mut self,
+        path: &Path,
+        settings: &Fingerprint,
+        s: &Snapshot,
+        sync: bool,
+    ) -> io::Result<()> {
+        if self.taken > s.cache.len() {
+            // Another study's cache: start again.
+            *self = Writer::default();
+        }
+        for (x, o) in s.cache.get_range(self.taken..).into_iter().flatten() {
+            let text = serde_json::value::to_raw_value(&entry(x, o)).map_err(io::Error::other)?;
+            self.evaluated.insert(x.clone(), text);
+        }
+        self.taken = s.cache.len();
+        write(
+            path,
+            settings,
+            s,
+            self.evaluated.values().map(|v| &**v).collect(),
+            sync,
+        )
+    }
+}
+
+/// The state `s` with its evaluations `evaluated` (as [`Entry`]s, sorted by `x`) written to
+/// `path`.
+fn write(
+    path: &Path,
+    settings: &Fingerprint,
+    s: &Snapshot,
+    evaluated: Vec<&RawValue>,
+    sync: bool,
+) -> io::Result<()> {
     // NSGA-II keeps its random-number position, count of evaluations and time in the
     // shared fields, its own state under `nsga2`, the GA's fields empty.
     let none = GaState {
@@ -359,7 +435,7 @@ pub fn save(path: &Path, settings: &Fingerprint, s: &State, sync: bool) -> io::R
         records,
         simulations: s.simulations,
         failures: s.failures,
-        failure_examples: s.failure_examples.clone(),
+        failure_examples: s.failure_examples.to_vec(),
         evaluated,
         nsga2,
     };
@@ -443,7 +519,7 @@ pub fn load(path: &Path, settings: &Fingerprint) -> io::Result<Option<State>> {
             };
             Ok((e.x, o))
         })
-        .collect::<io::Result<HashMap<_, _>>>()?;
+        .collect::<io::Result<Cache>>()?;
     let rng = RngState {
         seed,
         stream: f.rng_stream,
@@ -603,7 +679,7 @@ mod tests {
             0.1 + 0.2,
             1.0 / 3.0,
         ];
-        let mut cache = HashMap::new();
+        let mut cache = Cache::new();
         cache.insert(
             bits(&[0.1, 2.0]),
             Ok(Evaluation {
@@ -662,10 +738,19 @@ mod tests {
             floor_sha256: floor.map(String::from),
         };
         let this = fp("{\"seed\":1}", "a1", Some("f1"));
-        save(&p, &this, &s, true).unwrap();
+        Writer::default()
+            .save(&p, &this, &s.snapshot(), true)
+            .unwrap();
         let back = load(&p, &this).unwrap().unwrap();
         // NaN != NaN: compare bit patterns through a second save.
-        save(&dir.path().join("again.json"), &this, &back, false).unwrap();
+        Writer::default()
+            .save(
+                &dir.path().join("again.json"),
+                &this,
+                &back.snapshot(),
+                false,
+            )
+            .unwrap();
         assert_eq!(
             std::fs::read(&p).unwrap(),
             std::fs::read(dir.path().join("again.json")).unwrap()
@@ -736,7 +821,9 @@ mod tests {
             ..s.clone()
         };
         let q = path(dir.path(), "pareto");
-        save(&q, &this, &n, false).unwrap();
+        Writer::default()
+            .save(&q, &this, &n.snapshot(), false)
+            .unwrap();
         let Search::Nsga2(back_state, back_progress) = load(&q, &this).unwrap().unwrap().search
         else {
             panic!("NSGA-II's checkpoint came back as a GA's")
@@ -778,6 +865,88 @@ mod tests {
         assert!(!std::fs::read_to_string(dir.path().join("again.json"))
             .unwrap()
             .contains("nsga2"));
+    }
+
+    #[test]
+    fn a_writer_that_saved_part_of_the_evaluations_writes_what_a_new_one_writes() {
+        let evaluation = |v: f64| {
+            Ok(Evaluation {
+                objective: v,
+                terms: vec![v],
+                metrics: vec![v, -v / 3.0],
+                objectives: vec![v],
+                constraints: vec![],
+            })
+        };
+        let mut s = State {
+            search: Search::Ga(
+                GaState {
+                    population: vec![vec![0.25, 7.0]],
+                    scores: vec![0.5],
+                    violations: vec![0.0],
+                    rng: RngState {
+                        seed: [7; 32],
+                        stream: 3,
+                        word_pos: 99,
+                    },
+                    history: vec![0.5],
+                    history_violations: vec![0.0],
+                },
+                Progress::default(),
+            ),
+            cache: Cache::new(),
+            simulations: 0,
+            failures: 0,
+            failure_examples: vec![],
+            finished: false,
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let (old, new) = (dir.path().join("old.json"), dir.path().join("new.json"));
+        let fp = Fingerprint {
+            settings: "{}".into(),
+            fmu_sha256: "ab".into(),
+            floor_sha256: None,
+        };
+        let mut writer = Writer::default();
+        // Three generations' evaluations, each sorting among the earlier ones, one failed.
+        let generations: [&[(f64, f64)]; 3] = [
+            &[(5.0, 1.5), (2.0, 0.75)],
+            &[(9.0, 3.0), (0.5, 0.125), (3.0, f64::NAN)],
+            &[(4.0, 2.5)],
+        ];
+        for (g, entries) in generations.iter().enumerate() {
+            for &(x, v) in *entries {
+                let outcome = if v.is_nan() {
+                    Err(format!("failed at {x}"))
+                } else {
+                    evaluation(v)
+                };
+                s.cache.insert(bits(&[x, -x]), outcome);
+            }
+            s.simulations = s.cache.len();
+            writer.save(&old, &fp, &s.snapshot(), false).unwrap();
+            Writer::default()
+                .save(&new, &fp, &s.snapshot(), false)
+                .unwrap();
+            let text = std::fs::read_to_string(&old).unwrap();
+            assert_eq!(
+                text,
+                std::fs::read_to_string(&new).unwrap(),
+                "generation {g}"
+            );
+            let back = load(&old, &fp).unwrap().unwrap();
+            assert_eq!(back.cache.len(), s.cache.len());
+            for (x, o) in &s.cache {
+                assert_eq!(back.cache.get(x), Some(o), "{x:?} in generation {g}");
+            }
+            // In the file, sorted by the values' bits.
+            let xs: Vec<&Vec<u64>> = back.cache.keys().collect();
+            assert!(xs.windows(2).all(|w| w[0] < w[1]), "{xs:?}");
+        }
+        // Another study's smaller cache through the same writer: its own entries only.
+        s.cache = Cache::from([(bits(&[1.0, -1.0]), evaluation(0.25))]);
+        writer.save(&old, &fp, &s.snapshot(), false).unwrap();
+        assert_eq!(load(&old, &fp).unwrap().unwrap().cache, s.cache);
     }
 
     #[test]

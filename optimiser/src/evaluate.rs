@@ -10,7 +10,7 @@ use crate::expr::{Compiled, ExprError, Plan, Window};
 use crate::fmu::{Causality, Fmu, FmuError, Instance, ModelDescription};
 use crate::objective::Objective;
 use std::sync::mpsc::{channel, Receiver, Sender};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Condvar, Mutex};
 use std::thread::JoinHandle;
 
 /// One candidate's result.
@@ -539,18 +539,53 @@ type Job = (usize, Vec<f64>);
 /// Worker threads, each owning one FMU instance.
 pub struct Pool {
     jobs: Option<Sender<Job>>,
-    results: Receiver<(usize, Outcome)>,
+    results: Arc<Results>,
     workers: Vec<JoinHandle<()>>,
+}
+
+/// The outcomes of the batch in progress, with how many are still to come. The workers
+/// fill it and wake the caller once, when the last one is in: a wake for every outcome
+/// (a channel's) costs a system call and a switch of thread, a few per cent of a
+/// candidate's simulation.
+#[derive(Default)]
+struct Results {
+    batch: Mutex<Batch>,
+    done: Condvar,
+}
+
+#[derive(Default)]
+struct Batch {
+    outcomes: Vec<Option<Outcome>>,
+    left: usize,
+}
+
+impl Results {
+    fn lock(&self) -> std::sync::MutexGuard<'_, Batch> {
+        // A worker's panic is caught around the whole job, so the lock is never poisoned
+        // with a half-written batch.
+        self.batch.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn post(&self, i: usize, outcome: Outcome) {
+        let mut b = self.lock();
+        if let Some(slot) = b.outcomes.get_mut(i) {
+            *slot = Some(outcome);
+            b.left -= 1;
+            if b.left == 0 {
+                self.done.notify_one();
+            }
+        }
+    }
 }
 
 impl Pool {
     pub fn new(problem: Arc<Problem>, threads: usize) -> Pool {
         let (job_tx, job_rx) = channel::<Job>();
-        let (res_tx, results) = channel();
+        let results = Arc::new(Results::default());
         let job_rx = Arc::new(Mutex::new(job_rx));
         let workers = (0..threads.max(1))
             .map(|w| {
-                let (problem, jobs, results) = (problem.clone(), job_rx.clone(), res_tx.clone());
+                let (problem, jobs, results) = (problem.clone(), job_rx.clone(), results.clone());
                 std::thread::Builder::new()
                     .name(format!("fmu-worker-{w}"))
                     .spawn(move || work(w, &problem, &jobs, &results))
@@ -566,16 +601,23 @@ impl Pool {
 
     /// Evaluates every candidate; outcomes in candidate order.
     pub fn evaluate(&mut self, batch: &[Vec<f64>]) -> Vec<Outcome> {
+        if batch.is_empty() {
+            return vec![];
+        }
+        *self.results.lock() = Batch {
+            outcomes: vec![None; batch.len()],
+            left: batch.len(),
+        };
         let jobs = self.jobs.as_ref().expect("pool is open");
         for (i, x) in batch.iter().enumerate() {
             jobs.send((i, x.clone())).expect("workers are running");
         }
-        let mut out: Vec<Option<Outcome>> = vec![None; batch.len()];
-        for _ in 0..batch.len() {
-            let (i, r) = self.results.recv().expect("a worker died");
-            out[i] = Some(r);
+        let mut b = self.results.lock();
+        while b.left > 0 {
+            b = self.results.done.wait(b).unwrap_or_else(|e| e.into_inner());
         }
-        out.into_iter()
+        std::mem::take(&mut b.outcomes)
+            .into_iter()
             .map(|r| r.expect("one result per candidate"))
             .collect()
     }
@@ -590,44 +632,45 @@ impl Drop for Pool {
     }
 }
 
-fn work(
-    w: usize,
-    problem: &Problem,
-    jobs: &Mutex<Receiver<Job>>,
-    results: &Sender<(usize, Outcome)>,
-) {
-    let fmu = &*problem.fmu;
-    let mut inst: Option<Instance> = None;
-    let mut used = false;
+fn work(w: usize, problem: &Problem, jobs: &Mutex<Receiver<Job>>, results: &Results) {
+    let mut slot = Slot::default();
+    let name = format!("worker{w}");
     loop {
         let job = match jobs.lock() {
             Ok(rx) => rx.recv(),
             Err(_) => return,
         };
         let Ok((i, x)) = job else { return };
-        if used {
-            if let Some(current) = inst.as_mut() {
-                if current.reset().is_err() {
-                    inst = None;
+        results.post(i, slot.simulate(&problem.fmu, problem, &x, &name));
+    }
+}
+
+/// A worker's FMU instance, reused with `fmi2Reset` (made anew when that fails).
+#[derive(Default)]
+pub struct Slot<'a> {
+    inst: Option<Instance<'a>>,
+    used: bool,
+}
+
+impl<'a> Slot<'a> {
+    /// `problem` simulated at `x` on this slot's instance (`name` is the instance's, if it
+    /// has to be made). Never panics: a panic inside is the candidate's error.
+    pub fn simulate(&mut self, fmu: &'a Fmu, problem: &Problem, x: &[f64], name: &str) -> Outcome {
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            if std::mem::replace(&mut self.used, true) {
+                if let Some(i) = self.inst.as_mut() {
+                    if i.reset().is_err() {
+                        self.inst = None;
+                    }
                 }
             }
-        }
-        if inst.is_none() {
-            match Instance::new(fmu, &format!("worker{w}"), problem.echo_log) {
-                Ok(new) => inst = Some(new),
-                Err(e) => {
-                    let _ = results.send((i, Err(e.to_string())));
-                    continue;
-                }
-            }
-        }
-        used = true;
-        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            problem.simulate(inst.as_mut().unwrap(), &x)
+            let inst = match &mut self.inst {
+                Some(inst) => inst,
+                empty => empty
+                    .insert(Instance::new(fmu, name, problem.echo_log).map_err(|e| e.to_string())?),
+            };
+            problem.simulate(inst, x)
         }))
-        .unwrap_or_else(|_| Err("internal error during the simulation".into()));
-        if results.send((i, outcome)).is_err() {
-            return;
-        }
+        .unwrap_or_else(|_| Err("internal error during the simulation".into()))
     }
 }

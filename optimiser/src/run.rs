@@ -2,7 +2,7 @@
 //! evaluation pool plugged in, and score the FMU's start values (the passive design) and the
 //! study's reference point beside the optimum found.
 
-use crate::checkpoint::{self, Search, State};
+use crate::checkpoint::{self, Cache, Search, Snapshot, State};
 use crate::constraint::total_violation;
 use crate::engine::{Engine, Pool, ThreadEngine};
 use crate::evaluate::{Evaluation, Outcome, Problem};
@@ -13,7 +13,7 @@ use crate::resolved::{FmuIdentity, ResolvedStudy};
 use crate::results::{Bound, ConstraintValue, Hypervolume, OnBound, ON_BOUND};
 pub use crate::results::{FmuInfo, Named, Point, StudyResult};
 use crate::study::Study;
-use std::collections::{HashMap, HashSet};
+use std::collections::HashSet;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
@@ -52,7 +52,7 @@ struct Evaluator {
     pool: Box<dyn Pool>,
     /// The labels of an evaluation's metrics.
     labels: Vec<String>,
-    cache: HashMap<Vec<u64>, Outcome>,
+    cache: Cache,
     /// Designs simulated (each in every load case).
     simulations: usize,
     failures: usize,
@@ -75,13 +75,13 @@ impl Evaluator {
     }
 
     /// The study's state for a checkpoint: the algorithm's, the loop's and the evaluations'.
-    fn snapshot(&self, search: Search, finished: bool) -> State {
-        State {
+    fn snapshot(&self, search: Search, finished: bool) -> Snapshot<'_> {
+        Snapshot {
             search,
-            cache: self.cache.clone(),
+            cache: &self.cache,
             simulations: self.simulations,
             failures: self.failures,
-            failure_examples: self.failure_examples.clone(),
+            failure_examples: &self.failure_examples,
             finished,
         }
     }
@@ -304,6 +304,7 @@ struct Checkpointer<'a> {
     study: &'a str,
     warned: bool,
     synced: Option<Instant>,
+    writer: checkpoint::Writer,
 }
 
 impl Checkpointer<'_> {
@@ -311,7 +312,7 @@ impl Checkpointer<'_> {
         self.path.is_some()
     }
 
-    fn save(&mut self, state: &State, last: bool) {
+    fn save(&mut self, state: &Snapshot, last: bool) {
         let Some(path) = self.path else { return };
         let sync = last
             || self
@@ -320,7 +321,7 @@ impl Checkpointer<'_> {
         if sync {
             self.synced = Some(Instant::now());
         }
-        if let Err(e) = checkpoint::save(path, &self.fingerprint, state, sync) {
+        if let Err(e) = self.writer.save(path, &self.fingerprint, state, sync) {
             if !std::mem::replace(&mut self.warned, true) {
                 eprintln!(
                     "optimiser: warning: study {}: cannot write its checkpoint {}: {e}",
@@ -358,8 +359,8 @@ fn search<A: Algorithm>(
         .observe(|_, p| observe(p.records.last().expect("a record per generation")));
     if ck.on() {
         executor = executor.checkpoint(|state, p| {
-            let state = ev.borrow().snapshot(search(state, p.clone()), false);
-            ck.save(&state, false)
+            let ev = ev.borrow();
+            ck.save(&ev.snapshot(search(state, p.clone()), false), false)
         });
     }
     let mut evaluate = |batch: &[Vec<f64>]| -> Vec<A::Score> {
@@ -401,6 +402,7 @@ pub fn run_study_with(
         study: &study.name,
         warned: false,
         synced: None,
+        writer: checkpoint::Writer::default(),
     };
     if study.is_pareto() {
         return pareto(

@@ -210,3 +210,34 @@ fn failed_evaluations_are_counted_and_the_run_goes_on() {
     assert!(r.optimum.objective.is_finite());
     assert!(r.optimum.params[0].value > 0.0);
 }
+
+/// A pool of threads hands back each candidate's own outcome, in candidate order, batch
+/// after batch (of every size, empty and with repeats), whichever thread ran it: against the
+/// same simulations run one after the other on one instance made here.
+#[test]
+fn a_pools_outcomes_are_each_candidates_own_in_order_batch_after_batch() {
+    let (fmu, studies) = paper_studies(|a| a.stop_time = Some(0.3));
+    let problem = Arc::new(optimiser::run::problem(&fmu, &studies[0], false).unwrap());
+    let mut inst = optimiser::fmu::Instance::new(&fmu, "alone", false).unwrap();
+    let mut alone = |x: &[f64]| {
+        let r = problem.simulate(&mut inst, x);
+        inst.reset().unwrap();
+        r
+    };
+    let mut pool = Pool::new(problem.clone(), 3);
+    let design = |i: usize| vec![6000.0 + 2900.0 * i as f64, 77.0 + 9.5 * i as f64];
+    let batches: Vec<Vec<Vec<f64>>> = vec![
+        (0..7).map(design).collect(),
+        vec![],
+        vec![design(11)],
+        // Repeats, and a candidate of the wrong length (its error in its place).
+        vec![design(3), vec![1.0], design(12), design(3), design(0)],
+    ];
+    for batch in &batches {
+        let got = pool.evaluate(batch);
+        assert_eq!(got.len(), batch.len());
+        for (x, g) in batch.iter().zip(got) {
+            assert_eq!(g, alone(x), "at {x:?}");
+        }
+    }
+}

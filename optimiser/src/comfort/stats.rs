@@ -23,9 +23,39 @@ impl Peak {
         self.peak = self.peak.max(y.abs());
     }
 
+    /// [`Peak::push`] of every value in turn.
+    pub fn extend(&mut self, ys: impl IntoIterator<Item = f64>) {
+        self.peak = max_abs(self.peak, ys);
+    }
+
     pub fn value(&self) -> f64 {
         self.peak
     }
+}
+
+/// `max(start, max |y|)` as [`Peak::push`] takes it (`f64::max`, which passes over NaN),
+/// for a `start` that is not NaN. Four running maxima, then the largest: over values with no
+/// sign (|y|) and without NaN, `max` does not depend on the order, so the result is the
+/// same bits as one after the other, in a quarter of the time (each comparison waits for the
+/// one before).
+pub fn max_abs(start: f64, ys: impl IntoIterator<Item = f64>) -> f64 {
+    // `a > m` is false for a NaN `a`, which is passed over, as by `f64::max`.
+    let up = |m: &mut f64, y: f64| {
+        let a = y.abs();
+        if a > *m {
+            *m = a;
+        }
+    };
+    let mut m = [start; 4];
+    let mut ys = ys.into_iter();
+    'all: loop {
+        for m in &mut m {
+            let Some(y) = ys.next() else { break 'all };
+            up(m, y);
+        }
+    }
+    let [a, b, c, d] = m;
+    a.max(b).max(c.max(d))
 }
 
 /// `∫ y^p dt` (p = 2 or 4) over the samples by the trapezoidal rule.
@@ -60,6 +90,14 @@ impl Integral {
         self.last = v;
         self.sum += v;
         self.n += 1;
+    }
+
+    /// [`Integral::push`] of every value in turn, on a copy held in registers (through
+    /// `&mut self` each sample would store and load the sum).
+    pub fn extend(&mut self, ys: impl IntoIterator<Item = f64>) {
+        let mut s = *self;
+        ys.into_iter().for_each(|y| s.push(y));
+        *self = s;
     }
 
     /// `Σ' y^p`, the trapezoidal sum (half weight at both ends), in units of `h`.

@@ -399,3 +399,53 @@ fn every_weightings_largest_step_is_where_the_error_reaches_the_tolerance() {
         assert!(super::check_step(w, limit * 1.001).is_err(), "{w}");
     }
 }
+
+#[test]
+fn a_statistics_extend_is_its_push_of_every_value_in_turn() {
+    let mut rng = crate::ga::rng::Rng::seeded(0x5eed_2631);
+    for n in (0..12).chain([997, 1000, 5001]) {
+        // Magnitudes over many octaves, both signs, zeros of both signs and NaNs among them.
+        let ys: Vec<f64> = (0..n)
+            .map(|_| match rng.index(10) {
+                0 => f64::NAN,
+                1 => -0.0,
+                2 => 0.0,
+                _ => rng.uniform(-1.0, 1.0) * 2f64.powi(rng.index(60) as i32 - 30),
+            })
+            .collect();
+        let (mut peak, mut extended) = (Peak::default(), Peak::default());
+        ys.iter().for_each(|&y| peak.push(y));
+        extended.extend(ys.iter().copied());
+        assert_eq!(
+            peak.value().to_bits(),
+            extended.value().to_bits(),
+            "peak of {n}"
+        );
+        let finite: Vec<f64> = ys.iter().copied().filter(|y| !y.is_nan()).collect();
+        for power in [2, 4] {
+            let (mut pushed, mut extended) = (Integral::new(power), Integral::new(power));
+            finite.iter().for_each(|&y| pushed.push(y));
+            extended.extend(finite.iter().copied());
+            assert_eq!(
+                pushed.rms().to_bits(),
+                extended.rms().to_bits(),
+                "rms of {n}"
+            );
+            assert_eq!(pushed.vdv(1e-3).to_bits(), extended.vdv(1e-3).to_bits());
+        }
+        // In pieces, as a window's statistic is taken: the same again.
+        let mut pieces = Peak::default();
+        for chunk in ys.chunks(3) {
+            pieces.extend(chunk.iter().copied());
+        }
+        assert_eq!(peak.value().to_bits(), pieces.value().to_bits());
+    }
+    // The largest value in each of the four running maxima in turn.
+    for at in 0..8 {
+        let mut ys = vec![0.5; 8];
+        ys[at] = -7.25;
+        let mut p = Peak::default();
+        p.extend(ys);
+        assert_eq!(p.value(), 7.25, "largest at {at}");
+    }
+}

@@ -18,7 +18,7 @@
 
 use super::ast::{CaseAgg, Exc, Func, MetricCall, MetricKind, Node, Op, Signal, Source};
 use super::{Expr, ExprError};
-use crate::comfort::stats::{Integral, Peak, RunningRms};
+use crate::comfort::stats::{max_abs, Integral, Peak, RunningRms};
 use crate::comfort::{Filter, Weighting};
 use crate::data::Data;
 use crate::excitation::Floor;
@@ -1196,11 +1196,12 @@ impl Accumulators<'_> {
             }
         }
         let last = points.saturating_sub(1);
+        // Each statistic runs on a copy held in registers: through the `&mut`, every sample
+        // would be a store and a load of its sum (a quarter of an evaluation's metrics).
         for d in &mut self.direct {
             let (k0, k1) = (d.k0 as usize, (d.k1 as usize).min(last));
-            for k in k0..=k1 {
-                d.peak = d.peak.max(ys[k * n + d.input as usize].abs());
-            }
+            let input = d.input as usize;
+            d.peak = max_abs(d.peak, (k0..=k1).map(|k| ys[k * n + input]));
         }
         for s in &mut self.live {
             let (k0, k1) = (s.k0 as usize, (s.k1 as usize).min(last));
@@ -1215,8 +1216,8 @@ impl Accumulators<'_> {
             };
             let values = (k0..=k1).map(|k| col[k * stride + at]);
             match &mut s.state {
-                State::Peak(p) => values.for_each(|v| p.push(v)),
-                State::Integral(i) => values.for_each(|v| i.push(v)),
+                State::Peak(p) => p.extend(values),
+                State::Integral(i) => i.extend(values),
                 State::Running(r) => values.for_each(|v| r.push(v)),
                 State::Record(r) => r.extend(values),
             }

@@ -17,8 +17,8 @@ pub mod mpi;
 pub mod process;
 pub mod protocol;
 
-use crate::evaluate::{Outcome, Problem};
-use crate::fmu::{Fmu, Instance};
+use crate::evaluate::{Problem, Slot};
+use crate::fmu::Fmu;
 use crate::resolved::ResolvedStudy;
 use protocol::{Batch, Reply, Request, Spec};
 use std::io::{self, BufReader, BufWriter};
@@ -114,7 +114,7 @@ pub fn serve() -> u8 {
         };
         let Batch { candidates } = batch;
         for (id, x) in candidates {
-            let outcome = slot.simulate(&fmu, &problem, &x, spec.echo_log);
+            let outcome = slot.simulate(&fmu, &problem, &x, "worker");
             if send(&Reply::Done { id, outcome }).is_err() {
                 return 1;
             }
@@ -130,32 +130,6 @@ fn build(spec: &Spec) -> Result<(Arc<Fmu>, Problem), String> {
     let fmu = Arc::new(Fmu::open(path).map_err(|e| format!("{}: {e}", path.display()))?);
     let problem = study.problem(fmu.clone(), spec.echo_log)?;
     Ok((fmu, problem))
-}
-
-/// A worker's FMU instance, reused with `fmi2Reset` (made anew when that fails).
-#[derive(Default)]
-struct Slot<'a> {
-    inst: Option<Instance<'a>>,
-    used: bool,
-}
-
-impl<'a> Slot<'a> {
-    fn simulate(&mut self, fmu: &'a Fmu, problem: &Problem, x: &[f64], echo: bool) -> Outcome {
-        if self.used {
-            if let Some(i) = self.inst.as_mut() {
-                if i.reset().is_err() {
-                    self.inst = None;
-                }
-            }
-        }
-        if self.inst.is_none() {
-            self.inst = Some(Instance::new(fmu, "worker", echo).map_err(|e| e.to_string())?);
-        }
-        self.used = true;
-        let inst = self.inst.as_mut().expect("made above");
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| problem.simulate(inst, x)))
-            .unwrap_or_else(|_| Err("internal error during the simulation".into()))
-    }
 }
 
 /// Stdout's file duplicated for the frames, and fd 1 pointed at stderr.
