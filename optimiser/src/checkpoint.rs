@@ -346,6 +346,9 @@ pub struct Writer {
     evaluated: BTreeMap<Vec<u64>, Box<RawValue>>,
     /// How many of the cache's first entries `evaluated` holds.
     taken: usize,
+    /// The bytes of the evaluations' text, and of the last file written.
+    evaluated_len: usize,
+    written_len: usize,
 }
 
 impl Writer {
@@ -364,28 +367,33 @@ impl Writer {
         }
         for (x, o) in s.cache.get_range(self.taken..).into_iter().flatten() {
             let text = serde_json::value::to_raw_value(&entry(x, o)).map_err(io::Error::other)?;
+            self.evaluated_len += text.get().len() + 1;
             self.evaluated.insert(x.clone(), text);
         }
         self.taken = s.cache.len();
-        write(
+        let hint = self.written_len.max(self.evaluated_len) + self.evaluated_len / 8 + 4096;
+        self.written_len = write(
             path,
             settings,
             s,
             self.evaluated.values().map(|v| &**v).collect(),
+            hint,
             sync,
-        )
+        )?;
+        Ok(())
     }
 }
 
 /// The state `s` with its evaluations `evaluated` (as [`Entry`]s, sorted by `x`) written to
-/// `path`.
+/// `path`, in a buffer of `size_hint` bytes to start with; returns the file's size.
 fn write(
     path: &Path,
     settings: &Fingerprint,
     s: &Snapshot,
     evaluated: Vec<&RawValue>,
+    size_hint: usize,
     sync: bool,
-) -> io::Result<()> {
+) -> io::Result<usize> {
     // NSGA-II keeps its random-number position, count of evaluations and time in the
     // shared fields, its own state under `nsga2`, the GA's fields empty.
     let none = GaState {
@@ -439,8 +447,13 @@ fn write(
         evaluated,
         nsga2,
     };
-    let text = serde_json::to_string(&file).map_err(io::Error::other)?;
-    atomic::write_bytes_synced(path, (text + "\n").as_bytes(), sync)
+    // Room for the whole file at once: grown by doubling, a file of megabytes would be
+    // copied about twice over.
+    let mut text = Vec::with_capacity(size_hint);
+    serde_json::to_writer(&mut text, &file).map_err(io::Error::other)?;
+    text.push(b'\n');
+    atomic::write_bytes_synced(path, &text, sync)?;
+    Ok(text.len())
 }
 
 /// Reads the state at `path`; `Ok(None)` when there is no such file. Fails when the file
