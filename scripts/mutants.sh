@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Mutation testing with cargo-mutants: small bugs are put into the code one at a time and the
 # tests that concern it are run; a mutant the tests still pass is "missed". Per module below
-# (the model, the FMI layer, the GA operators, the objective and metrics, the excitations) it
-# runs only the fast tests that concern the module, and writes the score per module,
-# caught / (caught + missed), to target/mutants/scores.md.
+# (the model, the FMI layer, the GA operators, the objective and metrics, the excitations, the
+# study's evaluations and checkpoints) it runs only the fast tests that concern the module, and
+# writes the score per module, caught / (caught + missed), to target/mutants/scores.md.
 #
 #   scripts/mutants.sh                    # every mutant (days of one core: docs/mutants.md)
 #   scripts/mutants.sh --shard 0/10       # a deterministic sample: every 10th mutant per module
@@ -12,14 +12,14 @@
 #   scripts/mutants.sh --module ga,metrics --shard 3/10 -j 2
 #   scripts/mutants.sh --scores           # only the table of what the runs so far found
 #
-# Modules: model, fmi, ga, metrics, excitation (default: all). Other options are passed on to
+# Modules: model, fmi, ga, metrics, excitation, study (default: all). Other options are passed on to
 # cargo mutants (e.g. --re 'nsga2'). The builds happen in a copy of the tree, into their own
 # target directory (target/mutants/build), so the work tree and target/debug are never mutated.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 
-modules=model,fmi,ga,metrics,excitation
+modules=model,fmi,ga,metrics,excitation,study
 jobs=1
 missed=0
 pass=()
@@ -92,7 +92,14 @@ spec() {
         tests=optimiser
         targs=(--lib --test=road)
         timeout=120 ;;
-    *) echo "mutants.sh: unknown module '$1' (expected model, fmi, ga, metrics, excitation)" >&2
+    study)
+        # The evaluations' pool and cache and the checkpoints: the end-to-end studies and
+        # their resumption.
+        files=(optimiser/src/evaluate.rs optimiser/src/checkpoint.rs optimiser/src/run.rs)
+        tests=optimiser
+        targs=(--lib --test=e2e --test=resume)
+        timeout=240 ;;
+    *) echo "mutants.sh: unknown module '$1' (expected model, fmi, ga, metrics, excitation, study)" >&2
        exit 2 ;;
     esac
 }
@@ -150,7 +157,7 @@ done
 {
     echo "| module | caught | missed | timeout | unviable | score | s per mutant (last run) |"
     echo "|---|---:|---:|---:|---:|---:|---:|"
-    for m in model fmi ga metrics excitation; do
+    for m in model fmi ga metrics excitation study; do
         [ -f "$out/$m/history.tsv" ] || continue
         secs=0 tested=0
         [ -f "$out/$m/seconds" ] && read -r secs tested <"$out/$m/seconds"
