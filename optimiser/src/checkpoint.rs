@@ -346,9 +346,8 @@ pub struct Writer {
     evaluated: BTreeMap<Vec<u64>, Box<RawValue>>,
     /// How many of the cache's first entries `evaluated` holds.
     taken: usize,
-    /// The bytes of the evaluations' text, and of the last file written.
-    evaluated_len: usize,
-    written_len: usize,
+    /// The size of the last file written (bytes).
+    written: usize,
 }
 
 impl Writer {
@@ -367,17 +366,16 @@ impl Writer {
         }
         for (x, o) in s.cache.get_range(self.taken..).into_iter().flatten() {
             let text = serde_json::value::to_raw_value(&entry(x, o)).map_err(io::Error::other)?;
-            self.evaluated_len += text.get().len() + 1;
             self.evaluated.insert(x.clone(), text);
         }
         self.taken = s.cache.len();
-        let hint = self.written_len.max(self.evaluated_len) + self.evaluated_len / 8 + 4096;
-        self.written_len = write(
+        // Room for the file with a generation's growth (a capacity only: any will do).
+        self.written = write(
             path,
             settings,
             s,
             self.evaluated.values().map(|v| &**v).collect(),
-            hint,
+            self.written + self.written / 8,
             sync,
         )?;
         Ok(())
