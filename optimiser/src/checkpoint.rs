@@ -337,10 +337,11 @@ fn invalid(path: &Path, what: impl std::fmt::Display) -> io::Error {
     )
 }
 
-/// Writes one study's checkpoints. A study rewrites its whole state after every
-/// generation, and most of it is the evaluations, which only grow (2.3 MB after 100
-/// generations of 100): each is serialised once, the first time it is saved, and kept as
-/// its JSON text, in the file's order (by `x`).
+/// Writes one study's checkpoints (a writer for each study: it keeps what it wrote of that
+/// study's cache). A study rewrites its whole state after every generation, and most of it
+/// is the evaluations, which only grow (2.3 MB after 100 generations of 100): each is
+/// serialised once, the first time it is saved, and kept as its JSON text, in the file's
+/// order (by `x`).
 #[derive(Debug, Default)]
 pub struct Writer {
     evaluated: BTreeMap<Vec<u64>, Box<RawValue>>,
@@ -360,10 +361,6 @@ impl Writer {
         s: &Snapshot,
         sync: bool,
     ) -> io::Result<()> {
-        if self.taken > s.cache.len() {
-            // Another study's cache: start again.
-            *self = Writer::default();
-        }
         for (x, o) in s.cache.get_range(self.taken..).into_iter().flatten() {
             let text = serde_json::value::to_raw_value(&entry(x, o)).map_err(io::Error::other)?;
             self.evaluated.insert(x.clone(), text);
@@ -954,10 +951,6 @@ mod tests {
             let xs: Vec<&Vec<u64>> = back.cache.keys().collect();
             assert!(xs.windows(2).all(|w| w[0] < w[1]), "{xs:?}");
         }
-        // Another study's smaller cache through the same writer: its own entries only.
-        s.cache = Cache::from([(bits(&[1.0, -1.0]), evaluation(0.25))]);
-        writer.save(&old, &fp, &s.snapshot(), false).unwrap();
-        assert_eq!(load(&old, &fp).unwrap().unwrap().cache, s.cache);
     }
 
     #[test]
