@@ -57,7 +57,7 @@ pub struct State {
 /// A study's state as a checkpoint writes it, the evaluations borrowed from the run.
 #[derive(Debug)]
 pub struct Snapshot<'a> {
-    pub search: Search,
+    pub search: &'a Search,
     pub cache: &'a Cache,
     pub simulations: usize,
     pub failures: usize,
@@ -69,7 +69,7 @@ impl State {
     /// This state as [`Writer::save`] takes it.
     pub fn snapshot(&self) -> Snapshot<'_> {
         Snapshot {
-            search: self.search.clone(),
+            search: &self.search,
             cache: &self.cache,
             simulations: self.simulations,
             failures: self.failures,
@@ -395,14 +395,14 @@ fn write(
         population: vec![],
         scores: vec![],
         violations: vec![],
-        rng: match &s.search {
+        rng: match s.search {
             Search::Ga(g, _) => g.rng.clone(),
             Search::Nsga2(n, _) => n.rng.clone(),
         },
         history: vec![],
         history_violations: vec![],
     };
-    let (ga, evaluations, elapsed, records, nsga2) = match &s.search {
+    let (ga, evaluations, elapsed, records, nsga2) = match s.search {
         Search::Ga(g, p) => (
             g,
             p.evaluations,

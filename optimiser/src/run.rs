@@ -75,7 +75,7 @@ impl Evaluator {
     }
 
     /// The study's state for a checkpoint: the algorithm's, the loop's and the evaluations'.
-    fn snapshot(&self, search: Search, finished: bool) -> Snapshot<'_> {
+    fn snapshot<'a>(&'a self, search: &'a Search, finished: bool) -> Snapshot<'a> {
         Snapshot {
             search,
             cache: &self.cache,
@@ -360,7 +360,7 @@ fn search<A: Algorithm>(
     if ck.on() {
         executor = executor.checkpoint(|state, p| {
             let ev = ev.borrow();
-            ck.save(&ev.snapshot(search(state, p.clone()), false), false)
+            ck.save(&ev.snapshot(&search(state, p.clone()), false), false)
         });
     }
     let mut evaluate = |batch: &[Vec<f64>]| -> Vec<A::Score> {
@@ -483,7 +483,7 @@ pub fn run_study_with(
         ..finished.progress
     };
     ck.save(
-        &ev.snapshot(Search::Ga(finished.algorithm.state(), progress), true),
+        &ev.snapshot(&Search::Ga(finished.algorithm.state(), progress), true),
         true,
     );
     Ok(StudyResult {
@@ -649,7 +649,7 @@ fn pareto(
         ..finished.progress
     };
     ck.save(
-        &ev.snapshot(Search::Nsga2(finished.algorithm.state(), progress), true),
+        &ev.snapshot(&Search::Nsga2(finished.algorithm.state(), progress), true),
         true,
     );
     Ok(StudyResult {
