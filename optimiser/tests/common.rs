@@ -271,6 +271,24 @@ pub const FAULTY_STUDY: [&str; 14] = [
     "0.01",
 ];
 
+/// `optimiser`'s arguments for [`FAULTY_STUDY`] on `fmu`, `population` × `generations`
+/// from `seed`.
+pub fn faulty_study(fmu: &Path, population: usize, generations: usize, seed: u64) -> Vec<String> {
+    let [p, g, s] = [population as u64, generations as u64, seed].map(|n| n.to_string());
+    ["--fmu".into(), fmu.to_str().unwrap().into()]
+        .into_iter()
+        .chain(FAULTY_STUDY.map(String::from))
+        .chain([
+            "--population".into(),
+            p,
+            "--generations".into(),
+            g,
+            "--seed".into(),
+            s,
+        ])
+        .collect()
+}
+
 /// The objective `w·peak(der_x) + rms(x)` of `dx/dt = -k x`, `x(0) = x0`, sampled at
 /// `t_j = j h`, `j = 0..=n`: `peak(der_x) = k x0` at t = 0, and the rms a geometric sum.
 pub fn decay_objective(k: f64, x0: f64, w: f64, h: f64, n: usize) -> f64 {

@@ -26,12 +26,9 @@ fn faulty_fmu(dir: &Path, mode: u32, lo: f64, hi: f64) -> PathBuf {
 
 fn optimiser(fmu: &Path, out: &Path, extra: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_optimiser"))
-        .arg("--fmu")
-        .arg(fmu)
+        .args(common::faulty_study(fmu, 20, 6, 11))
         .arg("--out")
         .arg(out)
-        .args(common::FAULTY_STUDY)
-        .args(["--population", "20", "--generations", "6", "--seed", "11"])
         .args(extra)
         .output()
         .unwrap()

@@ -192,27 +192,18 @@ fn faulty(dir: &Path, mode: u32, lo: f64, hi: f64, defines: &[&str]) -> PathBuf 
 }
 
 fn faulty_study(fmu: &Path, out: &Path, generations: usize) -> Vec<String> {
-    [
-        "--fmu",
-        fmu.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]
-    .into_iter()
-    .chain(common::FAULTY_STUDY)
-    .chain([
-        "--population",
-        "10",
-        "--generations",
-        &generations.to_string(),
-        "--seed",
-        "17",
-        "--no-report",
-        "--threads",
-        "1",
-    ])
-    .map(String::from)
-    .collect()
+    let mut args = common::faulty_study(fmu, 10, generations, 17);
+    args.extend(
+        [
+            "--out",
+            out.to_str().unwrap(),
+            "--no-report",
+            "--threads",
+            "1",
+        ]
+        .map(String::from),
+    );
+    args
 }
 
 #[test]

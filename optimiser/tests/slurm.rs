@@ -223,20 +223,8 @@ fn a_rank_killed_under_srun_ends_the_job_naming_it_and_the_same_sbatch_resumes()
     // Every simulation sleeps 20 ms, so the job is caught between two checkpoints.
     let so = common::faulty_library_with(d, "slow.so", 5, 0.0, 2.0, &["SLEEP_NS=20000000L"]);
     let fmu = common::faulty_fmu_of(&so, &d.join("slow.fmu"));
-    let study: Vec<String> = ["--fmu", fmu.to_str().unwrap()]
-        .into_iter()
-        .chain(common::FAULTY_STUDY)
-        .chain([
-            "--population",
-            "10",
-            "--generations",
-            "14",
-            "--seed",
-            "23",
-            "--no-report",
-        ])
-        .map(String::from)
-        .collect();
+    let mut study = common::faulty_study(&fmu, 10, 14, 23);
+    study.push("--no-report".into());
     let whole = d.join("whole");
     let o = Command::new(env!("CARGO_BIN_EXE_optimiser"))
         .args(&study)
