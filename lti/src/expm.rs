@@ -9,6 +9,7 @@
 //! `log₂ ‖A‖₁`, and a matrix that would need more than [`MAX_SQUARINGS`] is refused before
 //! any squaring.
 
+use crate::product::mul;
 use nalgebra::{Const, DimMin, SMatrix};
 use std::fmt;
 
@@ -135,11 +136,20 @@ fn root_norm<const D: usize>(m: &SMatrix<f64, D, D>, k: i32) -> f64 {
 /// `max(⌈log₂(α/u) / 2m⌉, 0)` with `α = |c₂ₘ₊₁| ‖|A|^(2m+1)‖₁ / ‖A‖₁`. The norm of the
 /// non-negative power is exact: its column sums are `1ᵀ|A|^(2m+1)`, one row vector times
 /// `|A|` 2m+1 times.
+#[inline(always)]
 fn ell<const D: usize>(a: &SMatrix<f64, D, D>, m: usize) -> f64 {
-    let abs = a.abs();
-    let mut sums = nalgebra::SMatrix::<f64, 1, D>::repeat(1.0);
+    // Row `k` of `|A|` is column `k` of `|A|ᵀ`: each product `sᵀ |A|` is then `Σₖ sₖ rowₖ`
+    // over whole vectors, in nalgebra's order (`k` in turn, from the first product).
+    let rows = a.abs().transpose();
+    let mut sums = [1.0; D];
     for _ in 0..2 * m + 1 {
-        sums *= abs;
+        let mut next = rows.data.0[0].map(|r| sums[0] * r);
+        for (k, row) in rows.data.0.iter().enumerate().skip(1) {
+            for (x, &r) in next.iter_mut().zip(row) {
+                *x += sums[k] * r;
+            }
+        }
+        sums = next;
     }
     let power_norm = sums.iter().copied().fold(0.0, f64::max);
     let c_recip = C_RECIP
@@ -161,7 +171,21 @@ fn ell<const D: usize>(a: &SMatrix<f64, D, D>, m: usize) -> f64 {
 /// matrices such as this model's (`‖A h‖₁ ≈ 47` at 1 ms, `dₖ` far smaller), `‖A‖₁` would
 /// over-scale and lose digits in the squarings. The powers' norms are computed exactly
 /// (the matrices are small), not estimated.
+///
+/// Compiled for AVX2 and AVX-512 as well as baseline x86-64, chosen once at run time: the
+/// same operations in the same order on every target (Rust fuses no multiply–add and
+/// reorders no sum), so the same bits.
+#[multiversion::multiversion(targets("x86_64+avx512f", "x86_64+avx2"))]
 pub fn expm<const D: usize>(a: &SMatrix<f64, D, D>) -> Result<SMatrix<f64, D, D>, ExpmError>
+where
+    Const<D>: DimMin<Const<D>, Output = Const<D>>,
+{
+    expm_body(a)
+}
+
+/// [`expm`] for whichever target it is inlined into.
+#[inline(always)]
+fn expm_body<const D: usize>(a: &SMatrix<f64, D, D>) -> Result<SMatrix<f64, D, D>, ExpmError>
 where
     Const<D>: DimMin<Const<D>, Output = Const<D>>,
 {
@@ -170,30 +194,35 @@ where
     }
     let norm = norm1(a);
     let id = SMatrix::<f64, D, D>::identity();
-    let a2 = a * a;
-    let a4 = a2 * a2;
-    let a6 = a4 * a2;
+    // Every product of two matrices by `mul`: nalgebra's bits, on the CPU's vector units.
+    let a2 = mul(a, a);
+    let a4 = mul(&a2, &a2);
+    let a6 = mul(&a4, &a2);
     let (d4, d6) = (root_norm(&a4, 4), root_norm(&a6, 6));
     let eta1 = d4.max(d6);
     if eta1 <= THETA[0].1 && ell(a, 3) == 0.0 {
         let b = &B3;
-        return pade_solve(a * (a2 * b[3] + id * b[1]), a2 * b[2] + id * b[0], norm);
+        return pade_solve(
+            mul(a, &(a2 * b[3] + id * b[1])),
+            a2 * b[2] + id * b[0],
+            norm,
+        );
     }
     if eta1 <= THETA[1].1 && ell(a, 5) == 0.0 {
         let b = &B5;
         return pade_solve(
-            a * (a4 * b[5] + a2 * b[3] + id * b[1]),
+            mul(a, &(a4 * b[5] + a2 * b[3] + id * b[1])),
             a4 * b[4] + a2 * b[2] + id * b[0],
             norm,
         );
     }
-    let a8 = a4 * a4;
+    let a8 = mul(&a4, &a4);
     let d8 = root_norm(&a8, 8);
     let eta3 = d6.max(d8);
     if eta3 <= THETA[2].1 && ell(a, 7) == 0.0 {
         let b = &B7;
         return pade_solve(
-            a * (a6 * b[7] + a4 * b[5] + a2 * b[3] + id * b[1]),
+            mul(a, &(a6 * b[7] + a4 * b[5] + a2 * b[3] + id * b[1])),
             a6 * b[6] + a4 * b[4] + a2 * b[2] + id * b[0],
             norm,
         );
@@ -201,13 +230,16 @@ where
     if eta3 <= THETA[3].1 && ell(a, 9) == 0.0 {
         let b = &B9;
         return pade_solve(
-            a * (a8 * b[9] + a6 * b[7] + a4 * b[5] + a2 * b[3] + id * b[1]),
+            mul(
+                a,
+                &(a8 * b[9] + a6 * b[7] + a4 * b[5] + a2 * b[3] + id * b[1]),
+            ),
             a8 * b[8] + a6 * b[6] + a4 * b[4] + a2 * b[2] + id * b[0],
             norm,
         );
     }
     // Degree 13 on A/2ˢ, then s squarings. Scaling by a power of two is exact.
-    let d10 = root_norm(&(a4 * a6), 10);
+    let d10 = root_norm(&mul(&a4, &a6), 10);
     let eta5 = eta3.min(d8.max(d10));
     let mut s = (eta5 / THETA_13).log2().ceil().max(0.0);
     if s <= MAX_SQUARINGS as f64 {
@@ -223,17 +255,22 @@ where
     let a4 = a4 * scale.powi(4);
     let a6 = a6 * scale.powi(6);
     let b = &B13;
-    let u = a1
-        * (a6 * (a6 * b[13] + a4 * b[11] + a2 * b[9])
+    let u = mul(
+        &a1,
+        &(mul(&a6, &(a6 * b[13] + a4 * b[11] + a2 * b[9]))
             + a6 * b[7]
             + a4 * b[5]
             + a2 * b[3]
-            + id * b[1]);
-    let v =
-        a6 * (a6 * b[12] + a4 * b[10] + a2 * b[8]) + a6 * b[6] + a4 * b[4] + a2 * b[2] + id * b[0];
+            + id * b[1]),
+    );
+    let v = mul(&a6, &(a6 * b[12] + a4 * b[10] + a2 * b[8]))
+        + a6 * b[6]
+        + a4 * b[4]
+        + a2 * b[2]
+        + id * b[0];
     let mut r = pade_solve(u, v, norm)?;
     for _ in 0..s {
-        r = r * r;
+        r = mul(&r, &r);
     }
     if r.iter().all(|x| x.is_finite()) {
         Ok(r)
@@ -243,6 +280,7 @@ where
 }
 
 /// `r = q⁻¹ p` with `p = V + U`, `q = V − U` (the Padé approximant `r_m(A)`).
+#[inline(always)]
 fn pade_solve<const D: usize>(
     u: SMatrix<f64, D, D>,
     v: SMatrix<f64, D, D>,
@@ -415,6 +453,81 @@ mod tests {
             checked > 100 && counts.len() > 5,
             "{checked} cases, counts {counts:?}"
         );
+    }
+
+    /// `ell`'s powers of `|A|` (one row vector times `|A|` in turn) against nalgebra's
+    /// products, bit for bit: their norms are what choose the squarings.
+    #[test]
+    fn ells_row_products_have_nalgebras_bits() {
+        let mut rng = Rng(77);
+        for target in [0.3, 4.0, 60.0] {
+            let mut a = SMatrix::<f64, 20, 20>::from_fn(|_, _| rng.next());
+            a *= target / norm1(&a);
+            for m in [3usize, 13] {
+                let abs = a.abs();
+                let mut sums = SMatrix::<f64, 1, 20>::repeat(1.0);
+                for _ in 0..2 * m + 1 {
+                    sums *= abs;
+                }
+                let norm = sums.iter().copied().fold(0.0, f64::max);
+                let c = C_RECIP.iter().find(|&&(k, _)| k == m).unwrap().1;
+                let want = ((norm / (norm1(&a) * c) / U).log2() / (2 * m) as f64)
+                    .ceil()
+                    .max(0.0);
+                assert_eq!(
+                    ell(&a, m).to_bits(),
+                    want.to_bits(),
+                    "‖A‖₁ = {target}, m = {m}"
+                );
+            }
+        }
+    }
+
+    /// The body for one target only (`multiversion` falls back to baseline where the CPU
+    /// lacks it, so each is at least a valid path on this machine), and the baseline.
+    #[multiversion::multiversion(targets("x86_64+avx512f"))]
+    fn only_avx512(a: &SMatrix<f64, 20, 20>) -> Result<SMatrix<f64, 20, 20>, ExpmError> {
+        expm_body(a)
+    }
+
+    #[multiversion::multiversion(targets("x86_64+avx2"))]
+    fn only_avx2(a: &SMatrix<f64, 20, 20>) -> Result<SMatrix<f64, 20, 20>, ExpmError> {
+        expm_body(a)
+    }
+
+    #[inline(never)]
+    fn baseline(a: &SMatrix<f64, 20, 20>) -> Result<SMatrix<f64, 20, 20>, ExpmError> {
+        expm_body(a)
+    }
+
+    /// The exponential has the same bits on every target, at norms across every branch
+    /// (and with squarings), for a block matrix shaped as the first-order hold's.
+    #[test]
+    fn every_target_gives_the_same_bits() {
+        let mut rng = Rng(4242);
+        for target in [1e-3, 0.1, 0.9, 2.0, 5.0, 40.0, 300.0] {
+            let mut a = SMatrix::<f64, 20, 20>::zeros();
+            for r in 0..16 {
+                for c in 0..18 {
+                    a[(r, c)] = rng.next() * 10f64.powi((3.0 * rng.next()).round() as i32);
+                }
+            }
+            a *= target / norm1(&a);
+            for k in 0..2 {
+                a[(16 + k, 18 + k)] = 1e-3;
+            }
+            let want = baseline(&a).unwrap();
+            for (name, got) in [
+                ("dispatched", expm(&a)),
+                ("avx512", only_avx512(&a)),
+                ("avx2", only_avx2(&a)),
+            ] {
+                let got = got.unwrap();
+                for (g, w) in got.iter().zip(want.iter()) {
+                    assert_eq!(g.to_bits(), w.to_bits(), "{name}, ‖A‖₁ = {target}");
+                }
+            }
+        }
     }
 
     /// Random dense matrices at 1-norms across every branch, against nalgebra's own

@@ -12,6 +12,7 @@
 
 mod expm;
 mod hold;
+mod product;
 #[cfg(test)]
 mod rng;
 
