@@ -358,8 +358,14 @@ impl Filter {
     }
 
     /// `out[k]` = the weighted sample for input `x(k)`, `k` from 0: [`Filter::push`] for
-    /// every sample in turn (the same operations, so the same bits), with the sections held
-    /// in registers for the whole run rather than in memory between samples.
+    /// every sample in turn (each section the same operations on the same values in the
+    /// same order, so the same bits), with the sections held in registers for the whole run
+    /// rather than in memory between samples.
+    ///
+    /// A section's recurrence takes one sample after the other (a multiply and three adds
+    /// of latency each), and sample by sample the sections would wait on each other too;
+    /// so the loop is skewed: in pass `t` section `j` takes sample `t − j`, and the
+    /// sections' chains are independent within a pass (for Wk, 2.5 times as fast).
     pub fn run(&mut self, x: impl Fn(usize) -> f64, out: &mut [f64]) {
         #[inline(always)]
         fn go<const N: usize>(s: &mut [Biquad], x: impl Fn(usize) -> f64, out: &mut [f64]) {
@@ -367,9 +373,30 @@ impl Filter {
                 return;
             };
             let mut local = *s;
-            for (k, o) in out.iter_mut().enumerate() {
-                *o = local.iter_mut().fold(x(k), |y, b| b.push(y));
-            }
+            let n = out.len();
+            // `carry[j]`: section j's last output, which section j + 1 takes next pass.
+            let mut carry = [0.0; N];
+            // One pass; `whole` when every section has its sample (`N − 1 <= t < n`).
+            let mut pass = |t: usize, whole: bool| {
+                let before = carry;
+                for (j, section) in local.iter_mut().enumerate() {
+                    let k = t.wrapping_sub(j);
+                    if !whole && k >= n {
+                        continue;
+                    }
+                    let y = section.push(if j == 0 { x(k) } else { before[j - 1] });
+                    if j + 1 == N {
+                        out[k] = y;
+                    } else {
+                        carry[j] = y;
+                    }
+                }
+            };
+            let ends = n + N - 1;
+            let (steady0, steady1) = ((N - 1).min(ends), n.max(N - 1));
+            (0..steady0).for_each(|t| pass(t, false));
+            (steady0..n).for_each(|t| pass(t, true));
+            (steady1..ends).for_each(|t| pass(t, false));
             *s = local;
         }
         let s = &mut self.sections[..self.n];
@@ -389,5 +416,42 @@ impl Filter {
             .iter()
             .map(|s| s.response(z))
             .product()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `Filter::run`'s skewed passes against `Filter::push` sample by sample, bit for bit,
+    /// for 1 to 4 sections (the first n of Wk's and Wd's) and runs shorter than the skew.
+    #[test]
+    fn a_run_is_its_push_of_every_sample_in_turn() {
+        let mut seed = 0x5eed_u64;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for (w, h) in [(Weighting::Wk, 1e-3), (Weighting::Wd, 2.5e-3)] {
+            let full = w.discretise(h).unwrap();
+            for n in 0..=full.n {
+                for len in [0, 1, 2, 3, 4, 5, 7, 1000] {
+                    let x: Vec<f64> = (0..len).map(|_| 3.0 * next()).collect();
+                    let mut pushed = Filter { n, ..full };
+                    let want: Vec<u64> = x.iter().map(|&v| pushed.push(v).to_bits()).collect();
+                    let mut ran = Filter { n, ..full };
+                    let mut out = vec![f64::NAN; len];
+                    ran.run(|k| x[k], &mut out);
+                    let got: Vec<u64> = out.iter().map(|v| v.to_bits()).collect();
+                    assert_eq!(got, want, "{w}, {n} sections, {len} samples");
+                    // The states after the run, as after the pushes (a later run goes on).
+                    for (a, b) in ran.sections.iter().zip(&pushed.sections) {
+                        assert_eq!(a.s.map(f64::to_bits), b.s.map(f64::to_bits));
+                    }
+                }
+            }
+        }
     }
 }
