@@ -376,27 +376,37 @@ impl Filter {
             let n = out.len();
             // `carry[j]`: section j's last output, which section j + 1 takes next pass.
             let mut carry = [0.0; N];
-            // One pass; `whole` when every section has its sample (`N − 1 <= t < n`).
-            let mut pass = |t: usize, whole: bool| {
-                let before = carry;
-                for (j, section) in local.iter_mut().enumerate() {
-                    let k = t.wrapping_sub(j);
-                    if !whole && k >= n {
-                        continue;
+            // One pass, `checked` where some section has no sample (`t < N − 1`, `t >= n`).
+            // A macro, not a closure: the states and carries stay in registers.
+            macro_rules! pass {
+                ($t:expr, $checked:expr) => {{
+                    let t: usize = $t;
+                    let before = carry;
+                    for (j, section) in local.iter_mut().enumerate() {
+                        let k = t.wrapping_sub(j);
+                        if $checked && k >= n {
+                            continue;
+                        }
+                        let y = section.push(if j == 0 { x(k) } else { before[j - 1] });
+                        if j + 1 == N {
+                            out[k] = y;
+                        } else {
+                            carry[j] = y;
+                        }
                     }
-                    let y = section.push(if j == 0 { x(k) } else { before[j - 1] });
-                    if j + 1 == N {
-                        out[k] = y;
-                    } else {
-                        carry[j] = y;
-                    }
-                }
-            };
+                }};
+            }
             let ends = n + N - 1;
             let (steady0, steady1) = ((N - 1).min(ends), n.max(N - 1));
-            (0..steady0).for_each(|t| pass(t, false));
-            (steady0..n).for_each(|t| pass(t, true));
-            (steady1..ends).for_each(|t| pass(t, false));
+            for t in 0..steady0 {
+                pass!(t, true);
+            }
+            for t in steady0..n {
+                pass!(t, false);
+            }
+            for t in steady1..ends {
+                pass!(t, true);
+            }
             *s = local;
         }
         let s = &mut self.sections[..self.n];
