@@ -365,7 +365,8 @@ impl Filter {
     /// A section's recurrence takes one sample after the other (a multiply and three adds
     /// of latency each), and sample by sample the sections would wait on each other too;
     /// so the loop is skewed: in pass `t` section `j` takes sample `t − j`, and the
-    /// sections' chains are independent within a pass (for Wk, 2.5 times as fast).
+    /// sections' chains are independent within a pass (Wk over 5 s at 1 ms: 1.6 times as
+    /// fast).
     pub fn run(&mut self, x: impl Fn(usize) -> f64, out: &mut [f64]) {
         #[inline(always)]
         fn go<const N: usize>(s: &mut [Biquad], x: impl Fn(usize) -> f64, out: &mut [f64]) {
