@@ -23,7 +23,8 @@ pub(crate) fn mul<const D: usize>(
 /// `c = a b` over column-major arrays (`a[k]` is column `k`).
 #[inline(always)]
 fn body<const D: usize>(a: &[[f64; D]; D], b: &[[f64; D]; D], c: &mut [[f64; D]; D]) {
-    for (cc, bb) in c.chunks_exact_mut(2).zip(b.chunks_exact(2)) {
+    let mut pairs = c.chunks_exact_mut(2);
+    for (cc, bb) in (&mut pairs).zip(b.chunks_exact(2)) {
         let (mut s, mut t) = (first(&a[0], bb[0][0]), first(&a[0], bb[1][0]));
         for (k, ak) in a.iter().enumerate().skip(1) {
             add(&mut s, ak, bb[0][k]);
@@ -31,8 +32,11 @@ fn body<const D: usize>(a: &[[f64; D]; D], b: &[[f64; D]; D], c: &mut [[f64; D];
         }
         (cc[0], cc[1]) = (s, t);
     }
-    if D % 2 == 1 {
-        let (cj, bj) = (&mut c[D - 1], &b[D - 1]);
+    // An odd last column alone.
+    if let ([cj], Some(bj)) = (
+        pairs.into_remainder(),
+        b.chunks_exact(2).remainder().first(),
+    ) {
         let mut s = first(&a[0], bj[0]);
         for (k, ak) in a.iter().enumerate().skip(1) {
             add(&mut s, ak, bj[k]);
