@@ -397,15 +397,13 @@ impl Filter {
                     }
                 }};
             }
-            let ends = n + N - 1;
-            let (steady0, steady1) = ((N - 1).min(ends), n.max(N - 1));
-            for t in 0..steady0 {
+            for t in 0..N - 1 {
                 pass!(t, true);
             }
-            for t in steady0..n {
+            for t in N - 1..n {
                 pass!(t, false);
             }
-            for t in steady1..ends {
+            for t in n.max(N - 1)..n + N - 1 {
                 pass!(t, true);
             }
             *s = local;
